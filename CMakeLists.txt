@@ -36,6 +36,8 @@ include(granvoxHelpers)    # granvox_target_setup(), granvox_add_test(), sanitiz
 # Dependencies
 # ---------------------------------------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Spectra (header-only, on Eigen): Lanczos eigenvalues of sparse Hessians (elastic/).
+find_package(spectra 1.0 REQUIRED)
 # Header-only Boost (Math quadrature, Random distributions) is part of the core.
 find_package(Boost 1.74 REQUIRED)
 
@@ -57,7 +59,7 @@ configure_file("${PROJECT_SOURCE_DIR}/include/granvox/version.hpp.in"
                "${GRANVOX_GENERATED_INCLUDE_DIR}/granvox/version.hpp" @ONLY)
 
 # ---------------------------------------------------------------------------
-# granvox::granvox — the core; needs only Eigen. No warning flags here: users must not get them.
+# granvox::granvox — the core; needs Eigen, header-only Boost and Spectra. No warning flags here: users must not get them.
 # ---------------------------------------------------------------------------
 add_library(granvox INTERFACE)
 add_library(granvox::granvox ALIAS granvox)
@@ -66,7 +68,7 @@ target_include_directories(granvox INTERFACE
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${GRANVOX_GENERATED_INCLUDE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(granvox INTERFACE Eigen3::Eigen Boost::headers)
+target_link_libraries(granvox INTERFACE Eigen3::Eigen Boost::headers Spectra::Spectra)
 
 # ---------------------------------------------------------------------------
 # granvox::io — readers/writers in include/granvox/io/ (HDF5, gzip via Boost.Iostreams, JSON).

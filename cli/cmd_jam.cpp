@@ -4,102 +4,38 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
-#include "granvox/io/packing.hpp"
-#include "granvox/packing/jamming.hpp"
-#include "packing_common.hpp"
+#include "jam_common.hpp"
 
 namespace granvox::cli {
 
 namespace {
 
-struct jam_options {
-    int dim = 3, n = 0, sweep = 0;
-    double pressure = 0, sweep_max = 1e-2;
-    std::uint64_t seed = 1;
-    std::string protocol = "paper", potential = "harmonic", out, xyz;
-    minimizer_choice m;
+struct jam_options : jam_setup {
+    int sweep = 0;
+    double sweep_max = 1e-2;
+    std::string out, xyz;
     bool json = false;
 };
 
 template <int D, class Potential>
-io::packing_record<D, double>
-record_of(periodic_scene<D, Potential, double>& s, const Eigen::VectorXd& x, const jam_options& o,
-          const jamming_params<double>& prm, const packing_report& r, double p_target) {
-    io::packing_record<D, double> rec;
-    rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, o.n);
-    rec.radius = s.radius();
-    rec.cell = s.box().cell();
-    rec.potential = std::string(Potential::name());
-    rec.seed = o.seed;
-    rec.protocol_name = std::string(to_string(prm.protocol));
-    rec.protocol = {{"target_pressure", p_target},
-                    {"pressure_tolerance", prm.tolerance},
-                    {"growth", prm.growth},
-                    {"force_tolerance", o.m.tol},
-                    {"dt0", o.m.dt},
-                    {"phi_start", prm.protocol == jamming_protocol::paper
-                                      ? prm.phi_start
-                                      : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d)}};
-    rec.results = {{"phi", r.phi},
-                   {"pressure", r.pressure},
-                   {"energy", r.energy},
-                   {"max_force", r.max_force},
-                   {"contacts", double(r.contacts)},
-                   {"rattlers", double(r.rattlers)},
-                   {"isostatic_contacts", double(r.isostatic)},
-                   {"iterations", double(r.iterations)}};
-    return rec;
-}
-
-template <int D, class Potential>
 int jam_run(const jam_options& o) {
-    jamming_params<double> prm;
-    prm.protocol = parse_jamming_protocol(o.protocol);
-    prm.target_pressure = o.pressure;
-    const auto radius = bidisperse_radii<double>(o.n);
-    const double phi0 = prm.protocol == jamming_protocol::paper
-                            ? prm.phi_start
-                            : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
-    const auto box = cube_for_fraction<D, double>(radius, phi0);
-    Eigen::VectorXd x = random_positions<D, double>(box, o.n, o.seed);
-    periodic_scene<D, Potential, double> s(box, radius);
-    auto minimizer = [&](auto& scene, Eigen::VectorXd& xx) {
-        return run_minimizer(scene, xx, o.m);
-    };
-
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto jr = jam(s, x, prm, minimizer);
-    if (!jr.converged)
-        throw std::runtime_error("jamming failed: " + jr.diagnosis);
     std::vector<std::pair<io::packing_record<D, double>, packing_report>> out;
-    packing_report rep = report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
-    out.push_back({record_of(s, x, o, prm, rep, o.pressure), rep});
-
-    // Pressure sweep with the cell fixed: log-spaced targets from the jamming pressure upward.
-    for (int k = 1; k < o.sweep; ++k) {
-        jamming_params<double> sp = prm;
-        sp.protocol =
-            jamming_protocol::fast; // from a jammed state the secant converges in a few steps
-        sp.target_pressure =
-            o.pressure * std::pow(o.sweep_max / o.pressure, double(k) / double(o.sweep - 1));
-        const auto t1 = std::chrono::steady_clock::now();
-        const auto r = jam(s, x, sp, minimizer);
-        if (!r.converged)
-            throw std::runtime_error("sweep step " + std::to_string(k) + " failed: " + r.diagnosis);
-        packing_report rk = report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
-        out.push_back({record_of(s, x, o, sp, rk, sp.target_pressure), rk});
-    }
+    const auto jr = jam_and_sweep<D, Potential>(o, o.sweep, o.sweep_max,
+                                                [&](auto&, const Eigen::VectorXd&,
+                                                    io::packing_record<D, double> rec,
+                                                    const packing_report& r) {
+                                                    out.push_back({std::move(rec), r});
+                                                });
 
     write_h5_atomically(o.out, "jam", [&](io::h5_file& f) {
         if (o.sweep <= 1) {
             io::write_packing(f, "packing", out.front().first);
         } else {
-            for (std::size_t k = 0; k < out.size(); ++k) {
-                char name[32];
-                std::snprintf(name, sizeof name, "sweep/%02zu", k);
-                io::write_packing(f, name, out[k].first);
-            }
+            for (std::size_t k = 0; k < out.size(); ++k)
+                io::write_packing(f, sweep_group(k), out[k].first);
         }
     });
     if (!o.xyz.empty())

@@ -13,6 +13,8 @@ int run_crystals(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
 int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
+int run_moduli(std::span<char*> args);
+int run_sweep(std::span<char*> args);
 } // namespace granvox::cli
 
 namespace {
@@ -28,8 +30,13 @@ const std::array commands{
             granvox::cli::run_jam},
     command{"minimize", "minimise a given configuration in a periodic box",
             granvox::cli::run_minimize},
+    command{"moduli",
+            "elastic modulus tensor of a stored packing (linear response or finite strain)",
+            granvox::cli::run_moduli},
     command{"random-tensors", "sample cubic+triclinic random tensors to HDF5 (paper App. E)",
             granvox::cli::run_random_tensors},
+    command{"sweep", "jam, compress through K pressures and store each packing with its moduli",
+            granvox::cli::run_sweep},
 };
 
 void print_usage(std::ostream& out) {

@@ -20,6 +20,12 @@ class periodic {
   public:
     static constexpr int dim = D;
     using scalar = T;
+    /// Boundary-policy traits (scene.hpp): a periodic cell has no vertex degrees of freedom and
+    /// no energy of its own, grains interact through images, and U is invariant under a uniform
+    /// translation of all grains (D global zero modes).
+    static constexpr int vertex_dof = 0;
+    static constexpr bool has_images = true;
+    static constexpr bool translation_invariant = true;
 
     periodic() : periodic(mat<D, T>::Identity()) {}
     /// A cell with lattice vectors the columns of h; throws std::invalid_argument if det h <= 0.

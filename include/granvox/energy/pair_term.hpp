@@ -126,7 +126,83 @@ class pair_term {
         return out;
     }
 
+    /// Adds dU/dF_ab at F = I, the deformation x -> F x, H -> F H applied to every pair
+    /// vector r: sum_pairs t_a r_b with t = dU/dr = U_r n (n = r / |r|).
+    void add_strain_gradient(const grain_view<D, T>& s, mat<D, T>& g) {
+        using std::sqrt;
+        for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>& r, T sigma, T r2) {
+            const T d = sqrt(r2);
+            const T ur = -pot_.d1(T(1) - d / sigma) / sigma;
+            g += (ur / d) * (r * r.transpose());
+        });
+    }
+
+    /// Adds d2U/dF_ab dF_cd at F = I (row and column a D + b): sum_pairs K_ac r_b r_d, with
+    /// K the pair stiffness block of add_hessian.
+    template <class M>
+    void add_strain_hessian(const grain_view<D, T>& s, M& h) {
+        for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>& r, T sigma, T r2) {
+            const mat<D, T> K = stiffness(r, sigma, r2);
+            for (int a = 0; a < D; ++a)
+                for (int b = 0; b < D; ++b)
+                    for (int c = 0; c < D; ++c)
+                        for (int d = 0; d < D; ++d)
+                            h(a * D + b, c * D + d) += K(a, c) * r[b] * r[d];
+        });
+    }
+
+    /// Adds Xi = d2U/dx dF_ab at F = I (rows dof D k + c, columns a D + b). Per pair
+    /// d(t_a r_b)/dr_c = K_ac r_b + t_a delta_bc enters + on grain j and - on grain i.
+    template <class M>
+    void add_mixed_hessian(const grain_view<D, T>& s, M& xi) {
+        using std::sqrt;
+        for_each_overlap(s, [&](std::size_t, int i, int j, const vec<D, T>& r, T sigma, T r2) {
+            const T d = sqrt(r2);
+            const vec<D, T> t = (-pot_.d1(T(1) - d / sigma) / (sigma * d)) * r;
+            const mat<D, T> K = stiffness(r, sigma, r2);
+            for (int c = 0; c < D; ++c)
+                for (int a = 0; a < D; ++a)
+                    for (int b = 0; b < D; ++b) {
+                        const T v = K(a, c) * r[b] + (b == c ? t[a] : T(0));
+                        xi(D * j + c, a * D + b) += v;
+                        xi(D * i + c, a * D + b) -= v;
+                    }
+        });
+    }
+
   private:
+    /// d2U/dr dr of one pair: U_rr n n^T + (U_r / r)(I - n n^T).
+    mat<D, T> stiffness(const vec<D, T>& r, T sigma, T r2) const {
+        using std::sqrt;
+        const T d = sqrt(r2);
+        const T delta = T(1) - d / sigma;
+        const T ur = -pot_.d1(delta) / sigma;
+        const T urr = pot_.d2(delta) / (sigma * sigma);
+        const vec<D, T> nv = r / d;
+        return (urr - ur / d) * (nv * nv.transpose()) + (ur / d) * mat<D, T>::Identity();
+    }
+
+    /// The loop of for_each_overlap over an up-to-date list: the pairs with image 0 first,
+    /// without the shift add, then the others. (Branch-free variants, which compact the
+    /// overlapping pairs into a buffer first or evaluate every pair, measured slower.)
+    template <class F>
+    void scan(const grain_view<D, T>& s, F&& f) const {
+        const std::size_t n = list_.size(), n0 = list_.direct();
+        const int* li = list_.i.data();
+        const int* lj = list_.j.data();
+        const vec<D, T>* sh = list_.shift.data();
+        auto test = [&](std::size_t k, int a, int b, const vec<D, T>& r) {
+            const T sigma = s.radius[a] + s.radius[b];
+            const T r2 = r.squaredNorm();
+            if (r2 < sigma * sigma)
+                f(k, a, b, r, sigma, r2);
+        };
+        for (std::size_t k = 0; k < n0; ++k)
+            test(k, li[k], lj[k], s.x.col(lj[k]) - s.x.col(li[k]));
+        for (std::size_t k = n0; k < n; ++k)
+            test(k, li[k], lj[k], s.x.col(lj[k]) - s.x.col(li[k]) + sh[k]);
+    }
+
     Potential pot_;
     verlet_list<D, T> list_;
 };

@@ -1,0 +1,179 @@
+/// @file cmd_moduli.cpp  `granvox moduli`: the elastic modulus tensor of a stored packing (linear
+/// response or the paper's finite strains), its spectrum and anisotropy; optionally stored back
+/// into the packing file as <path>/moduli/<method>.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "moduli_common.hpp"
+
+namespace granvox::cli {
+
+namespace {
+
+struct moduli_cli {
+    std::string in, path;
+    int dim = 0; ///< 0: whatever the file holds
+    bool json = false, store = false;
+    moduli_options m;
+};
+
+/// The packing group to use: --path, else "packing"; a sweep file needs --path.
+std::string packing_path(const io::h5_file& f, const moduli_cli& o) {
+    if (!o.path.empty()) {
+        if (!f.is_group(o.path))
+            throw io::input_error(o.in, "no packing group '" + o.path + "'");
+        return o.path;
+    }
+    if (f.is_group("packing"))
+        return "packing";
+    if (f.is_group("sweep")) {
+        const auto names = f.open_group("sweep").member_names();
+        throw io::input_error(o.in, "no group 'packing' but a sweep of " +
+                                        std::to_string(names.size()) +
+                                        " packings: choose one with --path sweep/" +
+                                        (names.empty() ? std::string("00") : names.front()));
+    }
+    throw io::input_error(o.in, "no packing in this file (no group 'packing'; written by "
+                                "granvox jam or granvox sweep?)");
+}
+
+template <int D, class Potential>
+int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
+               const std::string& path) {
+    const Eigen::Index n = rec.radius.size();
+    periodic_scene<D, Potential, double> s(periodic<D, double>(rec.cell), rec.radius);
+    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rec.positions.data(), D * n);
+    const auto r = compute_moduli(s, x, o.m);
+
+    std::string stored;
+    if (o.store) {
+        update_h5_atomically(o.in, [&](io::h5_file& f) {
+            io::h5_group g = f.open_group(path);
+            write_moduli<D>(g, r, o.m);
+        });
+        stored = path + "/" + moduli_group(r.method);
+    }
+    if (o.json) {
+        nlohmann::json j = to_json(r, o.m);
+        j["command"] = "moduli";
+        j["in"] = o.in;
+        j["path"] = path;
+        j["potential"] = rec.potential;
+        j["stored"] = stored.empty() ? nlohmann::json(nullptr) : nlohmann::json(stored);
+        print_json(j);
+    } else {
+        std::printf("# granvox moduli: %s, packing '%s' (%s potential)\n", o.in.c_str(),
+                    path.c_str(), rec.potential.c_str());
+        print_moduli(r, o.m);
+        if (!stored.empty())
+            std::printf("stored: %s:/%s\n", o.in.c_str(), stored.c_str());
+    }
+    return exit_ok;
+}
+
+template <int D>
+int moduli_dim(const moduli_cli& o, const io::packing_record<D, double>& rec,
+               const std::string& path) {
+    if (rec.boundary != "pbc")
+        throw io::input_error(o.in, "packing '" + path + "': boundary '" + rec.boundary +
+                                        "' is not supported (only pbc)");
+    if (rec.potential == "harmonic")
+        return moduli_run<D, harmonic>(o, rec, path);
+    if (rec.potential == "hertzian")
+        return moduli_run<D, hertzian>(o, rec, path);
+    throw io::input_error(o.in, "packing '" + path + "': unknown potential '" + rec.potential +
+                                    "' (expected harmonic or hertzian)");
+}
+
+/// Reads the packing at `path` of dimension D and closes the file.
+template <int D>
+io::packing_record<D, double> read_and_close(io::h5_file& f, const std::string& path) {
+    auto rec = io::read_packing<D, double>(f, path);
+    f.close();
+    return rec;
+}
+
+} // namespace
+
+int run_moduli(std::span<char*> args) {
+    return guarded("moduli", [&] {
+        moduli_cli o;
+        std::string method, scheme, def, conv;
+        po::options_description opts("options");
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
+            "in", po::value(&o.in)->required(), "packing file written by granvox jam or sweep")(
+            "path", po::value(&o.path),
+            "packing group (default 'packing'; a sweep entry is e.g. sweep/03)")(
+            "dim", po::value(&o.dim)->default_value(0),
+            "expected dimension, 2 or 3 (0: take the file's)")(
+            "method", po::value(&method)->default_value("linear"),
+            "linear (linear response) | finite (paper: strain, relax, difference)")(
+            "definition", po::value(&def)->default_value("stress"),
+            "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)")(
+            "step", po::value(&o.m.step)->default_value(1e-9),
+            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
+                                         "finite: forward (paper) | central differences")(
+            "tol", po::value(&o.m.relax.tol)->default_value(1e-14),
+            "finite: max force component of every relaxation")(
+            "minimizer", po::value(&o.m.relax.name)->default_value("fire2"),
+            "finite: fire2 | fire | lbfgs")("dt", po::value(&o.m.relax.dt)->default_value(0.05),
+                                            "finite: FIRE dt0")(
+            "convention", po::value(&conv)->default_value("paper"),
+            "anisotropy convention: paper | engineering")(
+            "hessian-eigenvalues", po::value(&o.m.hessian_eigenvalues)->default_value(4),
+            "number of smallest Hessian eigenvalues to report")(
+            "out", po::bool_switch(&o.store),
+            "store the result into the input file as <path>/moduli/<method>");
+        po::positional_options_description pos;
+        po::variables_map vm;
+        if (!parse_options(args, opts, pos, vm,
+                           "granvox moduli --in FILE.h5 [--path GROUP] [--method linear|finite] "
+                           "[--step G] [--scheme forward|central] [--definition energy|stress] "
+                           "[--tol F] [--json] [--out]"))
+            return exit_ok;
+        o.json = vm.count("json") > 0;
+        o.m.method = parse_moduli_method(method);
+        o.m.def = parse_definition_option(def);
+        o.m.scheme = parse_scheme(scheme);
+        o.m.conv = parse_convention(conv);
+        if (!(o.m.step > 0) || !std::isfinite(o.m.step)) {
+            char text[64];
+            std::snprintf(text, sizeof text, "--step must be a positive strain, got %g", o.m.step);
+            throw usage_error(text);
+        }
+        if (!(o.m.relax.tol > 0) || !std::isfinite(o.m.relax.tol))
+            throw usage_error("--tol must be positive");
+        if (o.m.relax.name != "fire2" && o.m.relax.name != "fire" && o.m.relax.name != "lbfgs")
+            throw usage_error("--minimizer must be fire2, fire or lbfgs");
+        if (o.m.hessian_eigenvalues < 0)
+            throw usage_error("--hessian-eigenvalues must be >= 0");
+        if (o.dim != 0 && o.dim != 2 && o.dim != 3)
+            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+
+        // Read everything, then close the file before a possible --out rewrites it.
+        io::h5_file f(o.in, io::file_mode::read_only);
+        const std::string path = packing_path(f, o);
+        std::int64_t dim = 0;
+        {
+            const io::h5_group g = f.open_group(path);
+            if (!g.is_dataset("positions"))
+                throw io::input_error(o.in, "group '" + path +
+                                                "' is not a packing (no dataset 'positions')");
+            dim = g.attribute_int64("dimension");
+        }
+        if (dim != 2 && dim != 3)
+            throw io::input_error(o.in, "packing '" + path + "' has dimension " +
+                                            std::to_string(dim) + " (expected 2 or 3)");
+        if (o.dim != 0 && dim != o.dim)
+            throw io::input_error(o.in, "packing '" + path + "' has dimension " +
+                                            std::to_string(dim) + ", but --dim " +
+                                            std::to_string(o.dim) + " was asked for");
+        if (dim == 2)
+            return moduli_dim<2>(o, read_and_close<2>(f, path), path);
+        return moduli_dim<3>(o, read_and_close<3>(f, path), path);
+    });
+}
+
+} // namespace granvox::cli

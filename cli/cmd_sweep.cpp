@@ -1,0 +1,218 @@
+/// @file cmd_sweep.cpp  `granvox sweep`: jam a packing at --pmin, compress it with the cell fixed
+/// through K log-spaced pressures up to --pmax, and store every packing with its modulus tensor
+/// (both definitions by linear response; by finite strains too when asked) in one HDF5 file.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "jam_common.hpp"
+#include "moduli_common.hpp"
+
+namespace granvox::cli {
+
+namespace {
+
+struct sweep_options : jam_setup {
+    int pressures = 30;
+    double pmax = 1e-2;
+    std::string out;
+    bool json = false, finite = false;
+    moduli_options mod;
+};
+
+template <int D>
+struct sweep_entry {
+    io::packing_record<D, double> record;
+    packing_report report;
+    double target = 0;
+    moduli_outcome<D> linear;
+    std::optional<moduli_outcome<D>> finite;
+
+    /// What the one-line summary shows: finite when asked, else linear.
+    const moduli_outcome<D>& shown() const { return finite ? *finite : linear; }
+};
+
+template <int D, class Potential>
+int sweep_run(const sweep_options& o) {
+    std::vector<sweep_entry<D>> entries;
+    moduli_options lin = o.mod, fin = o.mod;
+    lin.method = moduli_method::linear;
+    fin.method = moduli_method::finite;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!o.json)
+        std::printf("# granvox sweep: %dD N %d seed %llu, %d pressures %.3e ... %.3e (cell fixed), "
+                    "%s protocol, %s potential\n# moduli: %s%s; definition %s; %s convention; "
+                    "pN^2 with N = %d\n# %3s %13s %13s %8s %8s %11s %12s %12s %12s %13s%s\n",
+                    D, o.n, static_cast<unsigned long long>(o.seed), o.pressures, o.pressure,
+                    o.pmax, o.protocol.c_str(), o.potential.c_str(),
+                    o.finite ? "finite strain (shown) and linear response" : "linear response",
+                    o.finite ? "" : " (energy and stress definitions stored)",
+                    std::string(to_string(o.mod.def)).c_str(),
+                    std::string(to_string(o.mod.conv)).c_str(), o.n, "k", "p", "phi", "contacts",
+                    "rattlers", "pN^2", "G_DC", "A_G", "A_C", "min_eig(C)",
+                    o.finite ? "  finite_vs_linear" : "");
+    jam_and_sweep<D, Potential>(
+        o, o.pressures, o.pmax,
+        [&](auto& s, const Eigen::VectorXd& x, io::packing_record<D, double> rec,
+            const packing_report& rep) {
+            sweep_entry<D> e;
+            e.target = rec.protocol.at("target_pressure");
+            e.record = std::move(rec);
+            e.report = rep;
+            e.linear = compute_moduli(s, x, lin);
+            if (o.finite)
+                e.finite = compute_moduli(s, x, fin);
+            if (!o.json) {
+                const auto& r = e.shown();
+                std::printf("  %3zu %13.6e %13.10f %8ld %8ld %11.4e %12.6e %12.6e %12.6e %13.6e",
+                            entries.size(), rep.pressure, rep.phi, rep.contacts, rep.rattlers,
+                            rep.pressure * double(o.n) * double(o.n), r.analysis.a.G_DC,
+                            r.analysis.a.A_G, r.analysis.a.A_C, r.eigenvalues()[0]);
+                if (e.finite)
+                    std::printf("  %.3e", e.finite->finite_vs_linear);
+                for (const auto& f : r.flags)
+                    std::printf("  [%s]", f.c_str());
+                std::printf("\n");
+                std::fflush(stdout);
+            }
+            entries.push_back(std::move(e));
+        });
+
+    write_h5_atomically(o.out, "sweep", [&](io::h5_file& f) {
+        f.set_attribute("dimension", std::int64_t(D));
+        f.set_attribute("n_grains", std::int64_t(o.n));
+        f.set_attribute("n_pressures", std::int64_t(o.pressures));
+        f.set_attribute("pmin", o.pressure);
+        f.set_attribute("pmax", o.pmax);
+        f.set_attribute("seed", std::int64_t(o.seed));
+        f.set_attribute("protocol", o.protocol);
+        f.set_attribute("potential", o.potential);
+        f.set_attribute("definition", to_string(o.mod.def));
+        f.set_attribute("convention", to_string(o.mod.conv));
+        f.set_attribute("methods", o.finite ? "linear finite" : "linear");
+        for (std::size_t k = 0; k < entries.size(); ++k) {
+            const std::string name = sweep_group(k);
+            io::write_packing(f, name, entries[k].record);
+            io::h5_group g = f.open_group(name);
+            write_moduli<D>(g, entries[k].linear, lin);
+            if (entries[k].finite)
+                write_moduli<D>(g, *entries[k].finite, fin);
+        }
+    });
+
+    if (o.json) {
+        nlohmann::json list = nlohmann::json::array();
+        for (std::size_t k = 0; k < entries.size(); ++k) {
+            const auto& e = entries[k];
+            const auto& r = e.shown();
+            nlohmann::json j = to_json(e.report);
+            j["k"] = k;
+            j["group"] = sweep_group(k);
+            j["target_pressure"] = e.target;
+            j["pN2"] = e.report.pressure * double(o.n) * double(o.n);
+            j["G_DC"] = number(r.analysis.a.G_DC);
+            j["A_G"] = number(r.analysis.a.A_G);
+            j["A_C"] = number(r.analysis.a.A_C);
+            j["A_U"] = number(r.analysis.vr.A_U);
+            j["min_eigenvalue"] = number(r.eigenvalues()[0]);
+            j["ok"] = r.ok;
+            j["flags"] = r.flags;
+            j["linear"] = to_json(e.linear, lin);
+            if (e.finite)
+                j["finite"] = to_json(*e.finite, fin);
+            list.push_back(j);
+        }
+        print_json({{"command", "sweep"},
+                    {"dimension", D},
+                    {"N", o.n},
+                    {"seed", o.seed},
+                    {"protocol", o.protocol},
+                    {"potential", o.potential},
+                    {"method", o.finite ? "finite" : "linear"},
+                    {"definition", to_string(o.mod.def)},
+                    {"convention", to_string(o.mod.conv)},
+                    {"pmin", o.pressure},
+                    {"pmax", o.pmax},
+                    {"out", o.out},
+                    {"seconds", seconds_since(t0)},
+                    {"sweep", list}});
+    } else {
+        std::printf("# %zu packings with moduli written to %s in %.3f s\n", entries.size(),
+                    o.out.c_str(), seconds_since(t0));
+    }
+    return exit_ok;
+}
+
+} // namespace
+
+int run_sweep(std::span<char*> args) {
+    return guarded("sweep", [&] {
+        sweep_options o;
+        std::string method, scheme, def, conv;
+        o.pressure = 1e-7;
+        po::options_description opts("options");
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
+            "dim", po::value(&o.dim)->default_value(3), "dimension, 2 or 3")(
+            "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
+            "seed", po::value(&o.seed)->default_value(1),
+            "random seed of the placement")("pressures", po::value(&o.pressures)->default_value(30),
+                                            "K log-spaced pressures from --pmin to --pmax")(
+            "pmin", po::value(&o.pressure)->default_value(1e-7),
+            "first pressure (the packing is jammed there)")(
+            "pmax", po::value(&o.pmax)->default_value(1e-2),
+            "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
+                             "jamming protocol: paper | fast")(
+            "potential", po::value(&o.potential)->default_value("harmonic"),
+            "harmonic | hertzian")("tol", po::value(&o.m.tol)->default_value(1e-14),
+                                   "max force component of every minimisation")(
+            "method", po::value(&method)->default_value("linear"),
+            "linear (linear response only) | finite (also the paper's finite strains)")(
+            "definition", po::value(&def)->default_value("stress"),
+            "definition shown: stress (the paper's) | energy (both are stored)")(
+            "step", po::value(&o.mod.step)->default_value(1e-9),
+            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
+                                         "finite: forward (paper) | central")(
+            "convention", po::value(&conv)->default_value("paper"),
+            "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
+                                                          "output HDF5 file");
+        po::positional_options_description pos;
+        po::variables_map vm;
+        if (!parse_options(args, opts, pos, vm,
+                           "granvox sweep --dim D --n N --seed S --out FILE.h5 [--pressures K] "
+                           "[--pmin P] [--pmax P] [--protocol paper|fast] [--method "
+                           "linear|finite] [--json]"))
+            return exit_ok;
+        o.json = vm.count("json") > 0;
+        o.finite = parse_moduli_method(method) == moduli_method::finite;
+        o.mod.def = parse_definition_option(def);
+        o.mod.scheme = parse_scheme(scheme);
+        o.mod.conv = parse_convention(conv);
+        if (o.dim != 2 && o.dim != 3)
+            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+        if (o.n < 2 || o.n % 2)
+            throw usage_error("--n must be an even number >= 2 (bidisperse), got " +
+                              std::to_string(o.n));
+        if (o.pressures < 1)
+            throw usage_error("--pressures must be >= 1");
+        if (!(o.pressure > 0) || !std::isfinite(o.pressure))
+            throw usage_error("--pmin must be a positive pressure");
+        if (o.pressures > 1 && (!(o.pmax > o.pressure) || !std::isfinite(o.pmax)))
+            throw usage_error("--pmax must be above --pmin");
+        if (!(o.mod.step > 0) || !std::isfinite(o.mod.step))
+            throw usage_error("--step must be a positive strain");
+        if (!(o.m.tol > 0))
+            throw usage_error("--tol must be positive");
+        o.mod.relax = o.m; // finite-strain relaxations use the jamming minimiser settings
+        parse_jamming_protocol(o.protocol);
+        if (o.potential == "harmonic")
+            return o.dim == 2 ? sweep_run<2, harmonic>(o) : sweep_run<3, harmonic>(o);
+        if (o.potential == "hertzian")
+            return o.dim == 2 ? sweep_run<2, hertzian>(o) : sweep_run<3, hertzian>(o);
+        throw usage_error("--potential must be harmonic or hertzian");
+    });
+}
+
+} // namespace granvox::cli

@@ -1,0 +1,117 @@
+/// @file jam_common.hpp  What `granvox jam` and `granvox sweep` share: jamming a bidisperse
+/// packing, continuing it through log-spaced pressures with the cell fixed, and the packing record
+/// that io::write_packing stores.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "granvox/io/packing.hpp"
+#include "granvox/packing/jamming.hpp"
+#include "packing_common.hpp"
+
+namespace granvox::cli {
+
+/// How a packing is made: the options common to jam and sweep.
+struct jam_setup {
+    int dim = 3, n = 0;
+    double pressure = 0; ///< first (jamming) target pressure
+    std::uint64_t seed = 1;
+    std::string protocol = "paper", potential = "harmonic";
+    minimizer_choice m;
+};
+
+/// The record of the relaxed state (s, x) reached with jamming parameters prm at target p_target.
+template <int D, class Potential>
+io::packing_record<D, double>
+record_of(periodic_scene<D, Potential, double>& s, const Eigen::VectorXd& x, const jam_setup& o,
+          const jamming_params<double>& prm, const packing_report& r, double p_target) {
+    io::packing_record<D, double> rec;
+    rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, o.n);
+    rec.radius = s.radius();
+    rec.cell = s.box().cell();
+    rec.potential = std::string(Potential::name());
+    rec.seed = o.seed;
+    rec.protocol_name = std::string(to_string(prm.protocol));
+    rec.protocol = {{"target_pressure", p_target},
+                    {"pressure_tolerance", prm.tolerance},
+                    {"growth", prm.growth},
+                    {"force_tolerance", o.m.tol},
+                    {"dt0", o.m.dt},
+                    {"phi_start", prm.protocol == jamming_protocol::paper
+                                      ? prm.phi_start
+                                      : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d)}};
+    rec.results = {{"phi", r.phi},
+                   {"pressure", r.pressure},
+                   {"energy", r.energy},
+                   {"max_force", r.max_force},
+                   {"contacts", double(r.contacts)},
+                   {"rattlers", double(r.rattlers)},
+                   {"isostatic_contacts", double(r.isostatic)},
+                   {"iterations", double(r.iterations)}};
+    return rec;
+}
+
+/// Target pressure k of a sweep of `count` log-spaced pressures from p0 to p_max (k = 0: p0).
+inline double sweep_pressure(double p0, double p_max, int k, int count) {
+    return count <= 1 ? p0 : p0 * std::pow(p_max / p0, double(k) / double(count - 1));
+}
+
+/// Group name of sweep entry k: "sweep/00", "sweep/01", ...
+inline std::string sweep_group(std::size_t k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "sweep/%02zu", k);
+    return name;
+}
+
+/// Jams a packing to o.pressure with protocol o.protocol, then (count >= 2) compresses it with the
+/// cell fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
+/// count - 1, each reached with the fast iteration. Calls visit(scene, x, record, report) on every
+/// relaxed state, in order; returns the jamming result of the first state. Throws
+/// std::runtime_error when a jamming or sweep step fails.
+template <int D, class Potential, class Visit>
+jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max, Visit&& visit) {
+    jamming_params<double> prm;
+    prm.protocol = parse_jamming_protocol(o.protocol);
+    prm.target_pressure = o.pressure;
+    const auto radius = bidisperse_radii<double>(o.n);
+    const double phi0 = prm.protocol == jamming_protocol::paper
+                            ? prm.phi_start
+                            : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
+    const auto box = cube_for_fraction<D, double>(radius, phi0);
+    Eigen::VectorXd x = random_positions<D, double>(box, o.n, o.seed);
+    periodic_scene<D, Potential, double> s(box, radius);
+    auto minimizer = [&](auto& scene, Eigen::VectorXd& xx) {
+        return run_minimizer(scene, xx, o.m);
+    };
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto jr = jam(s, x, prm, minimizer);
+    if (!jr.converged)
+        throw std::runtime_error("jamming failed: " + jr.diagnosis);
+    const packing_report rep =
+        report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
+    visit(s, x, record_of(s, x, o, prm, rep, o.pressure), rep);
+
+    // Pressure sweep with the cell fixed: log-spaced targets from the jamming pressure upward.
+    for (int k = 1; k < count; ++k) {
+        jamming_params<double> sp = prm;
+        sp.protocol =
+            jamming_protocol::fast; // from a jammed state the secant converges in a few steps
+        sp.target_pressure = sweep_pressure(o.pressure, p_max, k, count);
+        const auto t1 = std::chrono::steady_clock::now();
+        const auto r = jam(s, x, sp, minimizer);
+        if (!r.converged)
+            throw std::runtime_error("sweep step " + std::to_string(k) + " failed: " + r.diagnosis);
+        const packing_report rk =
+            report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
+        visit(s, x, record_of(s, x, o, sp, rk, sp.target_pressure), rk);
+    }
+    return jr;
+}
+
+} // namespace granvox::cli

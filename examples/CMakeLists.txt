@@ -1,0 +1,4 @@
+# Example programs: physics computations on the library API (documented in docs/).
+add_executable(pbc_ensemble pbc_ensemble.cpp)
+target_link_libraries(pbc_ensemble PRIVATE granvox::granvox)
+granvox_target_setup(pbc_ensemble)

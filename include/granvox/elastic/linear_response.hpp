@@ -1,0 +1,290 @@
+/// @file linear_response.hpp  The elastic modulus tensor by linear response,
+///   G2 = d2U/dF dF - Xi^T H^+ Xi,   C from G2 and G1 = dU/dF (elastic/moduli.hpp),
+/// with a sparse LDL^T factorisation of the Hessian H over the free degrees of freedom.
+///
+/// Null space, handled exactly rather than by a tether:
+/// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
+///   coordinates are not relaxed (their contacts carry no force in a relaxed packing);
+/// - a translation-invariant scene (PBC) has the D uniform translations of the active grains in
+///   the null space of H, and every column of Xi is orthogonal to them (Newton's third law). The
+///   columns are projected onto the complement, one active grain is pinned (its D rows and columns
+///   dropped, which removes exactly the translations), and the solution is projected back onto
+///   the complement: that is H^+ Xi to round-off, independent of which grain is pinned.
+/// Any further zero or negative pivot of the factorisation (an unstable or floppy state) is
+/// counted and reported; the result is then flagged, never silently used.
+/// The smallest non-trivial eigenvalues of H come from Lanczos on H^+ (Spectra), with the same
+/// factorisation; below 200 free coordinates from a dense eigensolver.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <Spectra/SymEigsSolver.h>
+
+#include "granvox/elastic/moduli.hpp"
+#include "granvox/packing/contacts.hpp"
+
+namespace granvox::elastic {
+
+/// Options of linear_response().
+template <class T>
+struct linear_response_params {
+    bool remove_rattlers = true;
+    /// Number of smallest non-trivial Hessian eigenvalues to report (0: none).
+    int hessian_eigenvalues = 4;
+    /// A pivot d of LDL^T is counted as zero when |d| <= pivot_tol max|d|.
+    T pivot_tol = T(64) * std::numeric_limits<T>::epsilon();
+};
+
+/// What linear_response() returns.
+template <int D, class T>
+struct linear_response_result {
+    voigt_matrix<D, T> C_energy;                  ///< C^E (symmetric)
+    voigt_matrix<D, T> C_stress;                  ///< C^S (row = strain, column = stress)
+    mat<D, T> stress;                             ///< virial Sigma (compression positive)
+    mat<D, T> G1;                                 ///< dU/dF at F = I
+    strain_matrix<D, T> G2_affine, G2_relaxation; ///< d2U/dF dF and Xi^T H^+ Xi
+    std::vector<T> hessian_eigenvalues; ///< smallest non-trivial eigenvalues of H, ascending
+    long rattlers = 0;
+    long contacts = 0;         ///< contacts between non-rattlers
+    long free_dof = 0;         ///< coordinates relaxed (after removing rattlers and pins)
+    long zero_pivots = 0;      ///< further (unexpected) zero modes
+    long negative_pivots = 0;  ///< H not positive semidefinite on the free coordinates
+    double seconds_factor = 0; ///< analyse + factorise
+    double seconds_total = 0;
+    bool ok = true; ///< false when H had further zero or negative pivots
+    std::string diagnosis;
+
+    /// The tensor of definition d.
+    const voigt_matrix<D, T>& C(definition d) const {
+        return d == definition::energy ? C_energy : C_stress;
+    }
+};
+
+namespace detail {
+
+/// y = H^+ x on the complement of the translations of the active coordinates: project, solve
+/// with the pinned factorisation, embed, project. Indices: active coordinate -> reduced (-1 pin).
+template <int D, class T>
+struct pseudo_inverse_op {
+    using Scalar = T;
+    using vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<T>, Eigen::Lower, Eigen::AMDOrdering<int>>*
+        ldlt;
+    const std::vector<int>* reduced; ///< active coordinate -> reduced index, -1 if pinned
+    Eigen::Index n_active;
+    Eigen::Index n_reduced;
+    bool translations;
+
+    Eigen::Index rows() const { return n_active; }
+    Eigen::Index cols() const { return n_active; }
+
+    void project(vector& v) const {
+        if (!translations)
+            return;
+        for (int a = 0; a < D; ++a) {
+            T mean = 0;
+            for (Eigen::Index k = a; k < n_active; k += D)
+                mean += v[k];
+            mean /= T(n_active / D);
+            for (Eigen::Index k = a; k < n_active; k += D)
+                v[k] -= mean;
+        }
+    }
+
+    void apply(vector& v) const {
+        project(v);
+        vector b(n_reduced);
+        for (Eigen::Index k = 0; k < n_active; ++k)
+            if ((*reduced)[std::size_t(k)] >= 0)
+                b[(*reduced)[std::size_t(k)]] = v[k];
+        const vector u = ldlt->solve(b);
+        for (Eigen::Index k = 0; k < n_active; ++k) {
+            const int r = (*reduced)[std::size_t(k)];
+            v[k] = r >= 0 ? u[r] : T(0);
+        }
+        project(v);
+    }
+
+    void perform_op(const T* x_in, T* y_out) const {
+        vector v = Eigen::Map<const vector>(x_in, n_active);
+        apply(v);
+        Eigen::Map<vector>(y_out, n_active) = v;
+    }
+};
+
+/// The k smallest eigenvalues of H over the active coordinates, translations excluded.
+template <int D, class T>
+std::vector<T>
+smallest_eigenvalues(const pseudo_inverse_op<D, T>& op, const Eigen::SparseMatrix<T>& H,
+                     const std::vector<Eigen::Index>& dof_of, int k, bool translations) {
+    using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    const auto n = Eigen::Index(dof_of.size());
+    const Eigen::Index nontrivial = n - (translations ? D : 0);
+    k = int(std::min<Eigen::Index>(k, nontrivial));
+    std::vector<T> out;
+    if (k <= 0)
+        return out;
+    if (n < 200 || k + 2 >= nontrivial) {
+        // Dense: H_active + c T T^T moves the translations T (orthonormal) above the spectrum.
+        const dense hf = dense(H);
+        dense ha(n, n);
+        for (Eigen::Index i = 0; i < n; ++i)
+            for (Eigen::Index j = 0; j < n; ++j)
+                ha(i, j) = hf(dof_of[std::size_t(i)], dof_of[std::size_t(j)]);
+        if (translations) {
+            const T c = T(2) * (ha.cwiseAbs().rowwise().sum().maxCoeff() + T(1));
+            const T w = c / T(n / D);
+            for (Eigen::Index i = 0; i < n; ++i)
+                for (Eigen::Index j = i % D; j < n; j += D)
+                    ha(i, j) += w;
+        }
+        Eigen::SelfAdjointEigenSolver<dense> es(ha, Eigen::EigenvaluesOnly);
+        for (int i = 0; i < k; ++i)
+            out.push_back(es.eigenvalues()[i]);
+        return out;
+    }
+    // Lanczos on H^+ (largest eigenvalues 1 / lambda_min) with the factorisation at hand.
+    const Eigen::Index ncv = std::min<Eigen::Index>(nontrivial, std::max(2 * k + 1, 24));
+    pseudo_inverse_op<D, T> opm = op; // Spectra takes the operator by non-const reference
+    Spectra::SymEigsSolver<pseudo_inverse_op<D, T>> eigs(opm, k, ncv);
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestAlge, 1000, T(1e-10));
+    if (eigs.info() != Spectra::CompInfo::Successful)
+        return out;
+    const auto mu = eigs.eigenvalues();
+    for (Eigen::Index i = 0; i < mu.size(); ++i)
+        out.push_back(T(1) / mu[i]);
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+} // namespace detail
+
+/// The modulus tensors C^E and C^S of scene s in the relaxed state x (linear response).
+template <class Scene>
+linear_response_result<Scene::dim, typename Scene::scalar>
+linear_response(Scene& s, const typename Scene::dof_vector& x,
+                const linear_response_params<typename Scene::scalar>& prm = {}) {
+    constexpr int D = Scene::dim;
+    using T = typename Scene::scalar;
+    using vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    const auto t0 = std::chrono::steady_clock::now();
+    linear_response_result<D, T> out;
+    const T V = s.volume();
+
+    out.stress = s.stress(x);
+    out.G1 = s.strain_gradient(x);
+    out.G2_affine = s.strain_hessian(x);
+    const auto xi = s.mixed_hessian(x);
+    const Eigen::SparseMatrix<T> H = s.hessian(x);
+
+    // Free coordinates: non-rattler grains (then boundary vertices, none in PBC).
+    const int n = int(s.size());
+    const auto net = analyse_contacts<D, T>(s.contacts(x), n);
+    out.rattlers = prm.remove_rattlers ? net.n_rattlers : 0;
+    out.contacts = net.n_contacts;
+    std::vector<int> active_of(std::size_t(s.dof()), -1); // dof -> active index
+    std::vector<Eigen::Index> dof_of;                     // active index -> dof
+    for (int k = 0; k < n; ++k)
+        if (!prm.remove_rattlers || !net.rattler[std::size_t(k)])
+            for (int a = 0; a < D; ++a) {
+                active_of[std::size_t(D * k + a)] = int(dof_of.size());
+                dof_of.push_back(D * k + a);
+            }
+    for (Eigen::Index k = s.grain_dof(); k < s.dof(); ++k) {
+        active_of[std::size_t(k)] = int(dof_of.size());
+        dof_of.push_back(k);
+    }
+    const auto n_active = Eigen::Index(dof_of.size());
+    constexpr bool translations = Scene::boundary_type::translation_invariant;
+
+    out.G2_relaxation.setZero();
+    if (n_active > (translations ? D : 0)) {
+        // Pin the first active grain when translations are zero modes.
+        std::vector<int> reduced(std::size_t(n_active), -1);
+        Eigen::Index n_reduced = 0;
+        for (Eigen::Index k = 0; k < n_active; ++k)
+            if (!(translations && k < D))
+                reduced[std::size_t(k)] = int(n_reduced++);
+        std::vector<Eigen::Triplet<T>> trip;
+        trip.reserve(std::size_t(H.nonZeros()));
+        for (int col = 0; col < H.outerSize(); ++col)
+            for (typename Eigen::SparseMatrix<T>::InnerIterator it(H, col); it; ++it) {
+                const int ra = active_of[std::size_t(it.row())], ca = active_of[std::size_t(col)];
+                if (ra < 0 || ca < 0)
+                    continue;
+                const int rr = reduced[std::size_t(ra)], cr = reduced[std::size_t(ca)];
+                if (rr >= 0 && cr >= 0 && rr >= cr)
+                    trip.emplace_back(rr, cr, it.value());
+            }
+        Eigen::SparseMatrix<T> Hr(n_reduced, n_reduced);
+        Hr.setFromTriplets(trip.begin(), trip.end());
+
+        const auto tf = std::chrono::steady_clock::now();
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<T>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
+        ldlt.compute(Hr);
+        out.seconds_factor =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
+        out.free_dof = long(n_reduced);
+        if (ldlt.info() != Eigen::Success) { // Eigen stops at an exactly zero pivot
+            out.ok = false;
+            out.zero_pivots = 1;
+            out.diagnosis = "Hessian over the free coordinates is singular (an exactly zero "
+                            "pivot beyond the removed rattlers and translations)";
+        } else {
+            const vector piv = ldlt.vectorD();
+            using std::abs;
+            const T big = piv.cwiseAbs().maxCoeff();
+            for (Eigen::Index k = 0; k < piv.size(); ++k) {
+                if (abs(piv[k]) <= prm.pivot_tol * big)
+                    ++out.zero_pivots;
+                else if (piv[k] < T(0))
+                    ++out.negative_pivots;
+            }
+            if (out.zero_pivots || out.negative_pivots) {
+                out.ok = false;
+                out.diagnosis = "Hessian over the free coordinates has " +
+                                std::to_string(out.zero_pivots) + " zero and " +
+                                std::to_string(out.negative_pivots) +
+                                " negative pivots beyond the removed rattlers and translations";
+            }
+            detail::pseudo_inverse_op<D, T> op{&ldlt, &reduced, n_active, n_reduced, translations};
+            Eigen::Matrix<T, Eigen::Dynamic, D * D> xa(n_active, D * D), u(n_active, D * D);
+            for (Eigen::Index k = 0; k < n_active; ++k)
+                xa.row(k) = xi.row(dof_of[std::size_t(k)]);
+            for (int c = 0; c < D * D; ++c) {
+                vector v = xa.col(c);
+                op.apply(v);
+                u.col(c) = v;
+            }
+            for (int c = 0; c < D * D; ++c) { // Xi^T P H^+ P Xi
+                vector v = xa.col(c);
+                op.project(v);
+                xa.col(c) = v;
+            }
+            out.G2_relaxation = xa.transpose() * u;
+            out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
+
+            if (prm.hessian_eigenvalues > 0)
+                out.hessian_eigenvalues = detail::smallest_eigenvalues<D, T>(
+                    op, H, dof_of, prm.hessian_eigenvalues, translations);
+        }
+    }
+
+    const strain_matrix<D, T> g2 = out.G2_affine - out.G2_relaxation;
+    out.C_energy = energy_moduli<D, T>(g2, V);
+    out.C_stress = stress_moduli<D, T>(g2, out.G1, V);
+    out.seconds_total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+} // namespace granvox::elastic
