@@ -1,5 +1,6 @@
 /// @file forces.bench.cpp  Cost of one energy + gradient evaluation of the periodic pair term
-/// (the hot loop of every minimisation), with and without a list rebuild.
+/// (the hot loop of every minimisation), of a list build and of the rebuild test that runs
+/// before every evaluation.
 ///
 /// usage: bench_forces [N=1024] [phi3=0.655] [phi2=0.86]
 #include <chrono>
@@ -32,11 +33,18 @@ void run(int n, double phi) {
         list.build(xm, s.box(), s.radius());
     const double t_build =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 200;
+    t0 = std::chrono::steady_clock::now();
+    long stale = 0;
+    for (int k = 0; k < reps; ++k)
+        stale += list.needs_rebuild(xm, s.box(), s.radius());
+    const double t_check =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
     std::printf(
-        "D=%d N=%d phi=%.3f: energy+gradient %.2f us, list build %.1f us (%zu listed pairs, "
-        "%zu contacts, cells %d) (sink %g)\n",
-        D, n, phi, 1e6 * t_eval, 1e6 * t_build, list.i.size(), s.contacts(x).size(),
-        int(list.used_cells()), sink);
+        "D=%d N=%d phi=%.3f: energy+gradient %.2f us, list build %.1f us, needs_rebuild %.2f us "
+        "(%zu listed pairs, %zu with an image, %zu contacts, cells %d) (sink %g)\n",
+        D, n, phi, 1e6 * t_eval, 1e6 * t_build, 1e6 * t_check, list.size(),
+        list.size() - list.direct(), s.contacts(x).size(), int(list.used_cells()),
+        sink + double(stale));
 }
 
 } // namespace

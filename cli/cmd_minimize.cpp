@@ -18,8 +18,14 @@ int minimize_config(const std::vector<io::number_line>& lines, const std::string
     Eigen::VectorXd x(D * n), r(n);
     for (int k = 0; k < n; ++k) {
         const auto& v = lines[std::size_t(k)].values;
-        for (int a = 0; a < D; ++a)
-            x[D * k + a] = v[std::size_t(a)];
+        // The periodic image in [-L/2, L/2): the same configuration, but with |x| <= L/2 the
+        // spacing of doubles near the largest coordinate is half that near L, so forces resolve
+        // to 1e-14 also in large boxes (2D N = 4096 has L = 74, where the spacing near 74 is
+        // 1.4e-14). For a start in [0, L) the shift x - L is exact (Sterbenz).
+        for (int a = 0; a < D; ++a) {
+            const double c = v[std::size_t(a)];
+            x[D * k + a] = c - L * std::floor(c / L + 0.5);
+        }
         r[k] = v[D];
         if (!(r[k] > 0))
             throw io::input_error(name, lines[std::size_t(k)].line, "radius must be positive");
@@ -63,7 +69,8 @@ int run_minimize(std::span<char*> args) {
         minimizer_choice m;
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "init", po::value(&init)->required(),
-            "configuration: one grain a line, x y [z] radius; # comments")(
+            "configuration: one grain a line, x y [z] radius; # comments (positions are "
+            "minimised as their periodic images in [-L/2, L/2))")(
             "box", po::value(&L)->required(), "side L of the square/cubic periodic box")(
             "dim", po::value(&dim)->default_value(0), "dimension (default: from the columns)")(
             "tol", po::value(&m.tol)->default_value(1e-14), "max force component to reach")(

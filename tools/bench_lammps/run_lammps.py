@@ -101,12 +101,15 @@ def write_inputs(work, dim, box, pos, radii, a):
     smallest radius; one table per type pair)."""
     kinds = sorted(set(radii.tolist()))
     types = np.array([kinds.index(r) + 1 for r in radii])
-    zlo, zhi = (-0.5, 0.5) if dim == 2 else (0.0, box)
+    lo, hi = (-0.5 * box, 0.5 * box) if a.centred else (0.0, box)
+    if a.centred:   # the periodic images in [-L/2, L/2), as `granvox minimize` uses them
+        pos = pos - box * np.floor(pos / box + 0.5)
+    zlo, zhi = (-0.5, 0.5) if dim == 2 else (lo, hi)
     with open(os.path.join(work, "data.lmp"), "w") as fh:
         fh.write("granvox bench (tools/bench_lammps/run_lammps.py)\n\n")
         fh.write("%d atoms\n%d atom types\n\n" % (len(radii), len(kinds)))
-        fh.write("0 %r xlo xhi\n0 %r ylo yhi\n%r %r zlo zhi\n\n"
-                 % (box, box, zlo, zhi))
+        fh.write("%r %r xlo xhi\n%r %r ylo yhi\n%r %r zlo zhi\n\n"
+                 % (lo, hi, lo, hi, zlo, zhi))
         fh.write("Masses\n\n")
         fh.writelines("%d 1.0\n" % (t + 1) for t in range(len(kinds)))
         fh.write("\nAtoms # atomic\n\n")
@@ -221,6 +224,9 @@ def main():
                     help="tables start at rmin_frac*s_ij (must stay below "
                          "every pair's r/s_ij)")
     ap.add_argument("--skin", type=float, default=0.3)
+    ap.add_argument("--centred", action="store_true",
+                    help="box [-L/2, L/2) and the grains' images in it (default [0, L)): "
+                         "halves the largest |x|, hence the spacing of doubles there")
     ap.add_argument("--lmp", default=shutil.which("lmp") or shutil.which("lmp_serial"))
     ap.add_argument("--keep", metavar="DIR", help="keep inputs/log in DIR")
     ap.add_argument("--no-check", action="store_true",
@@ -237,7 +243,7 @@ def main():
            "seed": int(head["seed"]) if "seed" in head else None,
            "tol": a.tol, "norm": a.norm, "dt": a.dt, "tmax": a.tmax,
            "dmax": a.dmax,
-           "ntable": a.ntable, "rmin_frac": a.rmin_frac}
+           "ntable": a.ntable, "rmin_frac": a.rmin_frac, "centred": a.centred}
     if not a.no_check:
         res["min_r_over_sigma_initial"] = exact_state(pos, radii, box)[4]
         if res["min_r_over_sigma_initial"] <= a.rmin_frac:

@@ -2,6 +2,7 @@
 /// gradient, sparse Hessian and virial, over a Verlet list of periodic images.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -44,27 +45,21 @@ class pair_term {
     /// Rebuilds the pair list if the configuration left its range of validity.
     void update(const grain_view<D, T>& s) { list_.update(s.x, s.box, s.radius); }
 
-    /// Calls f(k, i, j, r, sigma) for every listed pair that overlaps (|r| < sigma_ij).
+    /// Calls f(k, i, j, r, sigma, r2) for every listed pair that overlaps (|r| < sigma_ij), in
+    /// list order; k indexes the list (list().image[k] is the pair's image).
     template <class F>
     void for_each_overlap(const grain_view<D, T>& s, F&& f) {
         update(s);
-        const std::size_t n = list_.i.size();
-        for (std::size_t k = 0; k < n; ++k) {
-            const int a = list_.i[k], b = list_.j[k];
-            const vec<D, T> r = s.x.col(b) - s.x.col(a) + list_.shift[k];
-            const T sigma = s.radius[a] + s.radius[b];
-            const T r2 = r.squaredNorm();
-            if (r2 < sigma * sigma)
-                f(k, a, b, r, sigma, r2);
-        }
+        scan(s, f);
     }
 
     /// U, and adds dU/dx to g (D x N).
     template <class Grad>
     T energy_gradient(const grain_view<D, T>& s, Grad& g) {
         using std::sqrt;
+        update(s);
         T u = 0;
-        for_each_overlap(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
+        scan(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
             const T delta = T(1) - d / sigma;
             u += pot_.value(delta);
@@ -78,8 +73,9 @@ class pair_term {
     /// U alone.
     T energy(const grain_view<D, T>& s) {
         using std::sqrt;
+        update(s);
         T u = 0;
-        for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>&, T sigma, T r2) {
+        scan(s, [&](std::size_t, int, int, const vec<D, T>&, T sigma, T r2) {
             u += pot_.value(T(1) - sqrt(r2) / sigma);
         });
         return u;

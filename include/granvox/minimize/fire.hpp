@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "granvox/minimize/detail_state.hpp"
 #include "granvox/minimize/objective.hpp"
@@ -114,6 +116,70 @@ std::string fire_cap_diagnosis(T max_force, long iterations, T dt, T alpha, long
            ")";
 }
 
+/// One FIRE 2.0 step of the velocity and position in a single pass over the vectors, with
+/// F = -g, |F| = gnorm, P = F.v = power and |v|^2 = vv before the step:
+///
+///     if uphill:  xt = x - dt v / 2,  v = 0                 (half step back)
+///     v = v + dt F                                          (kick)
+///     v = (1 - alpha) v + alpha |v| F/|F|   (mixing, skipped when |F| = 0; see mix())
+///     xt = (uphill ? xt : x) + dt v                         (drift)
+///
+/// |v| after the kick follows from the scalars, |v + dt F|^2 = |v|^2 + 2 dt P + dt^2 |F|^2, all
+/// three terms >= 0 when the step is not uphill (P > 0) and only the last one when it is (v =
+/// 0), so there is no cancellation. Returns |v|^2 after the step.
+template <class T>
+T kick_mix_drift(dof_vector<T>& v, const dof_vector<T>& x, const dof_vector<T>& g,
+                 dof_vector<T>& xt, T dt, T alpha, T power, T vv, T gnorm, bool uphill) {
+    using std::sqrt, std::max;
+    const T vk2 =
+        uphill ? dt * dt * (gnorm * gnorm) : vv + T(2) * dt * power + dt * dt * (gnorm * gnorm);
+    // v_new = a (v - dt g) - b g
+    const T a = gnorm == T(0) ? T(1) : T(1) - alpha;
+    const T b = gnorm == T(0) ? T(0) : alpha * sqrt(max(T(0), vk2)) / gnorm;
+    const T half = dt / T(2);
+    const Eigen::Index n = v.size();
+    T* vp = v.data();
+    T* xtp = xt.data();
+    const T* xp = x.data();
+    const T* gp = g.data();
+    T s[4] = {0, 0, 0, 0}; // four partial sums of |v|^2 (independent dependency chains)
+    Eigen::Index i = 0;
+    auto one = [&](Eigen::Index k, T& acc) {
+        const T vo = uphill ? T(0) : vp[k];
+        const T vn = a * (vo - dt * gp[k]) - b * gp[k];
+        const T base = uphill ? xp[k] - half * vp[k] : xp[k];
+        vp[k] = vn;
+        xtp[k] = base + dt * vn;
+        acc += vn * vn;
+    };
+    for (; i + 4 <= n; i += 4) {
+        one(i, s[0]);
+        one(i + 1, s[1]);
+        one(i + 2, s[2]);
+        one(i + 3, s[3]);
+    }
+    for (; i < n; ++i)
+        one(i, s[0]);
+    return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+/// The end of every FIRE step, shared by fire2 and fire_original: evaluates the trial point st.xt,
+/// adopts it when finite and tests convergence (max_i |g_i| <= force_tol) and, if max_stagnation
+/// > 0, stagnation. Returns the result to stop with, or nothing to go on with the next step.
+template <objective P, class T = typename P::scalar>
+std::optional<result<T>> end_step(evaluated_state<P>& st, stagnation<T>& stag, long i, T force_tol,
+                                  long max_stagnation) {
+    if (!st.evaluate_trial().finite)
+        return st.finish_non_finite(i);
+    st.adopt();
+    if (st.current.grad.max_abs <= force_tol)
+        return st.finish(status::converged, i);
+    if (max_stagnation > 0 &&
+        stag.stagnant(st.current.energy, st.current.grad.max_abs, T(0)) > max_stagnation)
+        return st.finish(status::stalled, i, stag.diagnosis(i));
+    return std::nullopt;
+}
+
 } // namespace detail
 
 /// FIRE 2.0, Guenole et al. (2020), Algorithm 2 with the semi-implicit Euler integrator and
@@ -161,6 +227,7 @@ result<typename P::scalar> fire2(P& p, dof_vector<typename P::scalar>& x,
 
     const T dt_max = prm.dt_max_ratio * prm.dt0, dt_min = prm.dt_min_ratio * prm.dt0;
     T dt = prm.dt0, alpha = prm.alpha0;
+    T vv = 0; // |v|^2
     long n_positive = 0, n_negative = 0, last_uphill = 0;
     for (long i = 1; i <= prm.max_iterations; ++i) {
         const T power = -st.g.dot(v);
@@ -187,24 +254,13 @@ result<typename P::scalar> fire2(P& p, dof_vector<typename P::scalar>& x,
                 dt = max(dt * prm.f_dec, dt_min);
                 alpha = prm.alpha0;
             }
-            st.xt.noalias() = st.x - (dt / T(2)) * v; // half step back
-            v.setZero();
         }
-        v.noalias() -= dt * st.g; // kick: v += dt F
-        detail::mix(v, st.g, st.current.grad.norm, alpha);
-        if (uphill)
-            st.xt.noalias() += dt * v;
-        else
-            st.xt.noalias() = st.x + dt * v;
+        // Kick v += dt F, mixing and drift (with the half step back when uphill) in one pass.
+        vv = detail::kick_mix_drift(v, st.x, st.g, st.xt, dt, alpha, power, vv,
+                                    st.current.grad.norm, uphill);
 
-        if (!st.evaluate_trial().finite)
-            return st.finish_non_finite(i);
-        st.adopt();
-        if (st.current.grad.max_abs <= prm.force_tol)
-            return st.finish(status::converged, i);
-        if (prm.max_stagnation > 0 &&
-            stag.stagnant(st.current.energy, st.current.grad.max_abs, T(0)) > prm.max_stagnation)
-            return st.finish(status::stalled, i, stag.diagnosis(i));
+        if (auto done = detail::end_step(st, stag, i, prm.force_tol, prm.max_stagnation))
+            return std::move(*done);
     }
     return st.finish(status::max_iterations, prm.max_iterations,
                      detail::fire_cap_diagnosis(st.current.grad.max_abs, prm.max_iterations, dt,
@@ -266,14 +322,8 @@ result<typename P::scalar> fire_original(P& p, dof_vector<typename P::scalar>& x
         v.noalias() -= dt * st.g;
         st.xt.noalias() = st.x + dt * v;
 
-        if (!st.evaluate_trial().finite)
-            return st.finish_non_finite(i);
-        st.adopt();
-        if (st.current.grad.max_abs <= prm.force_tol)
-            return st.finish(status::converged, i);
-        if (prm.max_stagnation > 0 &&
-            stag.stagnant(st.current.energy, st.current.grad.max_abs, T(0)) > prm.max_stagnation)
-            return st.finish(status::stalled, i, stag.diagnosis(i));
+        if (auto done = detail::end_step(st, stag, i, prm.force_tol, prm.max_stagnation))
+            return std::move(*done);
     }
     return st.finish(status::max_iterations, prm.max_iterations,
                      detail::fire_cap_diagnosis(st.current.grad.max_abs, prm.max_iterations, dt,

@@ -26,6 +26,11 @@ enum class neighbour_method {
 /// Invariant: after update() the list holds every pair within contact range (needs_rebuild
 /// states the condition under which a list survives displacements, radius growth and an affine
 /// change of the cell).
+///
+/// Layout, for the force loops: the pairs with image n = 0 come first (k < direct(), shift 0),
+/// then those with n != 0; within each part, pairs are grouped by the cell-list bin of one member
+/// (spatial order, so consecutive pairs touch nearby grains). The order is a deterministic
+/// function of the positions, cell, radii and skin.
 template <int D, real_scalar T = double>
 class verlet_list {
   public:
@@ -38,6 +43,9 @@ class verlet_list {
     std::vector<index_vec> image; ///< integer image shift n of j
     std::vector<vec<D, T>> shift; ///< H n for the cell of the last build or refresh
 
+    std::size_t size() const { return i.size(); }
+    /// Pairs [0, direct()) have n = 0 (shift 0); pairs [direct(), size()) have n != 0.
+    std::size_t direct() const { return n_direct_; }
     T skin() const { return skin_; }
     long builds() const { return builds_; }
     bool used_cells() const { return used_cells_; }
@@ -53,11 +61,11 @@ class verlet_list {
     bool needs_rebuild(const Positions& x, const periodic<D, T>& box, const Radii& radius) const {
         if (builds_ == 0 || x.cols() != x_ref_.cols() || radius.size() != r_ref_.size())
             return true;
-        T dr = 0, rmax = 0;
-        for (Eigen::Index k = 0; k < radius.size(); ++k) {
-            dr = std::max(dr, radius[k] - r_ref_[k]);
-            rmax = std::max(rmax, r_ref_[k]);
-        }
+        T dr = 0;
+        if (!std::equal(radius.data(), radius.data() + radius.size(), r_ref_.data()))
+            for (Eigen::Index k = 0; k < radius.size(); ++k)
+                dr = std::max(dr, radius[k] - r_ref_[k]);
+        const T rmax = rmax_ref_;
         const bool same_cell = box.cell() == h_ref_;
         mat<D, T> A = mat<D, T>::Identity();
         T smin = 1;
@@ -73,13 +81,21 @@ class verlet_list {
         if (!(budget >= T(0)))
             return true;
         const T limit = budget * budget;
+        const Eigen::Index n = x.cols();
         if (same_cell) {
-            for (Eigen::Index k = 0; k < x.cols(); ++k)
-                if ((x.col(k) - x_ref_.col(k)).squaredNorm() > limit)
+            // Blocks of 64 grains without an early exit inside (the compiler can pipeline them);
+            // a NaN displacement fails the test (!(d <= limit)) and forces a rebuild.
+            for (Eigen::Index k0 = 0; k0 < n; k0 += 64) {
+                const Eigen::Index k1 = std::min(n, k0 + 64);
+                bool ok = true;
+                for (Eigen::Index k = k0; k < k1; ++k)
+                    ok &= (x.col(k) - x_ref_.col(k)).squaredNorm() <= limit;
+                if (!ok)
                     return true;
+            }
         } else {
-            for (Eigen::Index k = 0; k < x.cols(); ++k)
-                if ((x.col(k) - A * x_ref_.col(k)).squaredNorm() > limit)
+            for (Eigen::Index k = 0; k < n; ++k)
+                if (!((x.col(k) - A * x_ref_.col(k)).squaredNorm() <= limit))
                     return true;
         }
         return false;
@@ -94,7 +110,7 @@ class verlet_list {
             return true;
         }
         if (box.cell() != h_shift_) {
-            for (std::size_t k = 0; k < image.size(); ++k)
+            for (std::size_t k = n_direct_; k < image.size(); ++k)
                 shift[k] = box.cell() * image[k].template cast<T>();
             h_shift_ = box.cell();
         }
@@ -108,11 +124,14 @@ class verlet_list {
         j.clear();
         image.clear();
         shift.clear();
+        far_i_.clear();
+        far_j_.clear();
+        far_image_.clear();
         const Eigen::Index n = x.cols();
         const T rmax = n > 0 ? radius.maxCoeff() : T(0);
         const T reach = T(2) * rmax + skin_;
         bool cells = method_ == neighbour_method::cell_list;
-        Eigen::Matrix<int, D, 1> bins;
+        index_vec bins;
         for (int a = 0; a < D; ++a) {
             using std::floor;
             bins[a] = std::max(1, int(floor(box.height(a) / reach)));
@@ -125,20 +144,35 @@ class verlet_list {
             build_cells(x, box, radius, bins);
         else
             build_brute(x, box, radius);
+        // Pairs with n != 0 after those with n = 0.
+        n_direct_ = i.size();
+        i.insert(i.end(), far_i_.begin(), far_i_.end());
+        j.insert(j.end(), far_j_.begin(), far_j_.end());
+        image.insert(image.end(), far_image_.begin(), far_image_.end());
+        shift.assign(n_direct_, vec<D, T>::Zero());
+        for (std::size_t k = n_direct_; k < image.size(); ++k)
+            shift.push_back(box.cell() * image[k].template cast<T>());
         used_cells_ = cells;
         x_ref_ = x;
         r_ref_ = radius;
+        rmax_ref_ = rmax;
         h_ref_ = box.cell();
         h_shift_ = box.cell();
         ++builds_;
     }
 
   private:
-    void add(int a, int b, const index_vec& m, const periodic<D, T>& box) {
-        i.push_back(a);
-        j.push_back(b);
-        image.push_back(m);
-        shift.push_back(box.cell() * m.template cast<T>());
+    /// Records pair (a, b) with image m of b (a <= b).
+    void add(int a, int b, const index_vec& m) {
+        if (m.isZero()) {
+            i.push_back(a);
+            j.push_back(b);
+            image.push_back(m);
+        } else {
+            far_i_.push_back(a);
+            far_j_.push_back(b);
+            far_image_.push_back(m);
+        }
     }
 
     template <class Positions, class Radii>
@@ -156,74 +190,65 @@ class verlet_list {
                                            if (first == D || m[first] < 0)
                                                return;
                                        }
-                                       add(a, b, m, box);
+                                       add(a, b, m);
                                    });
             }
         }
     }
 
+    /// Cell list with >= 3 bins on every axis, so that a pair interacts through at most one
+    /// image and the 3^D neighbour bins of a bin are distinct. Grains are sorted into bins
+    /// (counting sort: grain order within a bin is by index); every pair of bins is visited once
+    /// through the half stencil of offsets o > 0 (first nonzero component positive) plus o = 0
+    /// with the later grain of the bin, so no pair is tested twice.
     template <class Positions, class Radii>
     void build_cells(const Positions& x, const periodic<D, T>& box, const Radii& radius,
-                     const Eigen::Matrix<int, D, 1>& bins) {
+                     const index_vec& bins) {
         using std::floor;
         const int n = int(x.cols());
-        std::vector<vec<D, T>> s(static_cast<std::size_t>(n)); // wrapped fractional coordinates
-        std::vector<index_vec> k(
-            static_cast<std::size_t>(n)); // floor of the fractional coordinates
-        std::vector<int> bin_of(static_cast<std::size_t>(n));
         int total = 1;
         for (int a = 0; a < D; ++a)
             total *= bins[a];
-        std::vector<int> head(std::size_t(total), -1), next(std::size_t(n), -1);
+        const std::size_t nn = std::size_t(n);
+        floor_.resize(nn);
+        bin_of_.resize(nn);
+        start_.assign(std::size_t(total) + 1, 0);
         for (int p = 0; p < n; ++p) {
             const vec<D, T> f = box.inverse() * x.col(p);
             int flat = 0, stride = 1;
             for (int a = 0; a < D; ++a) {
                 const T fl = floor(f[a]);
-                k[std::size_t(p)][a] = int(fl);
-                s[std::size_t(p)][a] = f[a] - fl;
-                const int c = std::min(bins[a] - 1, int(s[std::size_t(p)][a] * T(bins[a])));
+                floor_[std::size_t(p)][a] = int(fl);
+                const int c = std::min(bins[a] - 1, int((f[a] - fl) * T(bins[a])));
                 flat += c * stride;
                 stride *= bins[a];
             }
-            bin_of[std::size_t(p)] = flat;
-            next[std::size_t(p)] = head[std::size_t(flat)];
-            head[std::size_t(flat)] = p;
+            bin_of_[std::size_t(p)] = flat;
+            ++start_[std::size_t(flat) + 1];
         }
-        const T skin = skin_;
+        for (int c = 0; c < total; ++c)
+            start_[std::size_t(c) + 1] += start_[std::size_t(c)];
+        // Grains in bin order with their wrapped Cartesian positions H (s - floor s) and radii.
+        order_.resize(nn);
+        wrapped_.resize(nn);
+        rad_.resize(nn);
+        fill_.assign(start_.begin(), start_.end() - 1);
         for (int p = 0; p < n; ++p) {
-            index_vec c;
-            int rest = bin_of[std::size_t(p)];
-            for (int a = 0; a < D; ++a) {
-                c[a] = rest % bins[a];
-                rest /= bins[a];
-            }
+            const std::size_t slot = std::size_t(fill_[std::size_t(bin_of_[std::size_t(p)])]++);
+            order_[slot] = p;
+            wrapped_[slot] = x.col(p) - box.cell() * floor_[std::size_t(p)].template cast<T>();
+            rad_[slot] = radius[p];
+        }
+        // The half stencil.
+        std::vector<index_vec> stencil;
+        {
             index_vec o = index_vec::Constant(-1);
             while (true) {
-                index_vec m = index_vec::Zero();
-                int flat = 0, stride = 1;
-                for (int a = 0; a < D; ++a) {
-                    int cb = c[a] + o[a];
-                    if (cb < 0) {
-                        cb += bins[a];
-                        m[a] = -1;
-                    } else if (cb >= bins[a]) {
-                        cb -= bins[a];
-                        m[a] = 1;
-                    }
-                    flat += cb * stride;
-                    stride *= bins[a];
-                }
-                for (int q = head[std::size_t(flat)]; q >= 0; q = next[std::size_t(q)]) {
-                    if (q <= p)
-                        continue;
-                    const vec<D, T> ds =
-                        s[std::size_t(q)] + m.template cast<T>() - s[std::size_t(p)];
-                    const vec<D, T> dr = box.cell() * ds;
-                    const T rc = radius[p] + radius[q] + skin;
-                    if (dr.squaredNorm() < rc * rc)
-                        add(p, q, index_vec(m - k[std::size_t(q)] + k[std::size_t(p)]), box);
-                }
+                int first = 0;
+                while (first < D && o[first] == 0)
+                    ++first;
+                if (first < D && o[first] > 0)
+                    stencil.push_back(o);
                 int a = 0;
                 for (; a < D; ++a) {
                     if (++o[a] <= 1)
@@ -234,16 +259,85 @@ class verlet_list {
                     break;
             }
         }
+        const T skin = skin_;
+        auto pair_up = [&](int sp, int sq, const index_vec& m) {
+            // m: image of bin of sq relative to the wrapped cell; n = m - floor_q + floor_p.
+            const int p = order_[std::size_t(sp)], q = order_[std::size_t(sq)];
+            const index_vec nimg = m - floor_[std::size_t(q)] + floor_[std::size_t(p)];
+            if (p < q)
+                add(p, q, nimg);
+            else
+                add(q, p, index_vec(-nimg));
+        };
+        index_vec c = index_vec::Zero();
+        for (int flat = 0; flat < total; ++flat) {
+            const int b0 = start_[std::size_t(flat)], b1 = start_[std::size_t(flat) + 1];
+            if (b0 < b1) {
+                // Own bin: each pair once.
+                for (int sp = b0; sp < b1; ++sp) {
+                    const vec<D, T> wp = wrapped_[std::size_t(sp)];
+                    const T rp = rad_[std::size_t(sp)] + skin;
+                    for (int sq = sp + 1; sq < b1; ++sq) {
+                        const T rc = rp + rad_[std::size_t(sq)];
+                        if ((wrapped_[std::size_t(sq)] - wp).squaredNorm() < rc * rc)
+                            pair_up(sp, sq, index_vec::Zero());
+                    }
+                }
+                for (const index_vec& o : stencil) {
+                    index_vec m = index_vec::Zero();
+                    int nb = 0, stride = 1;
+                    for (int a = 0; a < D; ++a) {
+                        int cb = c[a] + o[a];
+                        if (cb < 0) {
+                            cb += bins[a];
+                            m[a] = -1;
+                        } else if (cb >= bins[a]) {
+                            cb -= bins[a];
+                            m[a] = 1;
+                        }
+                        nb += cb * stride;
+                        stride *= bins[a];
+                    }
+                    const int q0 = start_[std::size_t(nb)], q1 = start_[std::size_t(nb) + 1];
+                    if (q0 == q1)
+                        continue;
+                    const vec<D, T> hm = box.cell() * m.template cast<T>();
+                    for (int sp = b0; sp < b1; ++sp) {
+                        const vec<D, T> wp = wrapped_[std::size_t(sp)] - hm;
+                        const T rp = rad_[std::size_t(sp)] + skin;
+                        for (int sq = q0; sq < q1; ++sq) {
+                            const T rc = rp + rad_[std::size_t(sq)];
+                            if ((wrapped_[std::size_t(sq)] - wp).squaredNorm() < rc * rc)
+                                pair_up(sp, sq, m);
+                        }
+                    }
+                }
+            }
+            for (int a = 0; a < D; ++a) { // next bin coordinates (flat = sum c_a stride_a)
+                if (++c[a] < bins[a])
+                    break;
+                c[a] = 0;
+            }
+        }
     }
 
     T skin_;
     neighbour_method method_;
     long builds_ = 0;
     bool used_cells_ = false;
+    std::size_t n_direct_ = 0;
     Eigen::Matrix<T, D, Eigen::Dynamic> x_ref_;
     Eigen::Matrix<T, Eigen::Dynamic, 1> r_ref_;
+    T rmax_ref_ = 0;
     mat<D, T> h_ref_ = mat<D, T>::Zero();   ///< cell of the last build
     mat<D, T> h_shift_ = mat<D, T>::Zero(); ///< cell the shifts were computed for
+    // Build buffers, kept between builds so that a rebuild does not allocate once warm.
+    std::vector<int> far_i_, far_j_;
+    std::vector<index_vec> far_image_;
+    std::vector<index_vec> floor_;
+    std::vector<int> bin_of_, start_, fill_, order_;
+    std::vector<vec<D, T>> wrapped_;
+    std::vector<T> rad_;
 };
 
 } // namespace granvox
