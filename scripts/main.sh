@@ -40,3 +40,8 @@ mkdir -p out
 # Jammed packings (issue 3): 3D and 2D, N = 256, fast protocol, p_t = 1e-4, with a pressure sweep.
 "$granvox" jam --dim 3 --n 256 --pressure 1e-4 --seed 1 --protocol fast --out out/packing_3d.h5 --xyz out/packing_3d.xyz
 "$granvox" jam --dim 2 --n 256 --pressure 1e-7 --seed 1 --protocol fast --sweep 30 --out out/sweep_2d.h5
+# Elastic tensors (issue 4): linear response and the paper's finite-strain protocol on the 3D
+# packing, and a 2D sweep of 30 pressures with C at each.
+"$granvox" moduli --in out/packing_3d.h5 --method linear --out
+"$granvox" moduli --in out/packing_3d.h5 --method finite --step 1e-9 --out
+"$granvox" sweep --dim 2 --n 64 --seed 1 --protocol fast --out out/moduli_sweep_2d.h5
