@@ -9,28 +9,19 @@
 #include "granvox/minimize/fire.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "support/configs.hpp"
+#include "support/jammed.hpp"
 
 using namespace granvox;
 
 namespace {
 
 template <int D, class T = double>
-struct jammed {
-    periodic_scene<D, harmonic, T> scene;
-    Eigen::Matrix<T, Eigen::Dynamic, 1> x;
-};
+using jammed = test::jammed<D, T>;
 
 template <int D>
 jammed<D> make(int n, double p, std::uint64_t seed) {
-    jamming_params<double> prm;
-    prm.protocol = jamming_protocol::fast;
-    prm.target_pressure = p;
-    const auto r = bidisperse_radii<double>(n);
-    const auto box = cube_for_fraction<D, double>(r, prm.phi_start);
-    jammed<D> j{periodic_scene<D, harmonic, double>(box, r),
-                random_positions<D, double>(box, n, seed)};
-    const auto res = jam(j.scene, j.x, prm, [](auto& s, auto& x) { return minimize::fire2(s, x); });
-    REQUIRE(res.converged);
+    auto j = test::make_jammed<D>(n, p, seed);
+    REQUIRE(j.result.converged);
     return j;
 }
 
@@ -40,7 +31,8 @@ jammed<D, long double> widen(const jammed<D>& j) {
     using L = long double;
     return {periodic_scene<D, harmonic, L>(periodic<D, L>(j.scene.box().cell().template cast<L>()),
                                            j.scene.radius().template cast<L>()),
-            j.x.template cast<L>()};
+            j.x.template cast<L>(),
+            {}};
 }
 
 auto fire = [](auto& s, auto& x) { return minimize::fire2(s, x); };

@@ -7,29 +7,15 @@
 #include "granvox/packing/contacts.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "support/configs.hpp"
+#include "support/jammed.hpp"
 
 using namespace granvox;
 
 namespace {
 
 template <int D, class T = double>
-struct jammed {
-    periodic_scene<D, harmonic, T> scene;
-    Eigen::Matrix<T, Eigen::Dynamic, 1> x;
-    jamming_result<T> result;
-};
-
-template <int D, class T = double>
-jammed<D, T> make(int n, double p, std::uint64_t seed, jamming_protocol proto) {
-    jamming_params<T> prm;
-    prm.protocol = proto;
-    prm.target_pressure = T(p);
-    const auto r = bidisperse_radii<T>(n);
-    const auto box = cube_for_fraction<D, T>(r, prm.phi_start);
-    jammed<D, T> j{
-        periodic_scene<D, harmonic, T>(box, r), random_positions<D, T>(box, n, seed), {}};
-    j.result = jam(j.scene, j.x, prm, [](auto& s, auto& x) { return minimize::fire2(s, x); });
-    return j;
+test::jammed<D, T> make(int n, double p, std::uint64_t seed, jamming_protocol proto) {
+    return test::make_jammed<D, T>(n, p, seed, proto);
 }
 
 } // namespace
