@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "granvox/core/allocator.hpp"
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/fire.hpp"
@@ -104,6 +105,8 @@ void run(int n, double p, std::uint64_t seed) {
 } // namespace
 
 int main(int argc, char** argv) {
+    // Both methods run in this process with the same allocator setting (core/allocator.hpp).
+    granvox::keep_freed_memory();
     const auto dims = parse_list<int>(argc > 1 ? argv[1] : "2,3");
     const auto ns = parse_list<int>(argc > 2 ? argv[2] : "64,256,1024");
     const auto ps = parse_list<double>(argc > 3 ? argv[3] : "1e-7,1e-4,1e-2");

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "command.hpp"
+#include "granvox/core/allocator.hpp"
 #include "granvox/version.hpp"
 
 namespace granvox::cli {
@@ -50,6 +51,7 @@ void print_usage(std::ostream& out) {
 } // namespace
 
 int main(int argc, char** argv) {
+    granvox::keep_freed_memory(); // core/allocator.hpp: no page faults per factorisation
     if (argc < 2) {
         print_usage(std::cerr);
         return granvox::cli::exit_bad_input;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "granvox/core/allocator.hpp"
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/packing/jamming.hpp"
@@ -70,6 +71,7 @@ int run(const std::vector<int>& ns, int seeds, int np, double pmin, double pmax,
 } // namespace
 
 int main(int argc, char** argv) {
+    granvox::keep_freed_memory();
     if (argc < 4) {
         std::fprintf(stderr, "usage: pbc_ensemble DIM NS SEEDS [PRESSURES=30] [PMIN=1e-7] "
                              "[PMAX=1e-2] [FIRST_SEED=1]\n");
