@@ -63,6 +63,18 @@ TEST_CASE_TEMPLATE("finite strain converges to linear response as gamma shrinks"
         CHECK(err < last);
         last = err;
     }
+    // ... until round-off: a residual force of 1e-14 over a step of 1e-9 (the paper's) costs
+    // more than the O(gamma) truncation at 1e-7.
+    auto forward_error = [&](double gamma) {
+        elastic::finite_strain_params<double> fp;
+        fp.gamma = gamma;
+        const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+        REQUIRE(fs.ok);
+        return rel(fs.C_stress, lr.C_stress);
+    };
+    const double e7 = forward_error(1e-7), e9 = forward_error(1e-9);
+    MESSAGE("forward gamma 1e-7: " << e7 << ", 1e-9: " << e9);
+    CHECK(e9 > 3 * e7);
     // Central differences at a small step: both definitions to 6 significant digits.
     elastic::finite_strain_params<double> fp;
     fp.gamma = 1e-6;
