@@ -4,10 +4,12 @@
 usage: /usr/bin/python3 tools/compare_protocols.py GRANVOX_BIN [--dim D] [--n N] [--pressure P]
        [--seeds K] [--json OUT.json]
 
-Jams K packings with each protocol (same seeds, so the same initial placements) and compares
-the distributions of the packing fraction phi and of the excess contact number
-N_c - N_c^iso with the two-sample Kolmogorov-Smirnov test (scipy.stats.ks_2samp), and the
-means with their standard errors. Prints one line per quantity and the total time per protocol.
+Jams K packings with each protocol (same seeds, so the same initial placements), computes the
+modulus tensor of each by linear response (`granvox moduli`, stress definition), and compares the
+distributions of the packing fraction phi, the excess contact number N_c - N_c^iso, the rattlers
+and the moduli B_DC, G_DC, A_C with the two-sample Kolmogorov-Smirnov test
+(scipy.stats.ks_2samp), and the means with their standard errors. Prints one line per quantity
+and the total jamming time per protocol.
 """
 import argparse
 import json
@@ -35,13 +37,21 @@ def main():
             for proto in data:
                 cmd = [a.bin, "jam", "--dim", a.dim, "--n", a.n, "--pressure", a.pressure, "--seed",
                        str(seed), "--protocol", proto, "--out", os.path.join(tmp, "j.h5"), "--json"]
-                data[proto].append(json.loads(subprocess.run(cmd, check=True, capture_output=True,
-                                                             text=True).stdout))
+                rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                                text=True).stdout)
+                mod = json.loads(subprocess.run(
+                    [a.bin, "moduli", "--in", os.path.join(tmp, "j.h5"), "--json"], check=True,
+                    capture_output=True, text=True).stdout)
+                for key in ("B_DC", "G_DC", "A_C"):
+                    rec[key] = mod["anisotropy"][key]
+                data[proto].append(rec)
+                os.remove(os.path.join(tmp, "j.h5"))
     summary = {}
     print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
-    for key in ("phi", "excess_contacts", "rattlers"):
+    for key in ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C"):
         x = np.array([j[key] for j in data["paper"]], float)
         y = np.array([j[key] for j in data["fast"]], float)
+        x, y = x[np.isfinite(x)], y[np.isfinite(y)]  # A_C is undefined where G_DC B_DC <= 0
         ks = ks_2samp(x, y)
         summary[key] = {"paper_mean": x.mean(), "paper_sem": x.std(ddof=1) / np.sqrt(len(x)),
                         "fast_mean": y.mean(), "fast_sem": y.std(ddof=1) / np.sqrt(len(y)),
