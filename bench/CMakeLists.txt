@@ -1,13 +1,9 @@
 # Benchmarks: each program prints its timings (and machine facts) and is documented in docs/BENCHMARKS.md.
-add_executable(bench_anisotropy anisotropy.bench.cpp)
-target_link_libraries(bench_anisotropy PRIVATE granvox::granvox)
-granvox_target_setup(bench_anisotropy)
-add_executable(bench_forces forces.bench.cpp)
-target_link_libraries(bench_forces PRIVATE granvox::granvox)
-granvox_target_setup(bench_forces)
-add_executable(bench_moduli moduli.bench.cpp)
-target_link_libraries(bench_moduli PRIVATE granvox::granvox)
-granvox_target_setup(bench_moduli)
+foreach(name anisotropy forces moduli)
+    add_executable(bench_${name} ${name}.bench.cpp)
+    target_link_libraries(bench_${name} PRIVATE granvox::granvox)
+    granvox_target_setup(bench_${name})
+endforeach()
 # Optional comparison of sparse factorisations (bench/factorisation.bench.cpp): METIS ordering and
 # CHOLMOD are used only here, and only where installed.
 add_executable(bench_factorisation factorisation.bench.cpp)
