@@ -5,8 +5,9 @@ Input: CSV files written by examples/pbc_ensemble (one line per packing and pres
 (D, N, pressure index) the ensemble means are taken as in the paper (PHYSICS.md section 3):
 A_G = <G_AC> / <G_DC>, A_C = <U_AC> / <sqrt(B_DC G_DC)>; packings with G_DC B_DC <= 0 (no real
 square root; boundary-stabilised states) are left out of the A_C denominator only, and counted.
-Prints a table and the log-log slope of the tail (p N^2 above --tail) for each D, and writes the
-figure.
+Prints a table, the log-log slope of the tail (p N^2 above --tail) for each D, the scaling of the
+mean moduli <G_DC> ~ p^a and <B_DC> ~ p^b over the same range per N (Goodrich et al., PRE 90,
+022138: a -> 1/2, b -> 0 for harmonic contacts at large p N^2), and writes the figure.
 
 usage: /usr/bin/python3 tools/plot_ensemble.py OUT.png FILE.csv [FILE.csv ...] [--tail 10]
 """
@@ -54,7 +55,9 @@ def ensemble(rows):
         )
         neg = sum(float(r["min_eig_C"]) < 0 for r in rs)
         out.append(dict(D=d, N=n, k=k, pN2=pn2, A_G=ag, A_C=ac, count=len(rs),
-                        excluded=len(rs) - len(ok), negative=neg))
+                        excluded=len(rs) - len(ok), negative=neg,
+                        p=sum(float(r["p"]) for r in rs) / len(rs), G=mg,
+                        B=sum(float(r["B_DC"]) for r in rs) / len(rs)))
     return out
 
 
@@ -99,6 +102,14 @@ def main():
             ax.set_ylabel(f"<{key}>")
             ax.set_title(f"{d}D PBC: <{key}>, tail slope {s:.2f}", fontsize=10)
             ax.legend(fontsize=7)
+    for d in dims:
+        for n in sorted({e["N"] for e in ens if e["D"] == d}):
+            sel = [e for e in ens if e["D"] == d and e["N"] == n and e["pN2"] > a.tail and e["G"] > 0]
+            if len(sel) >= 3:
+                sg = slope([(e["p"], e["G"]) for e in sel])
+                sb = slope([(e["p"], e["B"]) for e in sel])
+                print(f"D={d} N={n}: <G_DC> ~ p^{sg:.3f}, <B_DC> ~ p^{sb:.3f} "
+                      f"(p N^2 > {a.tail:g}, {len(sel)} pressures)")
     fig.suptitle("C by linear response, stress definition, paper convention", fontsize=10)
     fig.tight_layout()
     fig.savefig(a.out, dpi=120)
