@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -45,6 +46,17 @@ class evaluated_state {
     evaluation<T> evaluate_current() {
         current = evaluate(x, g);
         return current;
+    }
+
+    /// The common start of every minimiser: evaluates the starting point and returns the result
+    /// if there is nothing to do (non-finite start, or already max |g_i| <= force_tol).
+    std::optional<result<T>> start(T force_tol) {
+        const auto e0 = evaluate_current();
+        if (!e0.finite)
+            return finish(status::non_finite, 0, non_finite_diagnosis(0, e0.energy, e0.grad.bad));
+        if (e0.grad.max_abs <= force_tol)
+            return finish(status::converged, 0);
+        return std::nullopt;
     }
 
     /// Evaluates U and gt at xt; adopt() makes it the current state.

@@ -217,13 +217,9 @@ result<typename P::scalar> fire2(P& p, dof_vector<typename P::scalar>& x,
 
     detail::evaluated_state<P> st(p, x);
     dof_vector<T> v = dof_vector<T>::Zero(x.size());
-    const auto e0 = st.evaluate_current();
-    if (!e0.finite)
-        return st.finish(status::non_finite, 0,
-                         detail::non_finite_diagnosis(0, e0.energy, e0.grad.bad));
-    if (e0.grad.max_abs <= prm.force_tol)
-        return st.finish(status::converged, 0);
-    detail::stagnation<T> stag(e0.energy, e0.grad.max_abs);
+    if (auto done = st.start(prm.force_tol))
+        return std::move(*done);
+    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
 
     const T dt_max = prm.dt_max_ratio * prm.dt0, dt_min = prm.dt_min_ratio * prm.dt0;
     T dt = prm.dt0, alpha = prm.alpha0;
@@ -289,13 +285,9 @@ result<typename P::scalar> fire_original(P& p, dof_vector<typename P::scalar>& x
 
     detail::evaluated_state<P> st(p, x);
     dof_vector<T> v = dof_vector<T>::Zero(x.size());
-    const auto e0 = st.evaluate_current();
-    if (!e0.finite)
-        return st.finish(status::non_finite, 0,
-                         detail::non_finite_diagnosis(0, e0.energy, e0.grad.bad));
-    if (e0.grad.max_abs <= prm.force_tol)
-        return st.finish(status::converged, 0);
-    detail::stagnation<T> stag(e0.energy, e0.grad.max_abs);
+    if (auto done = st.start(prm.force_tol))
+        return std::move(*done);
+    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
 
     const T dt_max = prm.dt_max_ratio * prm.dt0;
     T dt = prm.dt0, alpha = prm.alpha_start;

@@ -204,15 +204,11 @@ result<typename P::scalar> lbfgs(P& p, dof_vector<typename P::scalar>& x,
     Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> S(n, m), Y(n, m);
     dof_vector<T> rho(m), coef(m), d(n);
 
-    const auto e0 = st.evaluate_current();
-    if (!e0.finite)
-        return st.finish(status::non_finite, 0,
-                         detail::non_finite_diagnosis(0, e0.energy, e0.grad.bad));
-    if (e0.grad.max_abs <= prm.force_tol)
-        return st.finish(status::converged, 0);
+    if (auto done = st.start(prm.force_tol))
+        return std::move(*done);
 
     int count = 0, head = 0; // pairs stored; slot of the next pair
-    detail::stagnation<T> stag(e0.energy, e0.grad.max_abs);
+    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
     for (long it = 1; it <= prm.max_iterations; ++it) {
         const char* lbfgs_failure = nullptr;
         detail::line_report ls{detail::line_outcome::failed};
