@@ -14,6 +14,7 @@ option(GRANVOX_BUILD_CLI "Build the granvox command-line tool (cli/)" ${PROJECT_
 option(GRANVOX_BUILD_EXAMPLES "Build the examples (examples/)" ${PROJECT_IS_TOP_LEVEL})
 option(GRANVOX_BUILD_BENCH "Build the benchmarks (bench/)" ${PROJECT_IS_TOP_LEVEL})
 option(GRANVOX_WERROR "Treat warnings as errors in granvox's own targets" OFF)
+option(GRANVOX_WITH_CHOLMOD "Provide granvox::cholmod (CHOLMOD's supernodal factorisation for linear response) where SuiteSparse is installed" ON)
 option(GRANVOX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 # Default to an optimised build (no -march=native, no -ffast-math: CI may run on another CPU
@@ -90,12 +91,38 @@ else()
 endif()
 
 # ---------------------------------------------------------------------------
+# granvox::cholmod (optional) — CHOLMOD's supernodal LL^T for linear response
+# (elastic/factorisation.hpp): defines GRANVOX_HAVE_CHOLMOD and links libcholmod. Only programs
+# that link it pay for it; granvox's own programs do when it exists (granvox_target_setup).
+# CHOLMOD is as fast as its BLAS: scripts/setup.sh installs OpenBLAS (serial) with it.
+# ---------------------------------------------------------------------------
+if(GRANVOX_WITH_CHOLMOD)
+    find_path(GRANVOX_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse)
+    find_library(GRANVOX_CHOLMOD_LIB cholmod)
+    if(GRANVOX_CHOLMOD_INCLUDE AND GRANVOX_CHOLMOD_LIB)
+        add_library(granvox_cholmod INTERFACE)
+        add_library(granvox::cholmod ALIAS granvox_cholmod)
+        set_target_properties(granvox_cholmod PROPERTIES EXPORT_NAME cholmod)
+        target_compile_definitions(granvox_cholmod INTERFACE GRANVOX_HAVE_CHOLMOD)
+        target_include_directories(granvox_cholmod SYSTEM INTERFACE "${GRANVOX_CHOLMOD_INCLUDE}")
+        target_link_libraries(granvox_cholmod INTERFACE granvox::granvox "${GRANVOX_CHOLMOD_LIB}")
+        message(STATUS "granvox: CHOLMOD found (${GRANVOX_CHOLMOD_LIB}): granvox::cholmod provided")
+    else()
+        message(STATUS "granvox: CHOLMOD not found: linear response uses Eigen's simplicial LDL^T only")
+    endif()
+endif()
+
+# ---------------------------------------------------------------------------
 # Install + export (share/cmake/granvox: header-only, so architecture-independent)
 # ---------------------------------------------------------------------------
 set(GRANVOX_INSTALL_CMAKEDIR "${CMAKE_INSTALL_DATADIR}/cmake/granvox")
 
 install(TARGETS granvox EXPORT granvoxTargets)
 install(TARGETS granvox_io EXPORT granvoxIoTargets)
+if(TARGET granvox_cholmod)
+    install(TARGETS granvox_cholmod EXPORT granvoxCholmodTargets)
+    install(EXPORT granvoxCholmodTargets NAMESPACE granvox:: DESTINATION "${GRANVOX_INSTALL_CMAKEDIR}")
+endif()
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
         DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         PATTERN "*.in" EXCLUDE)

@@ -4,8 +4,8 @@ foreach(name anisotropy forces moduli)
     target_link_libraries(bench_${name} PRIVATE granvox::granvox)
     granvox_target_setup(bench_${name})
 endforeach()
-# Optional comparison of sparse factorisations (bench/factorisation.bench.cpp): METIS ordering and
-# CHOLMOD are used only here, and only where installed.
+# Comparison of sparse factorisations (bench/factorisation.bench.cpp): the METIS ordering is used
+# only here, and only where installed.
 add_executable(bench_factorisation factorisation.bench.cpp)
 target_link_libraries(bench_factorisation PRIVATE granvox::io)
 granvox_target_setup(bench_factorisation)
@@ -16,10 +16,4 @@ if(GRANVOX_METIS_INCLUDE AND GRANVOX_METIS_LIB)
     target_include_directories(bench_factorisation SYSTEM PRIVATE ${GRANVOX_METIS_INCLUDE})
     target_link_libraries(bench_factorisation PRIVATE ${GRANVOX_METIS_LIB})
 endif()
-find_path(GRANVOX_CHOLMOD_INCLUDE cholmod.h PATH_SUFFIXES suitesparse)
-find_library(GRANVOX_CHOLMOD_LIB cholmod)
-if(GRANVOX_CHOLMOD_INCLUDE AND GRANVOX_CHOLMOD_LIB)
-    target_compile_definitions(bench_factorisation PRIVATE GRANVOX_HAVE_CHOLMOD)
-    target_include_directories(bench_factorisation SYSTEM PRIVATE ${GRANVOX_CHOLMOD_INCLUDE})
-    target_link_libraries(bench_factorisation PRIVATE ${GRANVOX_CHOLMOD_LIB})
-endif()
+# CHOLMOD comes with granvox::cholmod (granvox_target_setup) where it was found.

@@ -2,9 +2,14 @@
 /// protocol (several steps gamma, schemes and force tolerances) and linear response, against a
 /// reference (linear response in long double on the same packing).
 ///
-/// usage: bench_moduli [DIMS=2,3] [NS=64,256,1024] [PS=1e-7,1e-4,1e-2] [SEED=1]
+/// usage: bench_moduli [DIMS=2,3] [NS=64,256,1024] [PS=1e-7,1e-4,1e-2] [SEED=1] [MODE=all]
+/// MODE linear skips the finite-strain protocol (for the crossover of the factorisations).
 /// Prints one CSV line per (D, N, p, method): time to C and the relative Frobenius error of the
-/// stress and energy definitions. tools/plot_moduli_bench.py draws error against time.
+/// stress and energy definitions. Linear response runs with each factorisation built (scheme
+/// column: simplicial, supernodal) and with the automatic choice ("automatic:<the one used>");
+/// factor_seconds is its factorisation's share of the time; gradient_seconds the time of one
+/// energy and gradient evaluation of the packing (the unit of work of a FIRE step).
+/// tools/plot_moduli_bench.py draws error against time.
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -31,7 +36,7 @@ std::vector<V> parse_list(const char* s) {
 }
 
 template <int D>
-void run(int n, double p, std::uint64_t seed) {
+void run(int n, double p, std::uint64_t seed, bool finite) {
     using L = long double;
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
@@ -57,26 +62,56 @@ void run(int n, double p, std::uint64_t seed) {
         return double((c.template cast<L>() - cr).norm() / cr.norm());
     };
     const auto net = analyse_contacts<D, double>(s.contacts(x), n);
+    // The unit of work of the finite-strain protocol: one energy and gradient (best of 20).
+    double t_grad = 1e300;
+    {
+        Eigen::VectorXd g(x.size());
+        for (int rep = 0; rep < 20; ++rep) {
+            const auto ts = std::chrono::steady_clock::now();
+            s.energy_gradient(x, g);
+            t_grad = std::min(
+                t_grad,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
+        }
+    }
     auto line = [&](const char* method, double gamma, const char* scheme, double tol, double secs,
-                    double es, double ee, long relax, long iters, bool ok) {
-        std::printf("%d,%d,%.1e,%ld,%ld,%s,%.1e,%s,%.1e,%.6e,%.3e,%.3e,%ld,%ld,%d,%.3f,%d\n", D, n,
-                    p, net.n_rattlers, net.excess(), method, gamma, scheme, tol, secs, es, ee,
-                    relax, iters, int(ok), t_jam, int(ref.ok));
+                    double es, double ee, long relax, long iters, bool ok, double factor_secs) {
+        std::printf(
+            "%d,%d,%.1e,%ld,%ld,%s,%.1e,%s,%.1e,%.6e,%.3e,%.3e,%ld,%ld,%d,%.3f,%d,%.6e,%.6e\n", D,
+            n, p, net.n_rattlers, net.excess(), method, gamma, scheme, tol, secs, es, ee, relax,
+            iters, int(ok), t_jam, int(ref.ok), factor_secs, t_grad);
         std::fflush(stdout);
     };
-    // Linear response in double: best of 5 (it is fast; the first call warms the caches).
-    double best = 1e300;
-    elastic::linear_response_result<D, double> lr;
-    elastic::linear_response_params<double> lp;
-    lp.hessian_eigenvalues = 0; // time to C alone
-    for (int rep = 0; rep < 5; ++rep) {
-        const auto ts = std::chrono::steady_clock::now();
-        lr = elastic::linear_response(s, x, lp);
-        best = std::min(
-            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
+    // Linear response in double, each factorisation (elastic/factorisation.hpp) and the automatic
+    // choice: best of 5 (it is fast; the first call warms the caches). scheme = factorisation.
+    std::vector<elastic::factorisation> facts = {elastic::factorisation::simplicial};
+    if constexpr (elastic::have_supernodal<double>)
+        facts.push_back(elastic::factorisation::supernodal);
+    facts.push_back(elastic::factorisation::automatic);
+    for (const auto f : facts) {
+        double best = 1e300, best_factor = 0;
+        elastic::linear_response_result<D, double> lr;
+        elastic::linear_response_params<double> lp;
+        lp.hessian_eigenvalues = 0; // time to C alone
+        lp.factorisation = f;
+        for (int rep = 0; rep < 5; ++rep) {
+            const auto ts = std::chrono::steady_clock::now();
+            lr = elastic::linear_response(s, x, lp);
+            const double t =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+            if (t < best) {
+                best = t;
+                best_factor = lr.seconds_factor;
+            }
+        }
+        const std::string name = f == elastic::factorisation::automatic
+                                     ? "automatic:" + lr.factorisation
+                                     : std::string(elastic::to_string(f));
+        line("linear", 0, name.c_str(), 0, best, err(lr.C_stress, ref.C_stress),
+             err(lr.C_energy, ref.C_energy), 0, 0, lr.ok, best_factor);
     }
-    line("linear", 0, "-", 0, best, err(lr.C_stress, ref.C_stress), err(lr.C_energy, ref.C_energy),
-         0, 0, lr.ok);
+    if (!finite)
+        return;
     struct variant {
         double gamma;
         elastic::difference scheme;
@@ -98,7 +133,7 @@ void run(int n, double p, std::uint64_t seed) {
             s, x, fp, [&](auto& sc, auto& y) { return minimize::fire2(sc, y, mp); });
         line("finite", v.gamma, v.scheme == elastic::difference::central ? "central" : "forward",
              v.tol, fs.seconds, err(fs.C_stress, ref.C_stress), err(fs.C_energy, ref.C_energy),
-             fs.relaxations, fs.iterations, fs.ok);
+             fs.relaxations, fs.iterations, fs.ok, 0.0);
     }
 }
 
@@ -111,19 +146,24 @@ int main(int argc, char** argv) {
     const auto ns = parse_list<int>(argc > 2 ? argv[2] : "64,256,1024");
     const auto ps = parse_list<double>(argc > 3 ? argv[3] : "1e-7,1e-4,1e-2");
     const std::uint64_t seed = argc > 4 ? std::uint64_t(std::stoull(argv[4])) : 1;
+    const std::string mode = argc > 5 ? argv[5] : "all";
+    if (mode != "all" && mode != "linear") {
+        std::fprintf(stderr, "bench_moduli: MODE must be all or linear, got '%s'\n", mode.c_str());
+        return 2;
+    }
     for (const int n : ns)
         if (n < 2 || n % 2) {
             std::fprintf(stderr, "bench_moduli: N must be even and >= 2\n");
             return 2;
         }
     std::printf("D,N,p,rattlers,excess,method,gamma,scheme,tol,seconds,err_stress,err_energy,"
-                "relaxations,iterations,ok,jam_seconds,ref_ok\n");
+                "relaxations,iterations,ok,jam_seconds,ref_ok,factor_seconds,gradient_seconds\n");
     for (const int d : dims)
         for (const int n : ns)
             for (const double p : ps) {
                 if (d == 2)
-                    run<2>(n, p, seed);
+                    run<2>(n, p, seed, mode == "all");
                 else if (d == 3)
-                    run<3>(n, p, seed);
+                    run<3>(n, p, seed, mode == "all");
             }
 }

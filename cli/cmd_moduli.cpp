@@ -100,7 +100,7 @@ io::packing_record<D, double> read_and_close(io::h5_file& f, const std::string& 
 int run_moduli(std::span<char*> args) {
     return guarded("moduli", [&] {
         moduli_cli o;
-        std::string method, scheme, def, conv;
+        std::string method, scheme, def, conv, factor;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "in", po::value(&o.in)->required(), "packing file written by granvox jam or sweep")(
@@ -120,6 +120,8 @@ int run_moduli(std::span<char*> args) {
             "minimizer", po::value(&o.m.relax.name)->default_value("fire2"),
             "finite: fire2 | fire | lbfgs")("dt", po::value(&o.m.relax.dt)->default_value(0.05),
                                             "finite: FIRE dt0")(
+            "factorisation", po::value(&factor)->default_value("automatic"),
+            "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
             "convention", po::value(&conv)->default_value("paper"),
             "anisotropy convention: paper | engineering")(
             "hessian-eigenvalues", po::value(&o.m.hessian_eigenvalues)->default_value(4),
@@ -138,6 +140,7 @@ int run_moduli(std::span<char*> args) {
         o.m.def = parse_definition_option(def);
         o.m.scheme = parse_scheme(scheme);
         o.m.conv = parse_convention(conv);
+        o.m.factor = parse_factorisation_option(factor);
         if (!(o.m.step > 0) || !std::isfinite(o.m.step)) {
             char text[64];
             std::snprintf(text, sizeof text, "--step must be a positive strain, got %g", o.m.step);

@@ -151,7 +151,7 @@ int sweep_run(const sweep_options& o) {
 int run_sweep(std::span<char*> args) {
     return guarded("sweep", [&] {
         sweep_options o;
-        std::string method, scheme, def, conv;
+        std::string method, scheme, def, conv, factor;
         o.pressure = 1e-7;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
@@ -175,6 +175,8 @@ int run_sweep(std::span<char*> args) {
             "step", po::value(&o.mod.step)->default_value(1e-9),
             "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
                                          "finite: forward (paper) | central")(
+            "factorisation", po::value(&factor)->default_value("automatic"),
+            "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
             "convention", po::value(&conv)->default_value("paper"),
             "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
                                                           "output HDF5 file");
@@ -190,6 +192,7 @@ int run_sweep(std::span<char*> args) {
         o.mod.def = parse_definition_option(def);
         o.mod.scheme = parse_scheme(scheme);
         o.mod.conv = parse_convention(conv);
+        o.mod.factor = parse_factorisation_option(factor);
         if (o.dim != 2 && o.dim != 3)
             throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
         if (o.n < 2 || o.n % 2)

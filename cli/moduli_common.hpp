@@ -56,6 +56,21 @@ inline elastic::definition parse_definition_option(std::string_view s) {
     }
 }
 
+/// --factorisation: automatic | simplicial | supernodal (the last only where CHOLMOD is built).
+inline elastic::factorisation parse_factorisation_option(std::string_view s) {
+    elastic::factorisation f{};
+    try {
+        f = elastic::parse_factorisation(s);
+    } catch (const std::invalid_argument&) {
+        throw usage_error("--factorisation must be automatic, simplicial or supernodal, got '" +
+                          std::string(s) + "'");
+    }
+    if (f == elastic::factorisation::supernodal && !elastic::have_supernodal<double>)
+        throw usage_error("--factorisation supernodal: this granvox was built without CHOLMOD "
+                          "(install libsuitesparse-dev and reconfigure)");
+    return f;
+}
+
 /// One sentence per method and definition, as printed.
 inline const char* describe(moduli_method m) {
     return m == moduli_method::linear
@@ -89,6 +104,7 @@ struct moduli_options {
     minimizer_choice relax; ///< finite: relaxation after each strain (tol 1e-14)
     convention conv = convention::paper;
     int hessian_eigenvalues = 4;
+    elastic::factorisation factor = elastic::factorisation::automatic; ///< linear response
 };
 
 /// An eigenvalue of C counts as negative below -negative_eigenvalue_tol max |eigenvalue|.
@@ -138,6 +154,7 @@ moduli_outcome<Scene::dim> compute_moduli(Scene& s, const Eigen::VectorXd& x,
 
     elastic::linear_response_params<double> lp;
     lp.hessian_eigenvalues = o.hessian_eigenvalues;
+    lp.factorisation = o.factor;
     r.linear = elastic::linear_response(s, x, lp);
     if (!r.linear.ok) {
         r.ok = false;
@@ -243,6 +260,8 @@ nlohmann::json to_json(const moduli_outcome<D>& r, const moduli_options& o) {
                         {"free_dof", r.linear.free_dof},
                         {"zero_pivots", r.linear.zero_pivots},
                         {"negative_pivots", r.linear.negative_pivots},
+                        {"factorisation", r.linear.factorisation},
+                        {"factorisation_note", r.linear.factorisation_note},
                         {"linear_response_ok", r.linear.ok},
                         {"linear_response_diagnosis", r.linear.diagnosis},
                         {"flags", r.flags},
@@ -302,9 +321,11 @@ void print_moduli(const moduli_outcome<D>& r, const moduli_options& o) {
     for (const double e : r.linear.hessian_eigenvalues)
         std::printf(" %.6e", e);
     std::printf("\n  rattlers %ld, contacts %ld, free dof %ld, zero pivots %ld, negative pivots "
-                "%ld\n",
+                "%ld, factorisation %s\n",
                 r.linear.rattlers, r.linear.contacts, r.linear.free_dof, r.linear.zero_pivots,
-                r.linear.negative_pivots);
+                r.linear.negative_pivots, r.linear.factorisation.c_str());
+    if (!r.linear.factorisation_note.empty())
+        std::printf("  (%s)\n", r.linear.factorisation_note.c_str());
     if (r.flags.empty())
         std::printf("flags: none\n");
     for (const auto& f : r.flags)
@@ -352,6 +373,7 @@ void write_moduli(io::h5_group& packing, const moduli_outcome<D>& r, const modul
     g.set_attribute("free_dof", std::int64_t(r.linear.free_dof));
     g.set_attribute("zero_pivots", std::int64_t(r.linear.zero_pivots));
     g.set_attribute("negative_pivots", std::int64_t(r.linear.negative_pivots));
+    g.set_attribute("factorisation", r.linear.factorisation);
     g.set_attribute("ok", std::int64_t(r.ok ? 1 : 0));
     std::string flags;
     for (const auto& f : r.flags)

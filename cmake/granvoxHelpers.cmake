@@ -49,6 +49,10 @@ function(granvox_target_setup target)
         target_compile_options("${target}" PRIVATE /W4 $<$<BOOL:${GRANVOX_WERROR}>:/WX>)
     endif()
     target_compile_features("${target}" PRIVATE cxx_std_20)
+    # CHOLMOD's supernodal factorisation, where it was found (top-level CMakeLists.txt).
+    if(TARGET granvox_cholmod AND NOT _type STREQUAL "OBJECT_LIBRARY")
+        target_link_libraries("${target}" PRIVATE granvox::cholmod)
+    endif()
 endfunction()
 
 # granvox_add_test(NAME <ctest-name> SOURCES <src>... [LIBRARIES <lib>...] [TIMEOUT <s>]

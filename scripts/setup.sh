@@ -5,6 +5,7 @@ set -euo pipefail
 packages=(
     cmake g++ clang-format
     libeigen3-dev libspectra-dev
+    libsuitesparse-dev libopenblas0-serial
     libboost-dev libboost-iostreams-dev libboost-program-options-dev
     libhdf5-dev zlib1g-dev
     doctest-dev nlohmann-json3-dev

@@ -35,6 +35,14 @@ PY
     "$bin" moduli --in "$tmp/j$d.h5" --definition energy --json > "$tmp/e$d.json" && ok || bad "energy $d"
     json_check "$tmp/e$d.json" "j['definition']=='energy' and j['C']==j['C_energy']"
 done
+# --factorisation: each one built gives the same C; the JSON names the one used
+"$bin" moduli --in "$tmp/j3.h5" --factorisation simplicial --json > "$tmp/fs.json" && ok || bad "--factorisation simplicial"
+json_check "$tmp/fs.json" "j['factorisation']=='simplicial' and max(abs(a-b) for ra, rb in zip(j['C'], json.load(open('$tmp/l3.json'))['C']) for a, b in zip(ra, rb)) <= 1e-11*abs(j['C'][0][0])"
+if "$bin" moduli --in "$tmp/j3.h5" --factorisation supernodal --json > "$tmp/fn.json" 2> "$tmp/fn.err"; then
+    json_check "$tmp/fn.json" "j['factorisation']=='supernodal' and max(abs(a-b) for ra, rb in zip(j['C'], json.load(open('$tmp/fs.json'))['C']) for a, b in zip(ra, rb)) <= 1e-11*abs(j['C'][0][0])"
+else
+    grep -q "built without CHOLMOD" "$tmp/fn.err" && ok || bad "--factorisation supernodal: $(cat "$tmp/fn.err")"
+fi
 # text output names method and definition
 "$bin" moduli --in "$tmp/j3.h5" > "$tmp/t.txt" && ok || bad "text"
 grep -q "^# method linear" "$tmp/t.txt" && grep -q "^# definition stress" "$tmp/t.txt" && grep -q "paper convention" "$tmp/t.txt" && grep -q "^time:" "$tmp/t.txt" && ok || bad "text output: $(cat "$tmp/t.txt")"
@@ -95,6 +103,7 @@ expect 2 "--step" "$bin" moduli --in "$tmp/j3.h5" --method finite --step 0 --out
 expect 2 "--step" "$bin" moduli --in "$tmp/j3.h5" --method finite --step -1e-9 --out
 expect 2 "--scheme" "$bin" moduli --in "$tmp/j3.h5" --method finite --scheme backward --out
 expect 2 "--tol" "$bin" moduli --in "$tmp/j3.h5" --method finite --tol 0 --out
+expect 2 "--factorisation" "$bin" moduli --in "$tmp/j3.h5" --factorisation dense --out
 expect 2 "in" "$bin" moduli
 cmp -s "$tmp/j3.h5" "$tmp/keep.h5" && [ ! -e "$tmp/j3.h5.partial" ] && ok || bad "a failed moduli run changed the file"
 $py - "$tmp/j3.h5" "$tmp/dim4.h5" <<'PY'

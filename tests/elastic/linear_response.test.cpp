@@ -201,3 +201,69 @@ TEST_CASE_TEMPLATE("the smallest Hessian eigenvalues: Lanczos on H^+ against a d
         CHECK(lr.hessian_eigenvalues[std::size_t(i)] ==
               doctest::Approx(es.eigenvalues()[D + i]).epsilon(1e-8));
 }
+
+TEST_CASE_TEMPLATE("the factorisations agree; supernodal falls back where H is indefinite", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // long double has no supernodal factorisation, whatever the build.
+    {
+        auto j = make<D>(16, 1e-3, 1);
+        auto w = widen<D>(j);
+        elastic::linear_response_params<long double> prm;
+        prm.factorisation = elastic::factorisation::supernodal;
+        CHECK_THROWS_AS(elastic::linear_response(w.scene, w.x, prm), std::invalid_argument);
+    }
+    if constexpr (!elastic::have_supernodal<double>) {
+        MESSAGE("built without CHOLMOD: supernodal is refused");
+        auto j = make<D>(16, 1e-3, 1);
+        elastic::linear_response_params<double> prm;
+        prm.factorisation = elastic::factorisation::supernodal;
+        CHECK_THROWS_AS(elastic::linear_response(j.scene, j.x, prm), std::invalid_argument);
+    } else {
+        auto j = make<D>(D == 2 ? 128 : 96, 1e-4, 5);
+        elastic::linear_response_params<double> ps, pn;
+        ps.factorisation = elastic::factorisation::simplicial;
+        pn.factorisation = elastic::factorisation::supernodal;
+        const auto a = elastic::linear_response(j.scene, j.x, ps);
+        const auto b = elastic::linear_response(j.scene, j.x, pn);
+        REQUIRE(a.ok);
+        REQUIRE(b.ok);
+        CHECK(a.factorisation == "simplicial");
+        CHECK(b.factorisation == "supernodal");
+        CHECK(b.factorisation_note.empty());
+        CHECK(rel(b.C_stress, a.C_stress) < 1e-11);
+        CHECK(rel(b.C_energy, a.C_energy) < 1e-11);
+        REQUIRE(b.hessian_eigenvalues.size() == a.hessian_eigenvalues.size());
+        for (std::size_t i = 0; i < a.hessian_eigenvalues.size(); ++i)
+            CHECK(b.hessian_eigenvalues[i] ==
+                  doctest::Approx(a.hessian_eigenvalues[i]).epsilon(1e-8));
+        // automatic picks supernodal from supernodal_min_dof free coordinates on.
+        elastic::linear_response_params<double> pa;
+        pa.supernodal_min_dof = 1;
+        CHECK(elastic::linear_response(j.scene, j.x, pa).factorisation == "supernodal");
+        pa.supernodal_min_dof = b.free_dof + 1;
+        CHECK(elastic::linear_response(j.scene, j.x, pa).factorisation == "simplicial");
+    }
+    // An unrelaxed overlapping configuration: H is indefinite. Both requests end in LDL^T,
+    // which counts the same negative pivots; the result is flagged.
+    const int n = 64;
+    const auto r = bidisperse_radii<double>(n);
+    const auto box = cube_for_fraction<D, double>(r, D == 2 ? 0.95 : 0.75);
+    periodic_scene<D, harmonic, double> s(box, r);
+    const Eigen::VectorXd x = random_positions<D, double>(box, n, 7);
+    elastic::linear_response_params<double> ps;
+    ps.factorisation = elastic::factorisation::simplicial;
+    const auto a = elastic::linear_response(s, x, ps);
+    CHECK_FALSE(a.ok);
+    CHECK(a.negative_pivots > 0);
+    if constexpr (elastic::have_supernodal<double>) {
+        elastic::linear_response_params<double> pn;
+        pn.factorisation = elastic::factorisation::supernodal;
+        const auto b = elastic::linear_response(s, x, pn);
+        CHECK_FALSE(b.ok);
+        CHECK(b.factorisation == "simplicial");
+        CHECK(!b.factorisation_note.empty());
+        CHECK(b.negative_pivots == a.negative_pivots);
+        CHECK(rel(b.C_stress, a.C_stress) < 1e-12);
+    }
+}

@@ -1,6 +1,7 @@
 /// @file linear_response.hpp  The elastic modulus tensor by linear response,
 ///   G2 = d2U/dF dF - Xi^T H^+ Xi,   C from G2 and G1 = dU/dF (elastic/moduli.hpp),
-/// with a sparse LDL^T factorisation of the Hessian H over the free degrees of freedom.
+/// with a sparse factorisation of the Hessian H over the free degrees of freedom (Eigen's
+/// simplicial LDL^T, or CHOLMOD's supernodal LL^T where built: elastic/factorisation.hpp).
 ///
 /// Null space, handled exactly rather than by a tether:
 /// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
@@ -20,7 +21,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -28,6 +32,7 @@
 #include <Eigen/SparseCholesky>
 #include <Spectra/SymEigsSolver.h>
 
+#include "granvox/elastic/factorisation.hpp"
 #include "granvox/elastic/moduli.hpp"
 #include "granvox/packing/contacts.hpp"
 
@@ -41,6 +46,13 @@ struct linear_response_params {
     int hessian_eigenvalues = 4;
     /// A pivot d of LDL^T is counted as zero when |d| <= pivot_tol max|d|.
     T pivot_tol = T(64) * std::numeric_limits<T>::epsilon();
+    /// The factorisation of H (elastic/factorisation.hpp). supernodal throws
+    /// std::invalid_argument where it is not built (no CHOLMOD, or T is not double).
+    elastic::factorisation factorisation = elastic::factorisation::automatic;
+    /// automatic: supernodal from this many free coordinates on (where built); -1: by dimension,
+    /// from the crossover measured on PBC packings (docs/BENCHMARKS.md): 3D from 1400 on (N ~ 470),
+    /// 2D never (simplicial was 2-3x faster up to N = 2048, 4100 coordinates).
+    long supernodal_min_dof = -1;
 };
 
 /// What linear_response() returns.
@@ -61,6 +73,8 @@ struct linear_response_result {
     double seconds_total = 0;
     bool ok = true; ///< false when H had further zero or negative pivots
     std::string diagnosis;
+    std::string factorisation;      ///< the one used: "simplicial" or "supernodal" ("" if none)
+    std::string factorisation_note; ///< why the requested one was not used, if it was not
 
     /// The tensor of definition d.
     const voigt_matrix<D, T>& C(definition d) const {
@@ -72,12 +86,12 @@ namespace detail {
 
 /// y = H^+ x on the complement of the translations of the active coordinates: project, solve
 /// with the pinned factorisation, embed, project. Indices: active coordinate -> reduced (-1 pin).
-template <int D, class T>
+template <int D, class T, class Factor>
 struct pseudo_inverse_op {
     using Scalar = T;
     using vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<T>, Eigen::Lower, Eigen::AMDOrdering<int>>*
-        ldlt;
+    using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    const Factor* factor;
     const std::vector<int>* reduced; ///< active coordinate -> reduced index, -1 if pinned
     Eigen::Index n_active;
     Eigen::Index n_reduced;
@@ -86,29 +100,37 @@ struct pseudo_inverse_op {
     Eigen::Index rows() const { return n_active; }
     Eigen::Index cols() const { return n_active; }
 
-    void project(vector& v) const {
+    /// Removes the mean of every Cartesian component from each column.
+    template <class M>
+    void project(M& v) const {
         if (!translations)
             return;
-        for (int a = 0; a < D; ++a) {
-            T mean = 0;
-            for (Eigen::Index k = a; k < n_active; k += D)
-                mean += v[k];
-            mean /= T(n_active / D);
-            for (Eigen::Index k = a; k < n_active; k += D)
-                v[k] -= mean;
-        }
+        for (Eigen::Index c = 0; c < v.cols(); ++c)
+            for (int a = 0; a < D; ++a) {
+                T mean = 0;
+                for (Eigen::Index k = a; k < n_active; k += D)
+                    mean += v(k, c);
+                mean /= T(n_active / D);
+                for (Eigen::Index k = a; k < n_active; k += D)
+                    v(k, c) -= mean;
+            }
     }
 
-    void apply(vector& v) const {
+    /// v <- H^+ v, column by column (one block solve).
+    template <class M>
+    void apply(M& v) const {
         project(v);
-        vector b(n_reduced);
+        block b(n_reduced, v.cols());
         for (Eigen::Index k = 0; k < n_active; ++k)
             if ((*reduced)[std::size_t(k)] >= 0)
-                b[(*reduced)[std::size_t(k)]] = v[k];
-        const vector u = ldlt->solve(b);
+                b.row((*reduced)[std::size_t(k)]) = v.row(k);
+        const block u = factor->solve(b);
         for (Eigen::Index k = 0; k < n_active; ++k) {
             const int r = (*reduced)[std::size_t(k)];
-            v[k] = r >= 0 ? u[r] : T(0);
+            if (r >= 0)
+                v.row(k) = u.row(r);
+            else
+                v.row(k).setZero();
         }
         project(v);
     }
@@ -121,9 +143,9 @@ struct pseudo_inverse_op {
 };
 
 /// The k smallest eigenvalues of H over the active coordinates, translations excluded.
-template <int D, class T>
+template <int D, class T, class Factor>
 std::vector<T>
-smallest_eigenvalues(const pseudo_inverse_op<D, T>& op, const Eigen::SparseMatrix<T>& H,
+smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op, const Eigen::SparseMatrix<T>& H,
                      const std::vector<Eigen::Index>& dof_of, int k, bool translations) {
     using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
     const auto n = Eigen::Index(dof_of.size());
@@ -153,8 +175,8 @@ smallest_eigenvalues(const pseudo_inverse_op<D, T>& op, const Eigen::SparseMatri
     }
     // Lanczos on H^+ (largest eigenvalues 1 / lambda_min) with the factorisation at hand.
     const Eigen::Index ncv = std::min<Eigen::Index>(nontrivial, std::max(2 * k + 1, 24));
-    pseudo_inverse_op<D, T> opm = op; // Spectra takes the operator by non-const reference
-    Spectra::SymEigsSolver<pseudo_inverse_op<D, T>> eigs(opm, k, ncv);
+    pseudo_inverse_op<D, T, Factor> opm = op; // Spectra takes the operator by non-const reference
+    Spectra::SymEigsSolver<pseudo_inverse_op<D, T, Factor>> eigs(opm, k, ncv);
     eigs.init();
     eigs.compute(Spectra::SortRule::LargestAlge, 1000, T(1e-10));
     if (eigs.info() != Spectra::CompInfo::Successful)
@@ -176,6 +198,10 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     constexpr int D = Scene::dim;
     using T = typename Scene::scalar;
     using vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+    if (prm.factorisation == factorisation::supernodal && !have_supernodal<T>)
+        throw std::invalid_argument(
+            "linear_response: the supernodal factorisation needs granvox built with CHOLMOD "
+            "(Debian libsuitesparse-dev) and the scalar double");
     const auto t0 = std::chrono::steady_clock::now();
     linear_response_result<D, T> out;
     const T V = s.volume();
@@ -214,35 +240,53 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         for (Eigen::Index k = 0; k < n_active; ++k)
             if (!(translations && k < D))
                 reduced[std::size_t(k)] = int(n_reduced++);
-        std::vector<Eigen::Triplet<T>> trip;
-        trip.reserve(std::size_t(H.nonZeros()));
-        for (int col = 0; col < H.outerSize(); ++col)
-            for (typename Eigen::SparseMatrix<T>::InnerIterator it(H, col); it; ++it) {
-                const int ra = active_of[std::size_t(it.row())], ca = active_of[std::size_t(col)];
-                if (ra < 0 || ca < 0)
-                    continue;
-                const int rr = reduced[std::size_t(ra)], cr = reduced[std::size_t(ca)];
-                if (rr >= 0 && cr >= 0 && rr >= cr)
-                    trip.emplace_back(rr, cr, it.value());
-            }
+        // Lower triangle of H over the reduced coordinates. dof -> reduced is increasing, so the
+        // filtered columns stay sorted and are written in place (no triplet sort).
         Eigen::SparseMatrix<T> Hr(n_reduced, n_reduced);
-        Hr.setFromTriplets(trip.begin(), trip.end());
+        Hr.reserve(H.nonZeros() / 2 + n_reduced);
+        for (int col = 0; col < H.outerSize(); ++col) {
+            const int ca = active_of[std::size_t(col)];
+            const int cr = ca < 0 ? -1 : reduced[std::size_t(ca)];
+            if (cr < 0)
+                continue;
+            Hr.startVec(cr);
+            for (typename Eigen::SparseMatrix<T>::InnerIterator it(H, col); it; ++it) {
+                const int ra = active_of[std::size_t(it.row())];
+                const int rr = ra < 0 ? -1 : reduced[std::size_t(ra)];
+                if (rr >= cr)
+                    Hr.insertBack(rr, cr) = it.value();
+            }
+        }
+        Hr.finalize();
 
-        const auto tf = std::chrono::steady_clock::now();
-        Eigen::SimplicialLDLT<Eigen::SparseMatrix<T>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
-        ldlt.compute(Hr);
-        out.seconds_factor =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
         out.free_dof = long(n_reduced);
-        if (ldlt.info() != Eigen::Success) { // Eigen stops at an exactly zero pivot
-            out.ok = false;
-            out.zero_pivots = 1;
-            out.diagnosis = "Hessian over the free coordinates is singular (an exactly zero "
-                            "pivot beyond the removed rattlers and translations)";
-        } else {
-            const vector piv = ldlt.vectorD();
+
+        // Xi in the active coordinates. A scene whose energy is invariant under a rotation of
+        // everything (grains, cell, walls) has dU/dF . W = 0 for every antisymmetric W at every
+        // state, so Xi(:, ab) = Xi(:, ba): D (D + 1) / 2 solves instead of D^2. Checked, not
+        // assumed; otherwise all D^2 columns are solved.
+        using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+        block xa(n_active, D * D);
+        for (Eigen::Index k = 0; k < n_active; ++k)
+            xa.row(k) = xi.row(dof_of[std::size_t(k)]);
+        T asym = 0;
+        for (int a = 0; a < D; ++a)
+            for (int b = a + 1; b < D; ++b)
+                asym = std::max(asym, (xa.col(a * D + b) - xa.col(b * D + a)).norm());
+        const bool symmetric = asym <= T(1e3) * std::numeric_limits<T>::epsilon() * xa.norm();
+        std::vector<std::pair<int, int>> solved; // (column solved, its transpose)
+        for (int a = 0; a < D; ++a)
+            for (int b = symmetric ? a : 0; b < D; ++b)
+                solved.emplace_back(a * D + b, b * D + a);
+
+        const auto finish = [&](const auto& factor) {
+            using factor_type = std::decay_t<decltype(factor)>;
+            out.factorisation = std::string(factor_type::name());
+            const vector piv = factor.pivots();
             using std::abs;
-            const T big = piv.cwiseAbs().maxCoeff();
+            T big = 0;
+            for (Eigen::Index k = 0; k < piv.size(); ++k)
+                big = std::max(big, T(abs(piv[k])));
             for (Eigen::Index k = 0; k < piv.size(); ++k) {
                 if (abs(piv[k]) <= prm.pivot_tol * big)
                     ++out.zero_pivots;
@@ -256,26 +300,70 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                                 std::to_string(out.negative_pivots) +
                                 " negative pivots beyond the removed rattlers and translations";
             }
-            detail::pseudo_inverse_op<D, T> op{&ldlt, &reduced, n_active, n_reduced, translations};
-            Eigen::Matrix<T, Eigen::Dynamic, D * D> xa(n_active, D * D), u(n_active, D * D);
-            for (Eigen::Index k = 0; k < n_active; ++k)
-                xa.row(k) = xi.row(dof_of[std::size_t(k)]);
-            for (int c = 0; c < D * D; ++c) {
-                vector v = xa.col(c);
-                op.apply(v);
-                u.col(c) = v;
+            detail::pseudo_inverse_op<D, T, factor_type> op{&factor, &reduced, n_active, n_reduced,
+                                                            translations};
+            block rhs(n_active, Eigen::Index(solved.size()));
+            for (std::size_t c = 0; c < solved.size(); ++c) {
+                const auto [ab, ba] = solved[c];
+                rhs.col(Eigen::Index(c)) =
+                    symmetric ? block((xa.col(ab) + xa.col(ba)) / T(2)) : block(xa.col(ab));
             }
-            for (int c = 0; c < D * D; ++c) { // Xi^T P H^+ P Xi
-                vector v = xa.col(c);
-                op.project(v);
-                xa.col(c) = v;
+            block u = rhs;
+            op.apply(u);
+            op.project(rhs);
+            block xs(n_active, D * D), us(n_active, D * D); // Xi^T P H^+ P Xi, all D^2 columns
+            for (std::size_t c = 0; c < solved.size(); ++c) {
+                const auto [ab, ba] = solved[c];
+                xs.col(ab) = rhs.col(Eigen::Index(c));
+                us.col(ab) = u.col(Eigen::Index(c));
+                if (symmetric) {
+                    xs.col(ba) = rhs.col(Eigen::Index(c));
+                    us.col(ba) = u.col(Eigen::Index(c));
+                }
             }
-            out.G2_relaxation = xa.transpose() * u;
+            out.G2_relaxation = xs.transpose() * us;
             out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
 
             if (prm.hessian_eigenvalues > 0)
                 out.hessian_eigenvalues = detail::smallest_eigenvalues<D, T>(
                     op, H, dof_of, prm.hessian_eigenvalues, translations);
+        };
+
+        const auto tf = std::chrono::steady_clock::now();
+        const auto factor_seconds = [&] {
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
+        };
+        bool done = false;
+        if constexpr (have_supernodal<T>) {
+            if (prm.factorisation == factorisation::supernodal ||
+                (prm.factorisation == factorisation::automatic &&
+                 n_reduced >= (prm.supernodal_min_dof >= 0 ? prm.supernodal_min_dof
+                               : D == 3                    ? 1400
+                                                           : std::numeric_limits<long>::max()))) {
+                supernodal_factor f;
+                if (f.compute(Hr)) {
+                    out.seconds_factor = factor_seconds();
+                    finish(f);
+                    done = true;
+                } else {
+                    out.factorisation_note = "supernodal LL^T failed (H not positive definite on "
+                                             "the free coordinates): simplicial LDL^T instead";
+                }
+            }
+        }
+        if (!done) {
+            simplicial_factor<T> f;
+            const bool factored = f.compute(Hr);
+            out.seconds_factor = factor_seconds();
+            if (!factored) { // Eigen stops at an exactly zero pivot
+                out.factorisation = std::string(simplicial_factor<T>::name());
+                out.ok = false;
+                out.zero_pivots = 1;
+                out.diagnosis = "Hessian over the free coordinates is singular (an exactly zero "
+                                "pivot beyond the removed rattlers and translations)";
+            } else {
+                finish(f);
+            }
         }
     }
 
