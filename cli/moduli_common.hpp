@@ -24,47 +24,40 @@ namespace granvox::cli {
 /// How C is computed.
 enum class moduli_method { linear, finite };
 
+inline constexpr enum_names<moduli_method, 2> moduli_method_names{
+    "method", {{{moduli_method::linear, "linear"}, {moduli_method::finite, "finite"}}}};
+
 inline std::string_view to_string(moduli_method m) {
-    return m == moduli_method::linear ? "linear" : "finite";
+    return moduli_method_names.name(m);
+}
+
+/// The value of a command-line option from its table: a usage error (exit 2) names the option,
+/// what it accepts and what it got.
+template <class E, std::size_t K>
+E parse_option(const enum_names<E, K>& names, std::string_view option, std::string_view s) {
+    try {
+        return names.parse(s);
+    } catch (const std::invalid_argument&) {
+        throw usage_error(std::string(option) + " must be " + names.expected() + ", got '" +
+                          std::string(s) + "'");
+    }
 }
 
 inline moduli_method parse_moduli_method(std::string_view s) {
-    if (s == "linear")
-        return moduli_method::linear;
-    if (s == "finite")
-        return moduli_method::finite;
-    throw usage_error("--method must be linear or finite, got '" + std::string(s) + "'");
-}
-
-inline std::string_view to_string(elastic::difference d) {
-    return d == elastic::difference::forward ? "forward" : "central";
+    return parse_option(moduli_method_names, "--method", s);
 }
 
 inline elastic::difference parse_scheme(std::string_view s) {
-    if (s == "forward")
-        return elastic::difference::forward;
-    if (s == "central")
-        return elastic::difference::central;
-    throw usage_error("--scheme must be forward or central, got '" + std::string(s) + "'");
+    return parse_option(elastic::difference_names, "--scheme", s);
 }
 
 inline elastic::definition parse_definition_option(std::string_view s) {
-    try {
-        return elastic::parse_definition(s);
-    } catch (const std::invalid_argument&) {
-        throw usage_error("--definition must be energy or stress, got '" + std::string(s) + "'");
-    }
+    return parse_option(elastic::definition_names, "--definition", s);
 }
 
 /// --factorisation: automatic | simplicial | supernodal (the last only where CHOLMOD is built).
 inline elastic::factorisation parse_factorisation_option(std::string_view s) {
-    elastic::factorisation f{};
-    try {
-        f = elastic::parse_factorisation(s);
-    } catch (const std::invalid_argument&) {
-        throw usage_error("--factorisation must be automatic, simplicial or supernodal, got '" +
-                          std::string(s) + "'");
-    }
+    const auto f = parse_option(elastic::factorisation_names, "--factorisation", s);
     if (f == elastic::factorisation::supernodal && !elastic::have_supernodal<double>)
         throw usage_error("--factorisation supernodal: this granvox was built without CHOLMOD "
                           "(install libsuitesparse-dev and reconfigure)");

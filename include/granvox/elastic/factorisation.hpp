@@ -25,32 +25,26 @@
 #include <Eigen/CholmodSupport>
 #endif
 
+#include "granvox/core/enum_names.hpp"
+
 namespace granvox::elastic {
 
 /// Which factorisation of the Hessian linear_response() uses.
 enum class factorisation { automatic, simplicial, supernodal };
 
+inline constexpr enum_names<factorisation, 3> factorisation_names{
+    "factorisation",
+    {{{factorisation::automatic, "automatic"},
+      {factorisation::simplicial, "simplicial"},
+      {factorisation::supernodal, "supernodal"}}}};
+
 inline std::string_view to_string(factorisation f) {
-    switch (f) {
-    case factorisation::simplicial:
-        return "simplicial";
-    case factorisation::supernodal:
-        return "supernodal";
-    default:
-        return "automatic";
-    }
+    return factorisation_names.name(f);
 }
 
 /// Parses "automatic", "simplicial" or "supernodal"; throws std::invalid_argument otherwise.
 inline factorisation parse_factorisation(std::string_view s) {
-    if (s == "automatic")
-        return factorisation::automatic;
-    if (s == "simplicial")
-        return factorisation::simplicial;
-    if (s == "supernodal")
-        return factorisation::supernodal;
-    throw std::invalid_argument("unknown factorisation '" + std::string(s) +
-                                "' (expected automatic, simplicial or supernodal)");
+    return factorisation_names.parse(s);
 }
 
 /// Whether the supernodal factorisation is built for scalar T.

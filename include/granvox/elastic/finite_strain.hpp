@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Dense>
 
@@ -23,6 +24,18 @@ namespace granvox::elastic {
 
 /// Difference scheme of the finite-strain protocol.
 enum class difference { forward, central };
+
+inline constexpr enum_names<difference, 2> difference_names{
+    "difference scheme", {{{difference::forward, "forward"}, {difference::central, "central"}}}};
+
+inline std::string_view to_string(difference d) {
+    return difference_names.name(d);
+}
+
+/// Parses "forward" or "central"; throws std::invalid_argument otherwise.
+inline difference parse_difference(std::string_view s) {
+    return difference_names.parse(s);
+}
 
 template <class T>
 struct finite_strain_params {

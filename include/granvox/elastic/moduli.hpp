@@ -26,6 +26,7 @@
 
 #include <Eigen/Dense>
 
+#include "granvox/core/enum_names.hpp"
 #include "granvox/tensor/voigt.hpp"
 
 namespace granvox::elastic {
@@ -33,18 +34,16 @@ namespace granvox::elastic {
 /// Which modulus tensor: the Hessian of the relaxed energy or the slope of the stress.
 enum class definition { energy, stress };
 
+inline constexpr enum_names<definition, 2> definition_names{
+    "modulus definition", {{{definition::energy, "energy"}, {definition::stress, "stress"}}}};
+
 inline std::string_view to_string(definition d) {
-    return d == definition::energy ? "energy" : "stress";
+    return definition_names.name(d);
 }
 
 /// Parses "energy" or "stress"; throws std::invalid_argument otherwise.
 inline definition parse_definition(std::string_view s) {
-    if (s == "energy")
-        return definition::energy;
-    if (s == "stress")
-        return definition::stress;
-    throw std::invalid_argument("unknown modulus definition '" + std::string(s) +
-                                "' (expected energy or stress)");
+    return definition_names.parse(s);
 }
 
 /// d2U/dF dF, index a D + b for F_ab.

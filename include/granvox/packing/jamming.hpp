@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "granvox/core/enum_names.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox {
@@ -25,17 +26,16 @@ enum class jamming_protocol {
     fast,
 };
 
+inline constexpr enum_names<jamming_protocol, 2> jamming_protocol_names{
+    "protocol", {{{jamming_protocol::paper, "paper"}, {jamming_protocol::fast, "fast"}}}};
+
 inline std::string_view to_string(jamming_protocol p) {
-    return p == jamming_protocol::paper ? "paper" : "fast";
+    return jamming_protocol_names.name(p);
 }
 
+/// Parses "paper" or "fast"; throws std::invalid_argument otherwise.
 inline jamming_protocol parse_jamming_protocol(std::string_view s) {
-    if (s == "paper")
-        return jamming_protocol::paper;
-    if (s == "fast")
-        return jamming_protocol::fast;
-    throw std::invalid_argument("unknown protocol '" + std::string(s) +
-                                "' (expected 'paper' or 'fast')");
+    return jamming_protocol_names.parse(s);
 }
 
 /// Parameters of the jamming protocols.

@@ -19,6 +19,7 @@
 #include <tuple>
 #include <utility>
 
+#include "granvox/core/enum_names.hpp"
 #include "granvox/tensor/voigt.hpp"
 
 namespace granvox {
@@ -33,19 +34,17 @@ enum class convention {
     paper,
 };
 
+inline constexpr enum_names<convention, 2> convention_names{
+    "convention", {{{convention::engineering, "engineering"}, {convention::paper, "paper"}}}};
+
 /// Name of a convention as accepted on the command line.
 inline std::string_view to_string(convention c) {
-    return c == convention::paper ? "paper" : "engineering";
+    return convention_names.name(c);
 }
 
 /// Parses "engineering" or "paper"; throws std::invalid_argument otherwise.
 inline convention parse_convention(std::string_view s) {
-    if (s == "engineering")
-        return convention::engineering;
-    if (s == "paper")
-        return convention::paper;
-    throw std::invalid_argument("unknown convention '" + std::string(s) +
-                                "' (expected 'engineering' or 'paper')");
+    return convention_names.parse(s);
 }
 
 /// Orientation mean and standard deviation of the response to one probe.
