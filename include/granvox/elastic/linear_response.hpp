@@ -334,6 +334,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             return std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
         };
         bool done = false;
+#if defined(GRANVOX_HAVE_CHOLMOD) // supernodal_factor exists only then
         if constexpr (have_supernodal<T>) {
             if (prm.factorisation == factorisation::supernodal ||
                 (prm.factorisation == factorisation::automatic &&
@@ -351,6 +352,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                 }
             }
         }
+#endif
         if (!done) {
             simplicial_factor<T> f;
             const bool factored = f.compute(Hr);
