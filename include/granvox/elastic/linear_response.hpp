@@ -18,13 +18,13 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -274,10 +274,17 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             for (int b = a + 1; b < D; ++b)
                 asym = std::max(asym, (xa.col(a * D + b) - xa.col(b * D + a)).norm());
         const bool symmetric = asym <= T(1e3) * std::numeric_limits<T>::epsilon() * xa.norm();
-        std::vector<std::pair<int, int>> solved; // (column solved, its transpose)
+        std::vector<int> solved;            // the columns ab solved
+        std::array<int, D * D> solved_of{}; // F component ab -> its solved column
         for (int a = 0; a < D; ++a)
-            for (int b = symmetric ? a : 0; b < D; ++b)
-                solved.emplace_back(a * D + b, b * D + a);
+            for (int b = 0; b < D; ++b) {
+                if (symmetric && b < a) {
+                    solved_of[std::size_t(a * D + b)] = solved_of[std::size_t(b * D + a)];
+                    continue;
+                }
+                solved_of[std::size_t(a * D + b)] = int(solved.size());
+                solved.push_back(a * D + b);
+            }
 
         const auto finish = [&](const auto& factor) {
             using factor_type = std::decay_t<decltype(factor)>;
@@ -304,24 +311,18 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                                                             translations};
             block rhs(n_active, Eigen::Index(solved.size()));
             for (std::size_t c = 0; c < solved.size(); ++c) {
-                const auto [ab, ba] = solved[c];
+                const int ab = solved[c], ba = (ab % D) * D + ab / D;
                 rhs.col(Eigen::Index(c)) =
                     symmetric ? block((xa.col(ab) + xa.col(ba)) / T(2)) : block(xa.col(ab));
             }
             block u = rhs;
             op.apply(u);
             op.project(rhs);
-            block xs(n_active, D * D), us(n_active, D * D); // Xi^T P H^+ P Xi, all D^2 columns
-            for (std::size_t c = 0; c < solved.size(); ++c) {
-                const auto [ab, ba] = solved[c];
-                xs.col(ab) = rhs.col(Eigen::Index(c));
-                us.col(ab) = u.col(Eigen::Index(c));
-                if (symmetric) {
-                    xs.col(ba) = rhs.col(Eigen::Index(c));
-                    us.col(ba) = u.col(Eigen::Index(c));
-                }
-            }
-            out.G2_relaxation = xs.transpose() * us;
+            const block g = rhs.transpose() * u; // Xi^T P H^+ P Xi over the solved columns
+            for (int p = 0; p < D * D; ++p)
+                for (int q = 0; q < D * D; ++q)
+                    out.G2_relaxation(p, q) =
+                        g(solved_of[std::size_t(p)], solved_of[std::size_t(q)]);
             out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
 
             if (prm.hessian_eigenvalues > 0)
@@ -336,11 +337,12 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         bool done = false;
 #if defined(GRANVOX_HAVE_CHOLMOD) // supernodal_factor exists only then
         if constexpr (have_supernodal<T>) {
+            // automatic: the measured crossover unless the caller set one (see the params).
+            const long supernodal_from = prm.supernodal_min_dof >= 0 ? prm.supernodal_min_dof
+                                         : D == 3                    ? 1400
+                                                  : std::numeric_limits<long>::max();
             if (prm.factorisation == factorisation::supernodal ||
-                (prm.factorisation == factorisation::automatic &&
-                 n_reduced >= (prm.supernodal_min_dof >= 0 ? prm.supernodal_min_dof
-                               : D == 3                    ? 1400
-                                                           : std::numeric_limits<long>::max()))) {
+                (prm.factorisation == factorisation::automatic && n_reduced >= supernodal_from)) {
                 supernodal_factor f;
                 if (f.compute(Hr)) {
                     out.seconds_factor = factor_seconds();
