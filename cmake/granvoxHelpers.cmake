@@ -20,10 +20,12 @@ if(GRANVOX_SANITIZE)
     add_link_options(${GRANVOX_SANITIZER_FLAGS})
 endif()
 
-# granvox_target_setup(<target>)
+# granvox_target_setup(<target> [NO_INSTANCES])
 #   Put the project's warning flags (and -Werror when GRANVOX_WERROR) on one of granvox's own
-#   compiled targets. Call it for every executable/library in tests/, cli/, examples/, bench/.
+#   compiled targets, and link the compiled instances (src/, core/instances.hpp) unless
+#   NO_INSTANCES. Call it for every executable/library in src/, tests/, cli/, examples/, bench/.
 function(granvox_target_setup target)
+    cmake_parse_arguments(PARSE_ARGV 1 ARG "NO_INSTANCES" "" "")
     if(NOT TARGET "${target}")
         message(FATAL_ERROR "granvox_target_setup: no target named '${target}'")
     endif()
@@ -53,18 +55,21 @@ function(granvox_target_setup target)
     if(TARGET granvox_cholmod AND NOT _type STREQUAL "OBJECT_LIBRARY")
         target_link_libraries("${target}" PRIVATE granvox::cholmod)
     endif()
+    if(TARGET granvox_instances AND NOT ARG_NO_INSTANCES AND NOT target STREQUAL "granvox_instances"
+       AND NOT _type STREQUAL "OBJECT_LIBRARY")
+        target_link_libraries("${target}" PRIVATE granvox::instances)
+    endif()
 endfunction()
 
 # granvox_add_test(NAME <ctest-name> SOURCES <src>... [LIBRARIES <lib>...] [TIMEOUT <s>]
-#                  [LABELS <label>...])
+#                  [LABELS <label>...] [NO_INSTANCES])
 #   One doctest executable from <src>... plus the shared doctest main (target
 #   granvox_doctest_main, made in tests/CMakeLists.txt), linked with granvox::granvox,
 #   granvox::io and doctest::doctest, with tests/ on the include path. The executable is
 #   test_<ctest-name with / -> _>, e.g. NAME tensor/voigt -> test_tensor_voigt. The test runs
-#   in the source tree root with GRANVOX_SOURCE_DIR, GRANVOX_SHARED_DIR (and GRANVOX_BIN when
-#   the CLI is built) set. Default TIMEOUT 600 s; every test gets the label "unit".
+#   in the source tree root with GRANVOX_SOURCE_DIR (and GRANVOX_BIN when the CLI is built) set. Default TIMEOUT 600 s; every test gets the label "unit".
 function(granvox_add_test)
-    cmake_parse_arguments(PARSE_ARGV 0 ARG "" "NAME;TIMEOUT" "SOURCES;LIBRARIES;LABELS")
+    cmake_parse_arguments(PARSE_ARGV 0 ARG "NO_INSTANCES" "NAME;TIMEOUT" "SOURCES;LIBRARIES;LABELS")
     if(NOT ARG_NAME OR NOT ARG_SOURCES)
         message(FATAL_ERROR "granvox_add_test: NAME and SOURCES are required")
     endif()
@@ -82,7 +87,11 @@ function(granvox_add_test)
         granvox_doctest_main granvox::granvox granvox::io doctest::doctest ${ARG_LIBRARIES})
     # Shared test helpers: #include "support/configs.hpp" resolves against tests/.
     target_include_directories(${_exe} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
-    granvox_target_setup(${_exe})
+    if(ARG_NO_INSTANCES)
+        granvox_target_setup(${_exe} NO_INSTANCES)
+    else()
+        granvox_target_setup(${_exe})
+    endif()
 
     add_test(NAME "${ARG_NAME}" COMMAND ${_exe} WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
     granvox_test_environment(_env)
@@ -91,12 +100,10 @@ function(granvox_add_test)
 endfunction()
 
 # granvox_test_environment(<out-var>)
-#   The ENVIRONMENT list every granvox test gets: GRANVOX_SOURCE_DIR (repo root),
-#   GRANVOX_SHARED_DIR (<repo>/../shared, may not exist) and GRANVOX_BIN (CLI binary, only when
-#   the granvox_cli target exists — so call this after cli/ has been added).
+#   The ENVIRONMENT list every granvox test gets: GRANVOX_SOURCE_DIR (repo root) and GRANVOX_BIN
+#   (CLI binary, only when the granvox_cli target exists — so call this after cli/ has been added).
 function(granvox_test_environment out)
-    get_filename_component(_shared "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
-    set(_env "GRANVOX_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "GRANVOX_SHARED_DIR=${_shared}")
+    set(_env "GRANVOX_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     if(TARGET granvox_cli)
         list(APPEND _env "GRANVOX_BIN=$<TARGET_FILE:granvox_cli>")
     endif()

@@ -1,17 +1,11 @@
 #!/usr/bin/env bash
-# Main job: build the granvox CLI (Release) and run it on the shared data sets.
+# Main job: build the granvox CLI (Release) and run it on the data shipped in data/.
 #   GRANVOX_JOBS  parallel build jobs (default 2)
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$repo"
 jobs=${GRANVOX_JOBS:-2}
-
-shared="$(dirname "$repo")/shared"
-if [[ ! -d "$shared" ]]; then
-    echo "main.sh: shared data directory not found: $shared (expected next to the repo)" >&2
-    exit 1
-fi
 
 bash scripts/setup.sh
 
@@ -29,7 +23,7 @@ if [[ ! -x "$granvox" ]]; then
 fi
 
 # --- main-job steps -----------------------------------------------------------------------
-"$granvox" crystals --convention paper "$shared/data/elastic_tensor_2015.json.gz"
+"$granvox" crystals --convention paper data/crystals_2015.json.gz
 
 # >>> ADD FURTHER MAIN-JOB STEPS HERE (one command per step; outputs go under out/) <<<
 mkdir -p out

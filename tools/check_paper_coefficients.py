@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Check the closed forms printed in the paper's Appendix F against the integral definitions.
 
-usage: /usr/bin/python3 tools/check_paper_coefficients.py [PAPER.tex] [DATABASE.json.gz]
+usage: /usr/bin/python3 tools/check_paper_coefficients.py PAPER.tex [DATABASE.json.gz]
+
+PAPER.tex is the LaTeX source of the paper (arXiv); the database defaults to
+data/crystals_2015.json.gz.
 
 Every coefficient of the printed (G_AC)^2 and (U_AC)^2 is compared with the exact orientation
 quadrature of the corresponding monomial (paper convention: unit tensor shear strain); G_DC and
@@ -16,8 +19,10 @@ from fractions import Fraction
 
 import numpy as np
 
-TEX = sys.argv[1] if len(sys.argv) > 1 else "../shared/seeds/000_5e0c2ff2b1cc4af8.txt"
-DB = sys.argv[2] if len(sys.argv) > 2 else "../shared/data/elastic_tensor_2015.json.gz"
+if len(sys.argv) < 2:
+    sys.exit(__doc__)
+TEX = sys.argv[1]
+DB = sys.argv[2] if len(sys.argv) > 2 else "data/crystals_2015.json.gz"
 VO = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
 
 

@@ -1,17 +1,23 @@
 #!/usr/bin/python3
-"""Write tests/data/crystals_extract.json.gz: the first few crystals of each crystal system in the
-de Jong et al. 2015 elastic-tensor database, in the same pandas "split" JSON layout, gzip, deterministic.
+"""Write data/crystals_2015.json.gz: the columns granvox reads of the de Jong et al. 2015 DFT
+elastic-tensor database (matminer's elastic_tensor_2015 file), in the source's pandas "split" JSON
+layout, gzip, deterministic.
 
 Usage (from the repository root):
-    /usr/bin/python3 tools/make_crystal_extract.py [--source PATH] [--output PATH] [--per-system N]
+    /usr/bin/python3 tools/make_crystal_extract.py --source FULL.json.gz [--output PATH]
+                                                   [--per-system N] [--check]
 
-The source defaults to $GRANVOX_SHARED_DIR/data/elastic_tensor_2015.json.gz (../shared/... when the
-variable is unset). Only the standard library is used; the output bytes depend only on the source and
-the arguments (gzip mtime 0, no file name in the gzip header, fixed key order and separators).
+FULL.json.gz is the full database as distributed for matminer (sha256 below; data/README.md says
+where it comes from). --per-system N keeps only the first N records of each crystal system (default:
+all). --check writes nothing: it rebuilds the extract in memory and exits 1 unless the source has the
+expected checksum and the rebuilt bytes equal those at --output. Only the standard library is used;
+the output bytes depend only on the source and the arguments (gzip mtime 0, no file name in the gzip
+header, fixed key order and separators).
 """
 
 import argparse
 import gzip
+import hashlib
 import io
 import json
 import os
@@ -52,20 +58,28 @@ def crystal_system(space_group):
     raise AssertionError("unreachable")
 
 
-def default_source():
-    shared = os.environ.get("GRANVOX_SHARED_DIR") or "../shared"
-    return os.path.join(shared, "data", "elastic_tensor_2015.json.gz")
+# sha256 of matminer's elastic_tensor_2015.json.gz (1,116,915 bytes).
+SOURCE_SHA256 = "8c3b342f75da7e7baa1b769b59554485fd647f4cb1da9318d0d1ba3b3b838183"
 
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--source", default=default_source())
-    parser.add_argument("--output", default=os.path.join("tests", "data", "crystals_extract.json.gz"))
-    parser.add_argument("--per-system", type=int, default=4, help="records kept per crystal system")
+    parser.add_argument("--source", required=True, help="the full database (gzip JSON)")
+    parser.add_argument("--output", default=os.path.join("data", "crystals_2015.json.gz"))
+    parser.add_argument("--per-system", type=int, default=None,
+                        help="records kept per crystal system (default: all)")
+    parser.add_argument("--check", action="store_true",
+                        help="compare with --output instead of writing it")
     args = parser.parse_args(argv)
 
-    with gzip.open(args.source, "rt", encoding="utf-8") as f:
-        table = json.load(f)
+    with open(args.source, "rb") as f:
+        raw = f.read()
+    digest = hashlib.sha256(raw).hexdigest()
+    if digest != SOURCE_SHA256:
+        print(f"{args.source}: sha256 {digest}, expected {SOURCE_SHA256}", file=sys.stderr)
+        if args.check:
+            sys.exit(1)
+    table = json.loads(gzip.decompress(raw).decode("utf-8"))
     columns = table["columns"]
     position = {name: i for i, name in enumerate(columns)}
     missing = [c for c in KEPT_COLUMNS if c not in position]
@@ -76,7 +90,7 @@ def main(argv):
     index, data = [], []
     for row_index, row in zip(table["index"], table["data"]):
         system = crystal_system(row[position["space_group"]])
-        if taken[system] < args.per_system:
+        if args.per_system is None or taken[system] < args.per_system:
             taken[system] += 1
             index.append(row_index)
             data.append([row[position[c]] for c in KEPT_COLUMNS])
@@ -85,10 +99,20 @@ def main(argv):
     buffer = io.BytesIO()
     with gzip.GzipFile(filename="", mode="wb", fileobj=buffer, mtime=0, compresslevel=9) as gz:
         gz.write(text.encode("utf-8"))
-    with open(args.output, "wb") as out:
-        out.write(buffer.getvalue())
+    packed = buffer.getvalue()
     counts = ", ".join(f"{taken[name]} {name}" for _, name in SYSTEMS)
-    print(f"{args.output}: {len(data)} records ({counts}), {len(buffer.getvalue())} bytes")
+    summary = (f"{len(data)} records ({counts}), {len(packed)} bytes, "
+               f"sha256 {hashlib.sha256(packed).hexdigest()}")
+    if args.check:
+        with open(args.output, "rb") as f:
+            stored = f.read()
+        if stored != packed:
+            sys.exit(f"{args.output}: differs from the extract of {args.source} ({summary})")
+        print(f"{args.output}: equal to the extract of {args.source}: {summary}")
+        return
+    with open(args.output, "wb") as out:
+        out.write(packed)
+    print(f"{args.output}: {summary}")
 
 
 if __name__ == "__main__":

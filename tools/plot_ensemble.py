@@ -2,7 +2,7 @@
 """Ensemble means of the anisotropy of periodic packings against p N^2 (the paper's Fig. 2c).
 
 Input: CSV files written by examples/pbc_ensemble (one line per packing and pressure). For every
-(D, N, pressure index) the ensemble means are taken as in the paper (PHYSICS.md section 3):
+(D, N, pressure index) the ensemble means are taken as in the paper (docs/PHYSICS.md section 5):
 A_G = <G_AC> / <G_DC>, A_C = <U_AC> / <sqrt(B_DC G_DC)>; packings with G_DC B_DC <= 0 (no real
 square root; boundary-stabilised states) are left out of the A_C denominator only, and counted.
 Prints a table, the log-log slope of the tail (p N^2 above --tail) for each D, the scaling of the

@@ -41,18 +41,14 @@ expect 2 "convention" "$bin" anisotropy --convention voigt "$tmp/iso3.txt"
 expect 2 "" "$bin" anisotropy
 expect 2 "" "$bin" anisotropy --no-such-option "$tmp/iso3.txt"
 
-# --- crystals: the stored extract and, when present, the full database
-extract="$src/tests/data/crystals_extract.json.gz"
-"$bin" crystals --json "$extract" > "$tmp/e.json" && ok || bad "crystals extract"
-json_check "$tmp/e.json" "j['tensors']>0 and sum(j['counts'].values())==j['tensors'] and j['max_abs_diff_A_U_vs_database']<0.01"
-full="$shared/data/elastic_tensor_2015.json.gz"
-if [ -f "$full" ]; then
-    "$bin" crystals --convention paper --json "$full" > "$tmp/f.json" && ok || bad "crystals full"
-    json_check "$tmp/f.json" "j['tensors']==1181 and j['counts']=={'cubic':452,'hexagonal':239,'trigonal':59,'tetragonal':193,'orthorhombic':193,'monoclinic':45,'triclinic':0} and round(j['A_G']['mean'],2)==0.15 and round(j['A_G']['std'],2)==0.09 and round(j['A_C']['mean'],2)==0.09 and round(j['A_C']['std'],2)==0.08"
-    "$bin" crystals --convention engineering --json "$full" > "$tmp/g.json" && ok || bad "engineering"
-    json_check "$tmp/g.json" "round(j['A_G']['mean'],2)==0.15 and round(j['A_C']['mean'],2)==0.18"
-fi
-head -c 1000 "$extract" > "$tmp/trunc.json.gz"
+# --- crystals: the database in data/ (its checksum, then the paper's numbers)
+db="$src/data/crystals_2015.json.gz"
+(cd "$src/data" && sha256sum --quiet -c SHA256SUMS) && ok || bad "data/SHA256SUMS"
+"$bin" crystals --convention paper --json "$db" > "$tmp/f.json" && ok || bad "crystals"
+json_check "$tmp/f.json" "j['tensors']==1181 and j['counts']=={'cubic':452,'hexagonal':239,'trigonal':59,'tetragonal':193,'orthorhombic':193,'monoclinic':45,'triclinic':0} and round(j['A_G']['mean'],2)==0.15 and round(j['A_G']['std'],2)==0.09 and round(j['A_C']['mean'],2)==0.09 and round(j['A_C']['std'],2)==0.08 and j['max_abs_diff_A_U_vs_database']<0.01"
+"$bin" crystals --convention engineering --json "$db" > "$tmp/g.json" && ok || bad "engineering"
+json_check "$tmp/g.json" "round(j['A_G']['mean'],2)==0.15 and round(j['A_C']['mean'],2)==0.18"
+head -c 1000 "$db" > "$tmp/trunc.json.gz"
 expect 2 "gzip" "$bin" crystals "$tmp/trunc.json.gz"
 printf '{"columns": ["material_id"], "data": [[' > "$tmp/broken.json"
 expect 2 "JSON" "$bin" crystals "$tmp/broken.json"

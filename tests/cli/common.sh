@@ -1,8 +1,7 @@
 # Shared by the CLI contract tests (*.test.sh): the binary, a temporary directory, counters and
-# the two checks. Source it; it sets bin, src, shared, py, tmp, pass, fail.
+# the two checks. Source it; it sets bin, src, py, tmp, pass, fail.
 bin=${GRANVOX_BIN:?GRANVOX_BIN must point at the granvox executable}
 src=${GRANVOX_SOURCE_DIR:-.}
-shared=${GRANVOX_SHARED_DIR:-$src/../shared}
 py=/usr/bin/python3
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

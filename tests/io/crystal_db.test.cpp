@@ -1,5 +1,4 @@
-// Tests of granvox/io/crystal_db.hpp: crystal systems, the stored extract, the full database, and
-// bad inputs.
+// Tests of granvox/io/crystal_db.hpp: crystal systems, the database in data/, and bad inputs.
 #include <granvox/io/crystal_db.hpp>
 #include <granvox/io/matrix_lines.hpp>
 
@@ -8,7 +7,6 @@
 #include <Eigen/Dense>
 #include <doctest/doctest.h>
 
-#include <chrono>
 #include <limits>
 #include <map>
 #include <set>
@@ -21,24 +19,15 @@ using granvox::io::crystal_system;
 using granvox::io::test::contains;
 using granvox::io::test::input_error_text;
 
-std::filesystem::path extract_path() {
-    return granvox::io::test::source_dir() / "tests" / "data" / "crystals_extract.json.gz";
+/// The database shipped in the repository (data/README.md).
+std::filesystem::path database_path() {
+    return granvox::io::test::source_dir() / "data" / "crystals_2015.json.gz";
 }
 
-/// The full database, read once per test run; empty when the shared file is absent.
-const std::vector<crystal_record>& full_database() {
-    static const std::vector<crystal_record> records = [] {
-        const auto path = granvox::io::default_crystal_db_path();
-        if (!std::filesystem::exists(path)) {
-            return std::vector<crystal_record>{};
-        }
-        const auto start = std::chrono::steady_clock::now();
-        auto result = granvox::io::read_crystal_db(path);
-        const std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - start;
-        MESSAGE("read " << result.size() << " records from " << path.string() << " in "
-                        << seconds.count() << " s");
-        return result;
-    }();
+/// The database, read once per test run.
+const std::vector<crystal_record>& database() {
+    static const std::vector<crystal_record> records =
+        granvox::io::read_crystal_db(database_path());
     return records;
 }
 
@@ -148,20 +137,27 @@ TEST_CASE("crystal_system: names round-trip") {
                    "crystal system 'Cubic': unknown"));
 }
 
-TEST_CASE("read_crystal_db: the stored extract") {
-    const auto records = granvox::io::read_crystal_db(extract_path());
-    REQUIRE(records.size() == 24);
+TEST_CASE("read_crystal_db: the database in data/") {
+    const auto& records = database();
+    REQUIRE(records.size() == 1181);
     const auto counts = count_systems(records);
+    CHECK(counts.at(crystal_system::cubic) == 452);
+    CHECK(counts.at(crystal_system::hexagonal) == 239);
+    CHECK(counts.at(crystal_system::trigonal) == 59);
+    CHECK(counts.at(crystal_system::tetragonal) == 193);
+    CHECK(counts.at(crystal_system::orthorhombic) == 193);
+    CHECK(counts.at(crystal_system::monoclinic) == 45);
     CHECK(counts.at(crystal_system::triclinic) == 0);
-    for (const crystal_system s : granvox::io::all_crystal_systems) {
-        if (s != crystal_system::triclinic) {
-            CHECK(counts.at(s) == 4);
-        }
-    }
+    std::set<std::string> ids;
+    int asymmetric = 0;
     for (std::size_t i = 0; i < records.size(); ++i) {
         CHECK(records[i].record == i);
+        ids.insert(records[i].material_id);
+        asymmetric += granvox::io::is_voigt_symmetric(records[i].elastic_tensor) ? 0 : 1;
         check_record_consistency(records[i]);
     }
+    CHECK(ids.size() == 1181);
+    CHECK(asymmetric == 0);
     // First record, values as printed by Python's json module from the source file.
     const crystal_record& first = records.front();
     CHECK(first.material_id == "mp-10003");
@@ -179,15 +175,15 @@ TEST_CASE("read_crystal_db: the stored extract") {
     CHECK(first.g_voigt == 97.43867440129999);
     CHECK(first.k_reuss == 194.267622778);
     CHECK(first.k_voigt == 194.27014594099998);
-    CHECK(records.back().material_id == "mp-12700");
-    CHECK(records.back().space_group == 11);
+    CHECK(records.back().material_id == "mp-21855");
+    CHECK(records.back().space_group == 215);
 }
 
 TEST_CASE("read_crystal_db: plain JSON reads the same as gzip") {
-    const std::string packed = granvox::io::detail::read_binary_file(extract_path());
+    const std::string packed = granvox::io::detail::read_binary_file(database_path());
     const granvox::io::test::temp_path plain(".json");
     granvox::io::test::write_file(plain.path(), granvox::io::detail::gunzip(packed, "extract"));
-    const auto a = granvox::io::read_crystal_db(extract_path());
+    const auto a = granvox::io::read_crystal_db(database_path());
     const auto b = granvox::io::read_crystal_db(plain.path());
     REQUIRE(a.size() == b.size());
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -198,55 +194,8 @@ TEST_CASE("read_crystal_db: plain JSON reads the same as gzip") {
     }
 }
 
-TEST_CASE("read_crystal_db: the full shared database") {
-    const auto& records = full_database();
-    if (records.empty()) {
-        MESSAGE("skipped: " << granvox::io::default_crystal_db_path().string() << " not found");
-        return;
-    }
-    REQUIRE(records.size() == 1181);
-    const auto counts = count_systems(records);
-    CHECK(counts.at(crystal_system::cubic) == 452);
-    CHECK(counts.at(crystal_system::hexagonal) == 239);
-    CHECK(counts.at(crystal_system::trigonal) == 59);
-    CHECK(counts.at(crystal_system::tetragonal) == 193);
-    CHECK(counts.at(crystal_system::orthorhombic) == 193);
-    CHECK(counts.at(crystal_system::monoclinic) == 45);
-    CHECK(counts.at(crystal_system::triclinic) == 0);
-    std::set<std::string> ids;
-    int asymmetric = 0;
-    for (const crystal_record& r : records) {
-        ids.insert(r.material_id);
-        asymmetric += granvox::io::is_voigt_symmetric(r.elastic_tensor) ? 0 : 1;
-    }
-    CHECK(ids.size() == 1181);
-    CHECK(asymmetric == 0);
-    for (const crystal_record& r : records) {
-        check_record_consistency(r);
-    }
-
-    // The extract holds exact copies of full-database records.
-    std::map<std::string, const crystal_record*> by_id;
-    for (const crystal_record& r : records) {
-        by_id[r.material_id] = &r;
-    }
-    for (const crystal_record& e : granvox::io::read_crystal_db(extract_path())) {
-        REQUIRE(by_id.count(e.material_id) == 1);
-        const crystal_record& f = *by_id.at(e.material_id);
-        CHECK(e.formula == f.formula);
-        CHECK(e.space_group == f.space_group);
-        CHECK(e.elastic_tensor == f.elastic_tensor);
-        CHECK(e.compliance_tensor == f.compliance_tensor);
-        CHECK(e.elastic_anisotropy == f.elastic_anisotropy);
-        CHECK(e.k_voigt == f.k_voigt);
-        CHECK(e.k_reuss == f.k_reuss);
-        CHECK(e.g_voigt == f.g_voigt);
-        CHECK(e.g_reuss == f.g_reuss);
-    }
-}
-
 TEST_CASE("read_crystal_db: corrupt gzip is an input error naming the file") {
-    const std::string packed = granvox::io::detail::read_binary_file(extract_path());
+    const std::string packed = granvox::io::detail::read_binary_file(database_path());
     REQUIRE(packed.size() > 100);
     const granvox::io::test::temp_path truncated(".json.gz");
     granvox::io::test::write_file(truncated.path(), packed.substr(0, packed.size() / 2));

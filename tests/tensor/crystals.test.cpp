@@ -1,4 +1,4 @@
-/// @file crystals.test.cpp  Regression on the stored crystal extract: the closed forms against
+/// @file crystals.test.cpp  Regression on the crystal database in data/: the closed forms against
 /// quadrature, and the Voigt/Reuss averages and A^U against the database authors' own columns.
 #include <cstdlib>
 #include <filesystem>
@@ -22,9 +22,9 @@ std::filesystem::path source_dir() {
 
 } // namespace
 
-TEST_CASE("crystal extract: closed forms, quadrature and the authors' Voigt/Reuss values agree") {
-    const auto records = io::read_crystal_db(source_dir() / "tests/data/crystals_extract.json.gz");
-    REQUIRE(records.size() >= 20);
+TEST_CASE("crystal database: closed forms, quadrature and the authors' Voigt/Reuss values agree") {
+    const auto records = io::read_crystal_db(source_dir() / "data/crystals_2015.json.gz");
+    REQUIRE(records.size() == 1181);
     const auto rule = haar_rule<3, double>();
     for (const auto& r : records) {
         CAPTURE(r.material_id);
@@ -37,12 +37,13 @@ TEST_CASE("crystal extract: closed forms, quadrature and the authors' Voigt/Reus
         CHECK(a.A_G < 1); // crystals are only mildly anisotropic (paper Fig. 2a)
         const auto vr = voigt_reuss_averages<3, double>(C);
         REQUIRE(vr.defined);
-        // The database rounds these moduli to 1e-3 GPa.
-        auto near = [](double x, double ref) { return std::abs(x - ref) <= 5e-4 + 1e-9 * ref; };
-        CHECK(near(vr.G_V, r.g_voigt));
-        CHECK(near(vr.K_V, r.k_voigt));
-        CHECK(near(vr.G_R, r.g_reuss));
-        CHECK(near(vr.K_R, r.k_reuss));
+        // The database rounds these moduli to 1e-3 GPa, and its tensors too: over the 1181
+        // records the Voigt averages differ by at most 7.3e-4 GPa, the Reuss averages (through
+        // the inverse, which amplifies the tensors' rounding) by at most 6.6e-4 relative.
+        CHECK(std::abs(vr.G_V - r.g_voigt) <= 1e-3);
+        CHECK(std::abs(vr.K_V - r.k_voigt) <= 1e-3);
+        CHECK(std::abs(vr.G_R - r.g_reuss) <= 1e-3 * std::abs(r.g_reuss));
+        CHECK(std::abs(vr.K_R - r.k_reuss) <= 1e-3 * std::abs(r.k_reuss));
         CHECK(std::abs(vr.A_U - r.elastic_anisotropy) < 1e-2);
         // Our compliance is the database's compliance tensor.
         voigt_matrix<3, double> S;

@@ -134,19 +134,6 @@ struct crystal_record {
     [[nodiscard]] crystal_system system() const { return crystal_system_of(space_group); }
 };
 
-/// File name of the full database inside "<shared>/data/".
-inline constexpr std::string_view crystal_db_file_name = "elastic_tensor_2015.json.gz";
-
-/// The path of the full database: $GRANVOX_SHARED_DIR/data/elastic_tensor_2015.json.gz, or
-/// ../shared/data/elastic_tensor_2015.json.gz when GRANVOX_SHARED_DIR is unset or empty.
-/// Does not check that the file exists.
-[[nodiscard]] inline std::filesystem::path default_crystal_db_path() {
-    const char* shared = std::getenv("GRANVOX_SHARED_DIR");
-    const std::filesystem::path base =
-        (shared != nullptr && *shared != '\0') ? shared : "../shared";
-    return base / "data" / std::string(crystal_db_file_name);
-}
-
 /// Parses the database from its file contents `bytes` (gzip when they start with 1f 8b, else JSON).
 ///
 /// The JSON must be pandas "split" layout {"columns": [...], "data": [[...], ...]} ("index" is
