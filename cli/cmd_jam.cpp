@@ -81,17 +81,14 @@ int run_jam(std::span<char*> args) {
             "pressure", po::value(&o.pressure)->required(), "target pressure p_t")(
             "boundary", po::value(&boundary)->default_value("pbc"), "boundary: pbc")(
             "seed", po::value(&o.seed)->default_value(1), "random seed of the placement")(
-            "protocol", po::value(&o.protocol)->default_value("paper"),
-            "paper | fast")("potential", po::value(&o.potential)->default_value("harmonic"),
-                            "harmonic | hertzian")("tol", po::value(&o.m.tol)->default_value(1e-14),
-                                                   "max force component of every minimisation")(
-            "minimizer", po::value(&o.m.name)->default_value("fire2"),
-            "fire2 | fire | lbfgs")("dt", po::value(&o.m.dt)->default_value(0.05), "FIRE dt0")(
+            "protocol", po::value(&o.protocol)->default_value("paper"), "paper | fast")(
+            "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
             "sweep", po::value(&o.sweep)->default_value(0),
-            "also compress to K log-spaced pressures from p_t to --sweep-max (cell fixed)")(
+            "also compress to K log-spaced pressures from p_t to --sweep-max (cell shape fixed)")(
             "sweep-max", po::value(&o.sweep_max)->default_value(1e-2),
             "last sweep pressure")("out", po::value(&o.out)->required(), "output HDF5 file")(
             "xyz", po::value(&o.xyz), "also write extended XYZ (OVITO) of the jammed packing");
+        add_minimizer_options(opts, o.m);
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
@@ -108,8 +105,7 @@ int run_jam(std::span<char*> args) {
             throw usage_error("--pressure must be positive");
         if (boundary != "pbc")
             throw usage_error("--boundary '" + boundary + "' is not available (only pbc so far)");
-        if (!(o.m.tol > 0))
-            throw usage_error("--tol must be positive");
+        finish_minimizer_options(o.m);
         if (o.sweep < 0 || (o.sweep > 1 && !(o.sweep_max > o.pressure)))
             throw usage_error("--sweep needs K >= 2 and --sweep-max above --pressure");
         parse_jamming_protocol(o.protocol);

@@ -13,7 +13,7 @@ namespace {
 
 template <int D>
 int minimize_config(const std::vector<io::number_line>& lines, const std::string& name, double L,
-                    const minimizer_choice& m, bool json) {
+                    const minimizer_options& m, bool json) {
     const int n = int(lines.size());
     Eigen::VectorXd x(D * n), r(n);
     for (int k = 0; k < n; ++k) {
@@ -36,7 +36,7 @@ int minimize_config(const std::vector<io::number_line>& lines, const std::string
     }
     periodic_scene<D, harmonic, double> s(periodic<D, double>::cube(L), r);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto res = run_minimizer(s, x, m);
+    const auto res = minimize::run(s, x, m.choice);
     const double secs = seconds_since(t0);
     const packing_report rep = report_of(s, x, double(res.max_force), res.iterations, secs);
     if (json) {
@@ -46,7 +46,7 @@ int minimize_config(const std::vector<io::number_line>& lines, const std::string
         j["minimizer"] = m.name;
         j["status"] = std::string(minimize::to_string(res.stat));
         j["evaluations"] = res.evaluations;
-        j["tolerance"] = m.tol;
+        j["tolerance"] = m.choice.force_tol;
         j["diagnosis"] = res.diagnosis;
         print_json(j);
     } else {
@@ -66,18 +66,14 @@ int run_minimize(std::span<char*> args) {
         std::string init;
         double L = 0;
         int dim = 0;
-        minimizer_choice m;
+        minimizer_options m;
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "init", po::value(&init)->required(),
             "configuration: one grain a line, x y [z] radius; # comments (positions are "
             "minimised as their periodic images in [-L/2, L/2))")(
             "box", po::value(&L)->required(), "side L of the square/cubic periodic box")(
-            "dim", po::value(&dim)->default_value(0), "dimension (default: from the columns)")(
-            "tol", po::value(&m.tol)->default_value(1e-14), "max force component to reach")(
-            "minimizer", po::value(&m.name)->default_value("fire2"), "fire2 | fire | lbfgs")(
-            "dt", po::value(&m.dt)->default_value(0.05), "FIRE initial time step dt0")(
-            "max-iterations", po::value(&m.max_iterations)->default_value(10000000),
-            "iteration cap");
+            "dim", po::value(&dim)->default_value(0), "dimension (default: from the columns)");
+        add_minimizer_options(opts, m, "", true);
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
@@ -86,8 +82,7 @@ int run_minimize(std::span<char*> args) {
             return exit_ok;
         if (!(L > 0) || !std::isfinite(L))
             throw usage_error("--box must be a positive side length");
-        if (!(m.tol > 0))
-            throw usage_error("--tol must be positive");
+        finish_minimizer_options(m);
         if (dim != 0 && dim != 2 && dim != 3)
             throw usage_error("--dim must be 2 or 3");
         io::input_file in(init);

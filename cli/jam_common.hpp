@@ -1,6 +1,6 @@
 /// @file jam_common.hpp  What `granvox jam` and `granvox sweep` share: jamming a bidisperse
-/// packing, continuing it through log-spaced pressures with the cell fixed, and the packing record
-/// that io::write_packing stores.
+/// packing, continuing it through log-spaced pressures with the cell shape fixed, and the packing
+/// record that io::write_packing stores.
 #pragma once
 
 #include <chrono>
@@ -22,7 +22,7 @@ struct jam_setup {
     double pressure = 0; ///< first (jamming) target pressure
     std::uint64_t seed = 1;
     std::string protocol = "paper", potential = "harmonic";
-    minimizer_choice m;
+    minimizer_options m;
 };
 
 /// The record of the relaxed state (s, x) reached with jamming parameters prm at target p_target.
@@ -33,18 +33,19 @@ record_of(periodic_scene<D, Potential, double>& s, const Eigen::VectorXd& x, con
     io::packing_record<D, double> rec;
     rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, o.n);
     rec.radius = s.radius();
-    rec.cell = s.box().cell();
+    rec.cell = s.boundary().cell();
     rec.potential = std::string(Potential::name());
     rec.seed = o.seed;
     rec.protocol_name = std::string(to_string(prm.protocol));
-    rec.protocol = {{"target_pressure", p_target},
-                    {"pressure_tolerance", prm.tolerance},
-                    {"growth", prm.growth},
-                    {"force_tolerance", o.m.tol},
-                    {"dt0", o.m.dt},
-                    {"phi_start", prm.protocol == jamming_protocol::paper
-                                      ? prm.phi_start
-                                      : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d)}};
+    rec.protocol = {
+        {"target_pressure", p_target},
+        {"pressure_tolerance", prm.tolerance},
+        {"growth", prm.protocol == jamming_protocol::paper ? prm.growth : prm.fast_growth},
+        {"force_tolerance", o.m.choice.force_tol},
+        {"dt0", o.m.choice.dt0},
+        {"phi_start", prm.protocol == jamming_protocol::paper
+                          ? prm.phi_start
+                          : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d)}};
     rec.results = {{"phi", r.phi},
                    {"pressure", r.pressure},
                    {"energy", r.energy},
@@ -69,15 +70,16 @@ inline std::string sweep_group(std::size_t k) {
 }
 
 /// Jams a packing to o.pressure with protocol o.protocol, then (count >= 2) compresses it with the
-/// cell fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
-/// count - 1, each reached with the fast iteration. Calls visit(scene, x, record, report) on every
-/// relaxed state, in order; returns the jamming result of the first state. Throws
+/// cell shape fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1
+/// ... count - 1, each reached with the fast iteration. Calls visit(scene, x, record, report) on
+/// every relaxed state, in order; returns the jamming result of the first state. Throws
 /// std::runtime_error when a jamming or sweep step fails.
 template <int D, class Potential, class Visit>
 jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max, Visit&& visit) {
     jamming_params<double> prm;
     prm.protocol = parse_jamming_protocol(o.protocol);
     prm.target_pressure = o.pressure;
+    prm.minimiser = o.m.choice;
     const auto radius = bidisperse_radii<double>(o.n);
     const double phi0 = prm.protocol == jamming_protocol::paper
                             ? prm.phi_start
@@ -85,26 +87,23 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
     const auto box = cube_for_fraction<D, double>(radius, phi0);
     Eigen::VectorXd x = random_positions<D, double>(box, o.n, o.seed);
     periodic_scene<D, Potential, double> s(box, radius);
-    auto minimizer = [&](auto& scene, Eigen::VectorXd& xx) {
-        return run_minimizer(scene, xx, o.m);
-    };
-
     const auto t0 = std::chrono::steady_clock::now();
-    const auto jr = jam(s, x, prm, minimizer);
+    const auto jr = jam(s, x, prm);
     if (!jr.converged)
         throw std::runtime_error("jamming failed: " + jr.diagnosis);
     const packing_report rep =
         report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
     visit(s, x, record_of(s, x, o, prm, rep, o.pressure), rep);
 
-    // Pressure sweep with the cell fixed: log-spaced targets from the jamming pressure upward.
+    // Pressure sweep with the cell shape fixed: log-spaced targets from the jamming pressure
+    // upward.
     for (int k = 1; k < count; ++k) {
         jamming_params<double> sp = prm;
         sp.protocol =
-            jamming_protocol::fast; // from a jammed state the secant converges in a few steps
+            jamming_protocol::fast; // from a jammed state regula falsi converges in a few steps
         sp.target_pressure = sweep_pressure(o.pressure, p_max, k, count);
         const auto t1 = std::chrono::steady_clock::now();
-        const auto r = jam(s, x, sp, minimizer);
+        const auto r = jam(s, x, sp);
         if (!r.converged)
             throw std::runtime_error("sweep step " + std::to_string(k) + " failed: " + r.diagnosis);
         const packing_report rk =

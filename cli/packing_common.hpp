@@ -6,47 +6,44 @@
 #include <string>
 
 #include "command.hpp"
-#include "granvox/minimize/fire.hpp"
-#include "granvox/minimize/lbfgs.hpp"
+#include "granvox/minimize/choice.hpp"
 #include "granvox/packing/contacts.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox::cli {
 
-/// Minimiser settings from the command line.
-struct minimizer_choice {
-    std::string name = "fire2"; ///< fire2 | fire | lbfgs
-    double tol = 1e-14;         ///< max force component
-    double dt = 0.05;           ///< FIRE dt0 (dt_max = 10 dt0 stays below 2/sqrt(lambda_max))
-    long max_iterations = 10000000;
+/// The minimiser options of every command that relaxes (--minimizer, --tol, --dt and, where
+/// asked for, --max-iterations), parsed into one minimize::choice.
+struct minimizer_options {
+    std::string name = "fire2";      ///< --minimizer, one of minimize::method_names
+    minimize::choice<double> choice; ///< set from name by finish_minimizer_options
 };
 
-/// Runs the chosen minimiser on scene s from x.
-template <class Scene>
-minimize::result<typename Scene::scalar> run_minimizer(Scene& s, typename Scene::dof_vector& x,
-                                                       const minimizer_choice& m) {
-    using T = typename Scene::scalar;
-    if (m.name == "fire2") {
-        minimize::fire2_params<T> p;
-        p.dt0 = T(m.dt);
-        p.force_tol = T(m.tol);
-        p.max_iterations = m.max_iterations;
-        return minimize::fire2(s, x, p);
-    }
-    if (m.name == "fire") {
-        minimize::fire_params<T> p;
-        p.dt0 = T(m.dt);
-        p.force_tol = T(m.tol);
-        p.max_iterations = m.max_iterations;
-        return minimize::fire_original(s, x, p);
-    }
-    if (m.name == "lbfgs") {
-        minimize::lbfgs_params<T> p;
-        p.force_tol = T(m.tol);
-        p.max_iterations = m.max_iterations;
-        return minimize::lbfgs(s, x, p);
-    }
-    throw usage_error("unknown minimizer '" + m.name + "' (expected fire2, fire or lbfgs)");
+/// Adds the minimiser options to `opts`; `prefix` starts each description ("finite: ").
+inline void add_minimizer_options(po::options_description& opts, minimizer_options& m,
+                                  const std::string& prefix = "", bool with_cap = false) {
+    opts.add_options()("minimizer", po::value(&m.name)->default_value(m.name),
+                       (prefix + minimize::method_names.choices()).c_str())(
+        "tol", po::value(&m.choice.force_tol)->default_value(m.choice.force_tol),
+        (prefix + "max force component of every minimisation").c_str())(
+        "dt", po::value(&m.choice.dt0)->default_value(m.choice.dt0),
+        (prefix + "FIRE initial time step dt0").c_str());
+    if (with_cap)
+        opts.add_options()(
+            "max-iterations",
+            po::value(&m.choice.max_iterations)->default_value(m.choice.max_iterations),
+            (prefix + "iteration cap of every minimisation").c_str());
+}
+
+/// Checks the parsed minimiser options and sets m.choice.which; a usage error otherwise.
+inline void finish_minimizer_options(minimizer_options& m) {
+    m.choice.which = parse_option(minimize::method_names, "--minimizer", m.name);
+    if (!(m.choice.force_tol > 0) || !std::isfinite(m.choice.force_tol))
+        throw usage_error("--tol must be positive");
+    if (!(m.choice.dt0 > 0) || !std::isfinite(m.choice.dt0))
+        throw usage_error("--dt must be positive");
+    if (m.choice.max_iterations < 0)
+        throw usage_error("--max-iterations must be >= 0");
 }
 
 /// Seconds since t0.

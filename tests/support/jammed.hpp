@@ -4,7 +4,6 @@
 
 #include <cstdint>
 
-#include "granvox/minimize/fire.hpp"
 #include "granvox/packing/jamming.hpp"
 
 namespace granvox::test {
@@ -26,7 +25,7 @@ jammed<D, T> make_jammed(int n, double p, std::uint64_t seed,
     const auto box = cube_for_fraction<D, T>(r, prm.phi_start);
     jammed<D, T> j{
         periodic_scene<D, harmonic, T>(box, r), random_positions<D, T>(box, n, seed), {}};
-    j.result = jam(j.scene, j.x, prm, [](auto& s, auto& x) { return minimize::fire2(s, x); });
+    j.result = jam(j.scene, j.x, prm); // prm.minimiser: FIRE 2.0 to max force 1e-14
     return j;
 }
 

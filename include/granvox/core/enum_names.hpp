@@ -42,6 +42,14 @@ struct enum_names {
         return out;
     }
 
+    /// "a | b | c", as option help texts list them.
+    std::string choices() const {
+        std::string out;
+        for (std::size_t k = 0; k < K; ++k)
+            out += (k > 0 ? " | " : "") + std::string(table[k].second);
+        return out;
+    }
+
     /// The value named s; throws std::invalid_argument naming what and the accepted names.
     E parse(std::string_view s) const {
         for (const auto& [v, n] : table)

@@ -18,7 +18,9 @@
 
 #include <Eigen/Dense>
 
+#include "granvox/core/instances.hpp"
 #include "granvox/elastic/moduli.hpp"
+#include "granvox/minimize/choice.hpp"
 
 namespace granvox::elastic {
 
@@ -41,6 +43,7 @@ template <class T>
 struct finite_strain_params {
     T gamma = T(1e-9);                       ///< strain step (paper: 1e-9)
     difference scheme = difference::forward; ///< forward: D(D+1)/2 relaxations; central: twice
+    minimize::choice<T> relax;               ///< relaxation after each strain (overload below)
 };
 
 template <int D, class T>
@@ -112,4 +115,25 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
     return out;
 }
 
+/// The same, relaxing with the minimiser chosen in prm.relax.
+template <class Scene>
+finite_strain_result<Scene::dim, typename Scene::scalar>
+finite_strain(const Scene& s, const typename Scene::dof_vector& x,
+              const finite_strain_params<typename Scene::scalar>& prm) {
+    return finite_strain(s, x, prm, minimize::relaxer(prm.relax));
+}
+
 } // namespace granvox::elastic
+
+/// finite_strain with the chosen minimiser for scene S (core/instances.hpp).
+#define GRANVOX_FINITE_STRAIN_INSTANCES(S)                                                         \
+    GRANVOX_INSTANTIATE granvox::elastic::finite_strain_result<S::dim, S::scalar>                  \
+    granvox::elastic::finite_strain<S>(                                                            \
+        const S&, const S::dof_vector&,                                                            \
+        const ::granvox::elastic::finite_strain_params<S::scalar>&);
+
+#if defined(GRANVOX_COMPILED_INSTANCES) && !defined(GRANVOX_INSTANTIATE)
+#define GRANVOX_INSTANTIATE extern template
+GRANVOX_INSTANCE_SCENES(GRANVOX_FINITE_STRAIN_INSTANCES)
+#undef GRANVOX_INSTANTIATE
+#endif

@@ -80,7 +80,7 @@ void validate(const fire2_params<T>& q) {
 
 template <class T>
 void validate(const fire_params<T>& q) {
-    constexpr std::string_view who = "fire_original";
+    constexpr std::string_view who = "fire";
     require(q.dt0 > 0 && std::isfinite(q.dt0), who, "dt0 must be positive and finite");
     require(q.dt_max_ratio >= 1 && std::isfinite(q.dt_max_ratio), who, "need dt_max_ratio >= 1");
     require(q.N_min >= 0 && q.max_iterations >= 0 && q.max_stagnation >= 0, who,
@@ -281,7 +281,7 @@ result<typename P::scalar> fire_original(P& p, dof_vector<typename P::scalar>& x
     using T = typename P::scalar;
     using std::min;
     detail::validate(prm);
-    detail::check_size(p, x, "fire_original");
+    detail::check_size(p, x, "fire");
 
     detail::evaluated_state<P> st(p, x);
     dof_vector<T> v = dof_vector<T>::Zero(x.size());
@@ -339,7 +339,7 @@ struct fire2_policy {
 struct fire_original_policy {
     template <class T>
     using params = fire_params<T>;
-    static constexpr std::string_view name = "fire_original";
+    static constexpr std::string_view name = "fire";
 
     template <objective P>
     static result<typename P::scalar> minimize(P& p, dof_vector<typename P::scalar>& x,

@@ -11,6 +11,8 @@
 #include <Eigen/Dense>
 
 #include "granvox/core/enum_names.hpp"
+#include "granvox/core/instances.hpp"
+#include "granvox/minimize/choice.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox {
@@ -20,9 +22,10 @@ enum class jamming_protocol {
     /// The paper's: start at phi < 0.01, grow by dphi/phi = 1e-3, minimise after every step,
     /// then grow/shrink with the step halved at every crossing of p_t.
     paper,
-    /// Start at phi_start, grow by dphi/phi = 1e-2 until p > 0, then a safeguarded secant
-    /// iteration on p^(1/(alpha-1)), which is nearly linear in phi above jamming
-    /// (p ~ (phi - phi_J)^(alpha - 1)), with bisection whenever the secant leaves the bracket.
+    /// Start at phi_start, grow by dphi/phi = 1e-2 until p > p_t brackets the target, then
+    /// regula falsi (Illinois variant) on q = p^(1/(alpha-1)), which is nearly linear in phi
+    /// above jamming (p ~ (phi - phi_J)^(alpha - 1)), with bisection whenever the interpolated
+    /// point leaves the bracket.
     fast,
 };
 
@@ -51,6 +54,7 @@ struct jamming_params {
     T fast_phi_start_2d = T(0.005), fast_phi_start_3d = T(0.005);
     long max_steps = 200000; ///< cap on protocol steps (minimisations)
     jamming_protocol protocol = jamming_protocol::paper;
+    minimize::choice<T> minimiser; ///< the relaxation after every step (overload of jam below)
 };
 
 /// Outcome of a jamming run.
@@ -103,7 +107,7 @@ periodic<D, T> cube_for_fraction(const Eigen::Matrix<T, Eigen::Dynamic, 1>& radi
 
 /// Drives `scene` (positions x) to the target pressure with the cell shape fixed (growth is an
 /// affine compression of cell and positions, so lengths stay in units of sigma_s), calling
-/// minimize(scene, x) -> minimize::result after every change of the radii.
+/// minimize(scene, x) -> minimize::result after every change of the packing fraction.
 template <class Scene, class Minimize>
 jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vector& x,
                                            const jamming_params<typename Scene::scalar>& prm,
@@ -133,7 +137,7 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     // Growing the grains by f in a fixed cell is, up to the unit of length, the affine
     // compression of cell and positions by 1/f. granvox compresses, so that lengths stay in units
     // of the small diameter and pressures and forces in eps/sigma_s^D and eps/sigma_s: the target
-    // pressure and the force tolerance keep their meaning (PHYSICS.md section 1).
+    // pressure and the force tolerance keep their meaning (docs/PHYSICS.md section 1).
     auto to_fraction = [&](T phi_new) {
         scene.deform(x, mat<D, T>(pow(out.phi / phi_new, T(1) / T(D)) * mat<D, T>::Identity()));
     };
@@ -230,4 +234,22 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     return out;
 }
 
+/// The same, relaxing with the minimiser chosen in prm.minimiser.
+template <class Scene>
+jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vector& x,
+                                           const jamming_params<typename Scene::scalar>& prm) {
+    return jam(scene, x, prm, minimize::relaxer(prm.minimiser));
+}
+
 } // namespace granvox
+
+/// jam with the chosen minimiser for scene S (core/instances.hpp).
+#define GRANVOX_JAMMING_INSTANCES(S)                                                               \
+    GRANVOX_INSTANTIATE granvox::jamming_result<S::scalar> granvox::jam<S>(                        \
+        S&, S::dof_vector&, const ::granvox::jamming_params<S::scalar>&);
+
+#if defined(GRANVOX_COMPILED_INSTANCES) && !defined(GRANVOX_INSTANTIATE)
+#define GRANVOX_INSTANTIATE extern template
+GRANVOX_INSTANCE_SCENES(GRANVOX_JAMMING_INSTANCES)
+#undef GRANVOX_INSTANTIATE
+#endif
