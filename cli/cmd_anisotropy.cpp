@@ -2,8 +2,9 @@
 #include <cstdio>
 #include <string>
 
-#include "analysis.hpp"
+#include "command.hpp"
 #include "granvox/io/matrix_lines.hpp"
+#include "granvox/tensor/report.hpp"
 
 namespace granvox::cli {
 
@@ -37,9 +38,11 @@ int run_anisotropy(std::span<char*> args) {
                         "line", "G_DC", "G_AC", "B_DC", "U_DC", "U_AC", "A_G", "A_C", "A_U",
                         "min_eig");
         for (std::size_t k = 0; k < in.matrices.size(); ++k) {
-            const tensor_report r = analyse(in.dim, in.matrices[k], conv);
+            const tensor_report<double> r = analyse(in.dim, in.matrices[k], conv);
             if (json) {
-                nlohmann::json j = to_json(r);
+                std::vector<field> table;
+                append_fields(table, r);
+                nlohmann::json j = io::to_json(table);
                 j["line"] = in.line_numbers[k];
                 out.push_back(j);
             } else {

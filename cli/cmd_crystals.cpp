@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "analysis.hpp"
+#include "command.hpp"
 #include "granvox/io/crystal_db.hpp"
+#include "granvox/tensor/report.hpp"
 
 namespace granvox::cli {
 
@@ -69,7 +70,7 @@ int run_crystals(std::span<char*> args) {
         double max_au_diff = 0; // against the database's own A^U column
         for (const auto& rec : records) {
             ++counts[io::crystal_system_of(rec.space_group)];
-            const tensor_report r = analyse<3>(rec.elastic_tensor, conv);
+            const tensor_report<double> r = analyse<3, double>(rec.elastic_tensor, conv);
             ag.push_back(r.a.A_G);
             ac.push_back(r.a.A_C);
             au.push_back(r.vr.A_U);

@@ -16,7 +16,8 @@ struct moduli_cli {
     std::string in, path;
     int dim = 0; ///< 0: whatever the file holds
     bool json = false, store = false;
-    moduli_options m;
+    elastic::measure_params<double> m;
+    minimizer_options relax; ///< finite: the relaxation after each strain
 };
 
 /// The packing group to use: --path, else "packing"; a sweep file needs --path.
@@ -45,18 +46,18 @@ int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
     const Eigen::Index n = rec.radius.size();
     periodic_scene<D, Potential, double> s(periodic<D, double>(rec.cell), rec.radius);
     Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rec.positions.data(), D * n);
-    const auto r = compute_moduli(s, x, o.m);
+    const auto r = elastic::measure(s, x, o.m);
 
     std::string stored;
     if (o.store) {
         update_h5_atomically(o.in, [&](io::h5_file& f) {
             io::h5_group g = f.open_group(path);
-            write_moduli<D>(g, r, o.m);
+            write_moduli<D>(g, r);
         });
-        stored = path + "/" + moduli_group(r.method);
+        stored = path + "/" + moduli_group(r.params.method);
     }
     if (o.json) {
-        nlohmann::json j = to_json(r, o.m);
+        nlohmann::json j = to_json(r);
         j["command"] = "moduli";
         j["in"] = o.in;
         j["path"] = path;
@@ -66,7 +67,7 @@ int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
     } else {
         std::printf("# granvox moduli: %s, packing '%s' (%s potential)\n", o.in.c_str(),
                     path.c_str(), rec.potential.c_str());
-        print_moduli(r, o.m);
+        print_moduli(r);
         if (!stored.empty())
             std::printf("stored: %s:/%s\n", o.in.c_str(), stored.c_str());
     }
@@ -112,22 +113,18 @@ int run_moduli(std::span<char*> args) {
             "linear (linear response) | finite (paper: strain, relax, difference)")(
             "definition", po::value(&def)->default_value("stress"),
             "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)")(
-            "step", po::value(&o.m.step)->default_value(1e-9),
+            "step", po::value(&o.m.finite.gamma)->default_value(1e-9),
             "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
                                          "finite: forward (paper) | central differences")(
-            "tol", po::value(&o.m.relax.tol)->default_value(1e-14),
-            "finite: max force component of every relaxation")(
-            "minimizer", po::value(&o.m.relax.name)->default_value("fire2"),
-            "finite: fire2 | fire | lbfgs")("dt", po::value(&o.m.relax.dt)->default_value(0.05),
-                                            "finite: FIRE dt0")(
             "factorisation", po::value(&factor)->default_value("automatic"),
             "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
             "convention", po::value(&conv)->default_value("paper"),
             "anisotropy convention: paper | engineering")(
-            "hessian-eigenvalues", po::value(&o.m.hessian_eigenvalues)->default_value(4),
+            "hessian-eigenvalues", po::value(&o.m.linear.hessian_eigenvalues)->default_value(4),
             "number of smallest Hessian eigenvalues to report")(
             "out", po::bool_switch(&o.store),
             "store the result into the input file as <path>/moduli/<method>");
+        add_minimizer_options(opts, o.relax, "finite: ");
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
@@ -138,19 +135,18 @@ int run_moduli(std::span<char*> args) {
         o.json = vm.count("json") > 0;
         o.m.method = parse_moduli_method(method);
         o.m.def = parse_definition_option(def);
-        o.m.scheme = parse_scheme(scheme);
+        o.m.finite.scheme = parse_scheme(scheme);
         o.m.conv = parse_convention(conv);
-        o.m.factor = parse_factorisation_option(factor);
-        if (!(o.m.step > 0) || !std::isfinite(o.m.step)) {
+        o.m.linear.factorisation = parse_factorisation_option(factor);
+        if (!(o.m.finite.gamma > 0) || !std::isfinite(o.m.finite.gamma)) {
             char text[64];
-            std::snprintf(text, sizeof text, "--step must be a positive strain, got %g", o.m.step);
+            std::snprintf(text, sizeof text, "--step must be a positive strain, got %g",
+                          o.m.finite.gamma);
             throw usage_error(text);
         }
-        if (!(o.m.relax.tol > 0) || !std::isfinite(o.m.relax.tol))
-            throw usage_error("--tol must be positive");
-        if (o.m.relax.name != "fire2" && o.m.relax.name != "fire" && o.m.relax.name != "lbfgs")
-            throw usage_error("--minimizer must be fire2, fire or lbfgs");
-        if (o.m.hessian_eigenvalues < 0)
+        finish_minimizer_options(o.relax);
+        o.m.finite.relax = o.relax.choice;
+        if (o.m.linear.hessian_eigenvalues < 0)
             throw usage_error("--hessian-eigenvalues must be >= 0");
         if (o.dim != 0 && o.dim != 2 && o.dim != 3)
             throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));

@@ -1,6 +1,6 @@
-/// @file cmd_sweep.cpp  `granvox sweep`: jam a packing at --pmin, compress it with the cell fixed
-/// through K log-spaced pressures up to --pmax, and store every packing with its modulus tensor
-/// (both definitions by linear response; by finite strains too when asked) in one HDF5 file.
+/// @file cmd_sweep.cpp  `granvox sweep`: jam a packing at --pmin, compress it with the cell shape
+/// fixed through K log-spaced pressures up to --pmax, and store every packing with its modulus
+/// tensor (both definitions by linear response; by finite strains too when asked) in one HDF5 file.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,7 +20,7 @@ struct sweep_options : jam_setup {
     double pmax = 1e-2;
     std::string out;
     bool json = false, finite = false;
-    moduli_options mod;
+    elastic::measure_params<double> mod;
 };
 
 template <int D>
@@ -38,22 +38,22 @@ struct sweep_entry {
 template <int D, class Potential>
 int sweep_run(const sweep_options& o) {
     std::vector<sweep_entry<D>> entries;
-    moduli_options lin = o.mod, fin = o.mod;
-    lin.method = moduli_method::linear;
-    fin.method = moduli_method::finite;
+    elastic::measure_params<double> lin = o.mod, fin = o.mod;
+    lin.method = elastic::method::linear;
+    fin.method = elastic::method::finite;
     const auto t0 = std::chrono::steady_clock::now();
     if (!o.json)
-        std::printf("# granvox sweep: %dD N %d seed %llu, %d pressures %.3e ... %.3e (cell fixed), "
-                    "%s protocol, %s potential\n# moduli: %s%s; definition %s; %s convention; "
-                    "pN^2 with N = %d\n# %3s %13s %13s %8s %8s %11s %12s %12s %12s %13s%s\n",
-                    D, o.n, static_cast<unsigned long long>(o.seed), o.pressures, o.pressure,
-                    o.pmax, o.protocol.c_str(), o.potential.c_str(),
-                    o.finite ? "finite strain (shown) and linear response" : "linear response",
-                    o.finite ? "" : " (energy and stress definitions stored)",
-                    std::string(to_string(o.mod.def)).c_str(),
-                    std::string(to_string(o.mod.conv)).c_str(), o.n, "k", "p", "phi", "contacts",
-                    "rattlers", "pN^2", "G_DC", "A_G", "A_C", "min_eig(C)",
-                    o.finite ? "  finite_vs_linear" : "");
+        std::printf(
+            "# granvox sweep: %dD N %d seed %llu, %d pressures %.3e ... %.3e (cell shape fixed), "
+            "%s protocol, %s potential\n# moduli: %s%s; definition %s; %s convention; "
+            "pN^2 with N = %d\n# %3s %13s %13s %8s %8s %11s %12s %12s %12s %13s%s\n",
+            D, o.n, static_cast<unsigned long long>(o.seed), o.pressures, o.pressure, o.pmax,
+            o.protocol.c_str(), o.potential.c_str(),
+            o.finite ? "finite strain (shown) and linear response" : "linear response",
+            o.finite ? "" : " (energy and stress definitions stored)",
+            std::string(to_string(o.mod.def)).c_str(), std::string(to_string(o.mod.conv)).c_str(),
+            o.n, "k", "p", "phi", "contacts", "rattlers", "pN^2", "G_DC", "A_G", "A_C",
+            "min_eig(C)", o.finite ? "  finite_vs_linear" : "");
     jam_and_sweep<D, Potential>(
         o, o.pressures, o.pmax,
         [&](auto& s, const Eigen::VectorXd& x, io::packing_record<D, double> rec,
@@ -62,15 +62,15 @@ int sweep_run(const sweep_options& o) {
             e.target = rec.protocol.at("target_pressure");
             e.record = std::move(rec);
             e.report = rep;
-            e.linear = compute_moduli(s, x, lin);
+            e.linear = elastic::measure(s, x, lin);
             if (o.finite)
-                e.finite = compute_moduli(s, x, fin);
+                e.finite = elastic::measure(s, x, fin);
             if (!o.json) {
                 const auto& r = e.shown();
                 std::printf("  %3zu %13.6e %13.10f %8ld %8ld %11.4e %12.6e %12.6e %12.6e %13.6e",
                             entries.size(), rep.pressure, rep.phi, rep.contacts, rep.rattlers,
-                            rep.pressure * double(o.n) * double(o.n), r.analysis.a.G_DC,
-                            r.analysis.a.A_G, r.analysis.a.A_C, r.eigenvalues()[0]);
+                            rep.pressure * double(o.n) * double(o.n), r.report.a.G_DC,
+                            r.report.a.A_G, r.report.a.A_C, r.eigenvalues()[0]);
                 if (e.finite)
                     std::printf("  %.3e", e.finite->finite_vs_linear);
                 for (const auto& f : r.flags)
@@ -97,9 +97,9 @@ int sweep_run(const sweep_options& o) {
             const std::string name = sweep_group(k);
             io::write_packing(f, name, entries[k].record);
             io::h5_group g = f.open_group(name);
-            write_moduli<D>(g, entries[k].linear, lin);
+            write_moduli<D>(g, entries[k].linear);
             if (entries[k].finite)
-                write_moduli<D>(g, *entries[k].finite, fin);
+                write_moduli<D>(g, *entries[k].finite);
         }
     });
 
@@ -113,16 +113,12 @@ int sweep_run(const sweep_options& o) {
             j["group"] = sweep_group(k);
             j["target_pressure"] = e.target;
             j["pN2"] = e.report.pressure * double(o.n) * double(o.n);
-            j["G_DC"] = number(r.analysis.a.G_DC);
-            j["A_G"] = number(r.analysis.a.A_G);
-            j["A_C"] = number(r.analysis.a.A_C);
-            j["A_U"] = number(r.analysis.vr.A_U);
-            j["min_eigenvalue"] = number(r.eigenvalues()[0]);
-            j["ok"] = r.ok;
-            j["flags"] = r.flags;
-            j["linear"] = to_json(e.linear, lin);
+            const auto table = elastic::fields(r);
+            for (const char* key : {"G_DC", "A_G", "A_C", "A_U", "min_eigenvalue", "ok", "flags"})
+                j[key] = io::to_json(*find_field(table, key));
+            j["linear"] = to_json(e.linear);
             if (e.finite)
-                j["finite"] = to_json(*e.finite, fin);
+                j["finite"] = to_json(*e.finite);
             list.push_back(j);
         }
         print_json({{"command", "sweep"},
@@ -165,14 +161,12 @@ int run_sweep(std::span<char*> args) {
             "pmax", po::value(&o.pmax)->default_value(1e-2),
             "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
                              "jamming protocol: paper | fast")(
-            "potential", po::value(&o.potential)->default_value("harmonic"),
-            "harmonic | hertzian")("tol", po::value(&o.m.tol)->default_value(1e-14),
-                                   "max force component of every minimisation")(
+            "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
             "method", po::value(&method)->default_value("linear"),
             "linear (linear response only) | finite (also the paper's finite strains)")(
             "definition", po::value(&def)->default_value("stress"),
             "definition shown: stress (the paper's) | energy (both are stored)")(
-            "step", po::value(&o.mod.step)->default_value(1e-9),
+            "step", po::value(&o.mod.finite.gamma)->default_value(1e-9),
             "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
                                          "finite: forward (paper) | central")(
             "factorisation", po::value(&factor)->default_value("automatic"),
@@ -180,6 +174,7 @@ int run_sweep(std::span<char*> args) {
             "convention", po::value(&conv)->default_value("paper"),
             "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
                                                           "output HDF5 file");
+        add_minimizer_options(opts, o.m);
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
@@ -188,11 +183,11 @@ int run_sweep(std::span<char*> args) {
                            "linear|finite] [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
-        o.finite = parse_moduli_method(method) == moduli_method::finite;
+        o.finite = parse_moduli_method(method) == elastic::method::finite;
         o.mod.def = parse_definition_option(def);
-        o.mod.scheme = parse_scheme(scheme);
+        o.mod.finite.scheme = parse_scheme(scheme);
         o.mod.conv = parse_convention(conv);
-        o.mod.factor = parse_factorisation_option(factor);
+        o.mod.linear.factorisation = parse_factorisation_option(factor);
         if (o.dim != 2 && o.dim != 3)
             throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
         if (o.n < 2 || o.n % 2)
@@ -204,11 +199,10 @@ int run_sweep(std::span<char*> args) {
             throw usage_error("--pmin must be a positive pressure");
         if (o.pressures > 1 && (!(o.pmax > o.pressure) || !std::isfinite(o.pmax)))
             throw usage_error("--pmax must be above --pmin");
-        if (!(o.mod.step > 0) || !std::isfinite(o.mod.step))
+        if (!(o.mod.finite.gamma > 0) || !std::isfinite(o.mod.finite.gamma))
             throw usage_error("--step must be a positive strain");
-        if (!(o.m.tol > 0))
-            throw usage_error("--tol must be positive");
-        o.mod.relax = o.m; // finite-strain relaxations use the jamming minimiser settings
+        finish_minimizer_options(o.m);
+        o.mod.finite.relax = o.m.choice; // finite-strain relaxations use the jamming settings
         parse_jamming_protocol(o.protocol);
         if (o.potential == "harmonic")
             return o.dim == 2 ? sweep_run<2, harmonic>(o) : sweep_run<3, harmonic>(o);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -10,12 +12,16 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include "granvox/core/enum_names.hpp"
 #include "granvox/io/error.hpp"
+#include "granvox/io/fields.hpp"
 #include "granvox/io/hdf5.hpp"
 #include "granvox/version.hpp"
 
@@ -32,6 +38,18 @@ inline constexpr int exit_bad_input = 2;
 struct usage_error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+
+/// The value of a command-line option from its table: a usage error (exit 2) names the option,
+/// what it accepts and what it got.
+template <class E, std::size_t K>
+E parse_option(const enum_names<E, K>& names, std::string_view option, std::string_view s) {
+    try {
+        return names.parse(s);
+    } catch (const std::invalid_argument&) {
+        throw usage_error(std::string(option) + " must be " + names.expected() + ", got '" +
+                          std::string(s) + "'");
+    }
+}
 
 /// One subcommand: its name, a one-line summary, and its entry point.
 struct command {
@@ -69,7 +87,7 @@ int guarded(std::string_view name, F&& body) {
         return body();
     } catch (const usage_error& e) {
         std::cerr << "granvox " << name << ": " << e.what() << '\n';
-    } catch (const granvox::io::input_error& e) {
+    } catch (const granvox::io::io_error& e) {
         std::cerr << "granvox " << name << ": " << e.what() << '\n';
     } catch (const std::invalid_argument& e) {
         std::cerr << "granvox " << name << ": " << e.what() << '\n';
@@ -80,9 +98,47 @@ int guarded(std::string_view name, F&& body) {
     return exit_bad_input;
 }
 
-/// A JSON number, or null when not finite (JSON has no NaN or infinity).
+/// A JSON number, or null when not finite.
 inline nlohmann::json number(double x) {
-    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+    return io::json_number(x);
+}
+
+/// A field table as text, one field a line ("name: value"; a matrix as indented rows, a list
+/// of texts one per line, "none" when empty).
+inline void print_fields(const std::vector<field>& table) {
+    for (const field& f : table) {
+        std::visit(
+            [&](const auto& v) {
+                using V = std::decay_t<decltype(v)>;
+                const char* name = f.name.c_str();
+                if constexpr (std::is_same_v<V, bool>) {
+                    std::printf("%s: %s\n", name, v ? "true" : "false");
+                } else if constexpr (std::is_same_v<V, std::int64_t>) {
+                    std::printf("%s: %lld\n", name, static_cast<long long>(v));
+                } else if constexpr (std::is_same_v<V, double>) {
+                    std::printf("%s: %.10g\n", name, v);
+                } else if constexpr (std::is_same_v<V, std::string>) {
+                    std::printf("%s: %s\n", name, v.c_str());
+                } else if constexpr (std::is_same_v<V, Eigen::MatrixXd>) {
+                    std::printf("%s:\n", name);
+                    for (Eigen::Index m = 0; m < v.rows(); ++m) {
+                        for (Eigen::Index n = 0; n < v.cols(); ++n)
+                            std::printf(" %15.8e", v(m, n));
+                        std::printf("\n");
+                    }
+                } else if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
+                    std::printf("%s:", name);
+                    for (Eigen::Index k = 0; k < v.size(); ++k)
+                        std::printf(" %.8e", v[k]);
+                    std::printf("\n");
+                } else {
+                    std::printf("%s:%s\n", name, v.empty() ? " none" : "");
+                    for (const auto& s : v)
+                        std::printf("  - %s\n", s.c_str());
+                }
+            },
+            f.value);
+    }
 }
 
 /// Creates the HDF5 file `path` with the root attributes granvox_version and command, lets
@@ -100,7 +156,8 @@ void write_h5_atomically(const std::string& path, std::string_view command, Fill
     std::error_code ec;
     std::filesystem::rename(tmp, target, ec);
     if (ec)
-        throw io::input_error(path, "cannot move " + tmp.string() + " into place: " + ec.message());
+        throw io::output_error(path,
+                               "cannot move " + tmp.string() + " into place: " + ec.message());
 }
 
 /// Writes `j` to stdout, pretty-printed, with a trailing newline.

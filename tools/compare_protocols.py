@@ -43,7 +43,7 @@ def main():
                     [a.bin, "moduli", "--in", os.path.join(tmp, "j.h5"), "--json"], check=True,
                     capture_output=True, text=True).stdout)
                 for key in ("B_DC", "G_DC", "A_C"):
-                    rec[key] = mod["anisotropy"][key]
+                    rec[key] = mod[key]
                 data[proto].append(rec)
                 os.remove(os.path.join(tmp, "j.h5"))
     summary = {}

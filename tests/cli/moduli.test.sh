@@ -19,7 +19,7 @@ for d in 2 3; do
     json_check "$tmp/l$d.json" "all(abs(j['C_energy'][a][b]-j['C_energy'][b][a])<=1e-12*abs(j['C_energy'][0][0]) for a in range($m) for b in range($m))"
     json_check "$tmp/l$d.json" "j['eigenvalues']==sorted(j['eigenvalues']) and len(j['hessian_eigenvalues'])==4 and j['hessian_eigenvalues'][0]>0 and j['linear_response_ok'] and j['zero_pivots']==0 and j['negative_pivots']==0 and j['rattlers']>=0 and j['contacts']>0 and j['seconds']>=0"
     json_check "$tmp/l$d.json" "(j['negative_eigenvalues']>0)==any('boundary-stabilised' in f for f in j['flags']) and (j['negative_eigenvalues']>0)==(j['eigenvalues'][0]<0)"
-    json_check "$tmp/l$d.json" "all(k in j for k in ('A_G','A_C','A_U','anisotropy','asymmetry_stress')) and j['anisotropy']['A_G']==j['A_G']"
+    json_check "$tmp/l$d.json" "all(k in j for k in ('A_G','A_C','A_U','G_DC','B_DC','min_eigenvalue','asymmetry_stress','factorisation_note')) and j['min_eigenvalue']==j['eigenvalues'][0] and j['voigt_order']==$([ $d = 2 ] && echo "['xx','yy','xy']" || echo "['xx','yy','zz','yz','xz','xy']")"
     json_check "$tmp/f$d.json" "j['method']=='finite' and j['scheme']=='central' and j['step']==1e-6 and j['relaxations']==2*$m and j['finite_strain_ok'] and j['worst_force']<=1e-14 and j['finite_vs_linear']<1e-5"
     # the two JSON outputs agree to 1e-5 relative, both definitions
     if $py - "$tmp/l$d.json" "$tmp/f$d.json" <<'PY'
@@ -45,7 +45,16 @@ else
 fi
 # text output names method and definition
 "$bin" moduli --in "$tmp/j3.h5" > "$tmp/t.txt" && ok || bad "text"
-grep -q "^# method linear" "$tmp/t.txt" && grep -q "^# definition stress" "$tmp/t.txt" && grep -q "paper convention" "$tmp/t.txt" && grep -q "^time:" "$tmp/t.txt" && ok || bad "text output: $(cat "$tmp/t.txt")"
+grep -q "^method: linear" "$tmp/t.txt" && grep -q "^definition: stress" "$tmp/t.txt" && grep -q "^convention: paper" "$tmp/t.txt" && grep -q "^seconds:" "$tmp/t.txt" && ok || bad "text output: $(cat "$tmp/t.txt")"
+# one field table: JSON, text and HDF5 carry the same field names
+"$bin" moduli --in "$tmp/j3.h5" --method finite --json > "$tmp/tf.json" && "$bin" moduli --in "$tmp/j3.h5" --method finite > "$tmp/tf.txt" && ok || bad "finite text/json"
+$py - "$tmp/tf.json" "$tmp/tf.txt" <<'PY' && ok || bad "text and JSON fields differ"
+import json, sys, re
+j = json.load(open(sys.argv[1]))
+text = {m.group(1) for m in re.finditer(r'^([A-Za-z_]+):', open(sys.argv[2]).read(), re.M)}
+extra = {'command', 'in', 'path', 'potential', 'stored'}
+assert set(j) - extra == text, (set(j) - extra) ^ text
+PY
 
 # --- --out: adds <path>/moduli/<method>, keeps everything else bit for bit
 cp "$tmp/j3.h5" "$tmp/orig.h5"

@@ -1,7 +1,7 @@
 /// @file voigt.hpp  Voigt algebra generated for D = 2 and 3: index maps, strain/stress
 /// conversions, elementary strains (paper Appendix B), rotations and compliance.
 ///
-/// Conventions (PHYSICS.md section 3):
+/// Conventions (docs/PHYSICS.md section 3):
 /// - Voigt order: the D normal components first, then the off-diagonal pairs (i < j) in reverse
 ///   lexicographic order. 3D: xx, yy, zz, yz, xz, xy. 2D: xx, yy, xy.
 /// - Strains use engineering shear components (e_voigt = 2 e_ij off the diagonal), stresses the
@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include <Eigen/Dense>
@@ -64,6 +65,13 @@ struct voigt_table {
 /// The Voigt tables of dimension D, evaluated at compile time.
 template <int D>
 inline constexpr voigt_table<D> voigt{};
+
+/// The name of Voigt component m from its index pair: "xx", "yy", "zz", "yz", "xz", "xy".
+template <int D>
+std::string voigt_label(int m) {
+    constexpr char axis[] = "xyz";
+    return {axis[voigt<D>.pair[std::size_t(m)][0]], axis[voigt<D>.pair[std::size_t(m)][1]]};
+}
 
 /// True for the shear (off-diagonal) Voigt components m >= D.
 template <int D>

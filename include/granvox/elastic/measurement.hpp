@@ -1,0 +1,247 @@
+/// @file measurement.hpp  The moduli of one relaxed packing as granvox reports them: C by linear
+/// response or by the paper's finite strains, both definitions, their spectra, the anisotropy of
+/// C, the linear-response diagnostics and flags; and the one field table (core/fields.hpp) from
+/// which every output of it (JSON, text, HDF5) is generated.
+///
+///   elastic::measure_params<double> mp;            // linear response, stress definition
+///   const auto m = elastic::measure(scene, x, mp);
+///   m.C(); m.report.a.A_G; m.flags;
+///   io::write_fields(group, elastic::fields(m));  // granvox/io/fields.hpp
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "granvox/core/enum_names.hpp"
+#include "granvox/core/fields.hpp"
+#include "granvox/core/instances.hpp"
+#include "granvox/elastic/finite_strain.hpp"
+#include "granvox/elastic/linear_response.hpp"
+#include "granvox/tensor/report.hpp"
+#include "granvox/version.hpp"
+
+namespace granvox::elastic {
+
+/// How C is computed.
+enum class method {
+    linear, ///< linear response, C = (1/V) (d2U/de de - Xi^T H^+ Xi)
+    finite, ///< the paper's protocol: affine strain step, relaxation, difference of stresses
+};
+
+inline constexpr enum_names<method, 2> method_names{
+    "method", {{{method::linear, "linear"}, {method::finite, "finite"}}}};
+
+inline std::string_view to_string(method m) {
+    return method_names.name(m);
+}
+
+/// One sentence on a method, as outputs print it.
+inline const char* describe(method m) {
+    return m == method::linear
+               ? "linear response, C = (1/V) (d2U/de de - Xi^T H^+ Xi), rattlers and "
+                 "translations removed"
+               : "finite strain (paper protocol): affine step, relax grains, difference";
+}
+
+/// One sentence on a definition, as outputs print it.
+inline const char* describe(definition d) {
+    return d == definition::stress
+               ? "stress slope C_mn = d sigma_n / d e_m (the paper's dSigma_n/dgamma_m with the "
+                 "strain sign; row m = strain, column n = stress)"
+               : "energy C_mn = (1/V) d2W/de_m de_n (symmetric)";
+}
+
+/// What to measure and how.
+template <class T>
+struct measure_params {
+    elastic::method method = method::linear;
+    definition def = definition::stress; ///< the one C, eigenvalues and anisotropy refer to
+    finite_strain_params<T> finite;      ///< method finite: step, scheme, relaxation
+    convention conv = convention::paper; ///< of the anisotropy measures
+    linear_response_params<T> linear;    ///< factorisation, Hessian eigenvalues
+};
+
+/// An eigenvalue of C counts as negative below -negative_eigenvalue_tol max |eigenvalue|.
+inline constexpr double negative_eigenvalue_tol = 1e-12;
+
+/// The moduli of one packing, measured by measure().
+template <int D, class T>
+struct measurement {
+    measure_params<T> params;
+    voigt_matrix<D, T> C_energy, C_stress; ///< by params.method
+    linear_response_result<D, T> linear;   ///< always computed (Hessian, rattlers)
+    std::optional<finite_strain_result<D, T>> finite;
+    voigt_vector<D, T> eig_energy, eig_stress;                ///< of the symmetric parts, ascending
+    tensor_report<T> report;                                  ///< of C(params.def), symmetrised
+    T asymmetry_stress = 0;                                   ///< |C^S - C^S^T| / |C^S|
+    long negative_eigenvalues = 0;                            ///< of C(params.def)
+    T finite_vs_linear = std::numeric_limits<T>::quiet_NaN(); ///< |C_f - C_l| / |C_l|
+    T pressure = 0, phi = 0;
+    long n = 0;
+    std::vector<std::string> flags; ///< what went wrong or is unusual, one sentence each
+    bool ok = true;                 ///< no step failed (a negative eigenvalue is not a failure)
+    double seconds = 0;             ///< the method itself
+    double seconds_total = 0;       ///< everything, the linear response of a finite run included
+
+    const voigt_matrix<D, T>& C() const {
+        return params.def == definition::energy ? C_energy : C_stress;
+    }
+    const voigt_vector<D, T>& eigenvalues() const {
+        return params.def == definition::energy ? eig_energy : eig_stress;
+    }
+};
+
+/// The moduli of the relaxed packing (s, x) by prm.method. Never throws on an unstable or
+/// ill-conditioned packing: what went wrong is in flags and ok.
+template <class Scene>
+measurement<Scene::dim, typename Scene::scalar>
+measure(Scene& s, const typename Scene::dof_vector& x,
+        const measure_params<typename Scene::scalar>& prm) {
+    constexpr int D = Scene::dim;
+    using T = typename Scene::scalar;
+    const auto t0 = std::chrono::steady_clock::now();
+    measurement<D, T> r;
+    r.params = prm;
+    r.n = long(s.size());
+    r.pressure = s.pressure(x);
+    r.phi = s.packing_fraction();
+
+    r.linear = linear_response(s, x, prm.linear);
+    if (!r.linear.ok) {
+        r.ok = false;
+        r.flags.push_back("linear response not ok: " + r.linear.diagnosis);
+    }
+    if (prm.method == method::linear) {
+        r.C_energy = r.linear.C_energy;
+        r.C_stress = r.linear.C_stress;
+        r.seconds = r.linear.seconds_total;
+    } else {
+        r.finite = finite_strain(s, x, prm.finite);
+        r.C_energy = r.finite->C_energy;
+        r.C_stress = r.finite->C_stress;
+        r.seconds = r.finite->seconds;
+        if (!r.finite->ok) {
+            r.ok = false;
+            r.flags.push_back("finite strain not ok: " + r.finite->diagnosis);
+        }
+        const auto& cl = r.linear.C(prm.def);
+        r.finite_vs_linear = (r.C() - cl).norm() / cl.norm();
+    }
+    r.eig_energy = moduli_eigenvalues<D, T>(r.C_energy);
+    r.eig_stress = moduli_eigenvalues<D, T>(r.C_stress);
+    r.asymmetry_stress = asymmetry<D, T>(r.C_stress);
+    r.report = analyse<D, T>(r.C(), prm.conv);
+
+    const auto& ev = r.eigenvalues();
+    const T scale = ev.cwiseAbs().maxCoeff();
+    for (int k = 0; k < ev.size(); ++k)
+        if (ev[k] < -T(negative_eigenvalue_tol) * scale)
+            ++r.negative_eigenvalues;
+    if (r.negative_eigenvalues > 0) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "C has %ld negative eigenvalue(s), min %.6e: boundary-stabilised / "
+                      "unstable direction",
+                      r.negative_eigenvalues, double(ev[0]));
+        r.flags.push_back(text);
+    }
+    if (!r.report.a.A_C_defined)
+        r.flags.push_back("A_C undefined (G_DC B_DC <= 0)");
+    if (!r.report.vr.defined)
+        r.flags.push_back("A^U undefined (C singular or G_R, K_R <= 0)");
+    r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+/// The field table of a measurement: every output of it is generated from this list, in this
+/// order (docs/FORMAT.md lists the fields). The finite-strain fields follow only for method
+/// finite.
+template <int D, class T>
+std::vector<field> fields(const measurement<D, T>& r) {
+    const auto& p = r.params;
+    std::vector<field> t;
+    auto text = [&](const char* name, std::string_view v) { t.push_back({name, std::string(v)}); };
+    auto num = [&](const char* name, T v) { t.push_back({name, double(v)}); };
+    auto count = [&](const char* name, long v) { t.push_back({name, std::int64_t(v)}); };
+    auto mat = [&](const char* name, const voigt_matrix<D, T>& c) {
+        t.push_back({name, Eigen::MatrixXd(c.template cast<double>())});
+    };
+    auto vec = [&](const char* name, const auto& v) {
+        t.push_back({name, Eigen::VectorXd(v.template cast<double>())});
+    };
+    std::vector<std::string> labels;
+    for (int m = 0; m < voigt_size<D>; ++m)
+        labels.push_back(voigt_label<D>(m));
+
+    text("method", to_string(p.method));
+    text("method_description", describe(p.method));
+    text("definition", to_string(p.def));
+    text("definition_description", describe(p.def));
+    text("convention", to_string(p.conv));
+    text("A_U_definition", universal_index_definition(D));
+    t.push_back({"voigt_order", labels});
+    text("units", "eps / sigma_s^D");
+    text("granvox_version", version_string);
+    count("dimension", D);
+    count("N", r.n);
+    num("pressure", r.pressure);
+    num("phi", r.phi);
+    mat("C", r.C());
+    mat("C_energy", r.C_energy);
+    mat("C_stress", r.C_stress);
+    vec("eigenvalues", r.eigenvalues());
+    vec("eigenvalues_energy", r.eig_energy);
+    vec("eigenvalues_stress", r.eig_stress);
+    count("negative_eigenvalues", r.negative_eigenvalues);
+    num("asymmetry_stress", r.asymmetry_stress);
+    append_fields(t, r.report);
+    vec("hessian_eigenvalues", Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>>(
+                                   r.linear.hessian_eigenvalues.data(),
+                                   Eigen::Index(r.linear.hessian_eigenvalues.size())));
+    count("rattlers", r.linear.rattlers);
+    count("contacts", r.linear.contacts);
+    count("free_dof", r.linear.free_dof);
+    count("zero_pivots", r.linear.zero_pivots);
+    count("negative_pivots", r.linear.negative_pivots);
+    text("factorisation", r.linear.factorisation);
+    text("factorisation_note", r.linear.factorisation_note);
+    t.push_back({"linear_response_ok", r.linear.ok});
+    text("linear_response_diagnosis", r.linear.diagnosis);
+    t.push_back({"flags", r.flags});
+    t.push_back({"ok", r.ok});
+    t.push_back({"seconds", r.seconds});
+    t.push_back({"seconds_total", r.seconds_total});
+    if (r.finite) {
+        num("step", p.finite.gamma);
+        text("scheme", to_string(p.finite.scheme));
+        text("minimiser", minimize::method_names.name(p.finite.relax.which));
+        num("relaxation_tolerance", p.finite.relax.force_tol);
+        count("relaxations", r.finite->relaxations);
+        count("relaxation_iterations", r.finite->iterations);
+        num("worst_force", r.finite->worst_force);
+        t.push_back({"finite_strain_ok", r.finite->ok});
+        num("finite_vs_linear", r.finite_vs_linear);
+        t.push_back({"seconds_linear_response", r.linear.seconds_total});
+    }
+    return t;
+}
+
+} // namespace granvox::elastic
+
+/// measure for scene S (core/instances.hpp).
+#define GRANVOX_MEASUREMENT_INSTANCES(S)                                                           \
+    GRANVOX_INSTANTIATE granvox::elastic::measurement<S::dim, S::scalar>                           \
+    granvox::elastic::measure<S>(S&, const S::dof_vector&,                                         \
+                                 const ::granvox::elastic::measure_params<S::scalar>&);
+
+#if defined(GRANVOX_COMPILED_INSTANCES) && !defined(GRANVOX_INSTANTIATE)
+#define GRANVOX_INSTANTIATE extern template
+GRANVOX_INSTANCE_SCENES(GRANVOX_MEASUREMENT_INSTANCES)
+#undef GRANVOX_INSTANTIATE
+#endif
