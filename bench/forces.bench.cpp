@@ -30,13 +30,13 @@ void run(int n, double phi) {
     Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> xm(x.data(), D, n);
     t0 = std::chrono::steady_clock::now();
     for (int k = 0; k < 200; ++k)
-        list.build(xm, s.box(), s.radius());
+        list.build(xm, s.boundary(), s.radius());
     const double t_build =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 200;
     t0 = std::chrono::steady_clock::now();
     long stale = 0;
     for (int k = 0; k < reps; ++k)
-        stale += list.needs_rebuild(xm, s.box(), s.radius());
+        stale += list.needs_rebuild(xm, s.boundary(), s.radius());
     const double t_check =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
     std::printf(

@@ -54,7 +54,7 @@ void run(int n, double p, std::uint64_t seed, bool finite) {
         return;
     }
     // Reference: the same packing in long double (exact conversion).
-    periodic_scene<D, harmonic, L> sl(periodic<D, L>(s.box().cell().template cast<L>()),
+    periodic_scene<D, harmonic, L> sl(periodic<D, L>(s.boundary().cell().template cast<L>()),
                                       s.radius().template cast<L>());
     const Eigen::Matrix<L, Eigen::Dynamic, 1> xl = x.template cast<L>();
     const auto ref = elastic::linear_response(sl, xl);

@@ -22,6 +22,7 @@ using granvox::io::h5_file;
 using granvox::io::input_error;
 using granvox::io::test::contains;
 using granvox::io::test::input_error_text;
+using granvox::io::test::output_error_text;
 using granvox::io::test::temp_path;
 
 static_assert(!std::is_copy_constructible_v<h5_file> &&
@@ -174,7 +175,7 @@ TEST_CASE("h5: attributes on files, groups and datasets") {
         CHECK_THROWS_AS(dataset.set_attribute("nul", std::string_view("a\0b", 3)),
                         std::invalid_argument);
         CHECK(contains(
-            input_error_text(
+            output_error_text(
                 [&] { dataset.set_attribute("u", std::numeric_limits<std::uint64_t>::max()); }),
             "attribute 'u' of dataset 'run/0/x' 18446744073709551615 does not fit in int64"));
     }
@@ -238,7 +239,7 @@ TEST_CASE("h5: nested groups, existence queries and member lists") {
     CHECK(file.member_names() == std::vector<std::string>{"a"});
 
     const std::string f = path.string() + ": ";
-    CHECK(input_error_text([&] { (void)file.create_group("a/b"); }) == f + "'a/b' already exists");
+    CHECK(output_error_text([&] { (void)file.create_group("a/b"); }) == f + "'a/b' already exists");
     CHECK(input_error_text([&] { (void)file.open_group("a/q"); }) == f + "no group 'a/q'");
     CHECK(input_error_text([&] { (void)file.open_group("a/b/c/d"); }) ==
           f + "no group 'a/b/c/d' (it is a dataset)");
@@ -247,14 +248,14 @@ TEST_CASE("h5: nested groups, existence queries and member lists") {
     CHECK(input_error_text([&] { (void)b.open_dataset("c"); }) ==
           f + "no dataset 'a/b/c' (it is a group)");
     CHECK(input_error_text([&] { (void)b.open_dataset("/zz"); }) == f + "no dataset 'zz'");
-    CHECK(input_error_text([&] { b.write_dataset("c/d", std::vector<float>{2.5f}); }) ==
+    CHECK(output_error_text([&] { b.write_dataset("c/d", std::vector<float>{2.5f}); }) ==
           f + "'a/b/c/d' already exists");
 
     b.remove("c/d");
     CHECK_FALSE(file.exists("a/b/c/d"));
     b.write_dataset("c/d", std::vector<float>{2.5f});
     CHECK(file.read_vector<float>("a/b/c/d") == std::vector<float>{2.5f});
-    CHECK(input_error_text([&] { b.remove("c/nothing"); }) == f + "cannot remove 'a/b/c/nothing'");
+    CHECK(output_error_text([&] { b.remove("c/nothing"); }) == f + "cannot remove 'a/b/c/nothing'");
 }
 
 TEST_CASE("h5: missing datasets, wrong shapes and wrong types are input errors") {
@@ -297,7 +298,8 @@ TEST_CASE("h5: missing datasets, wrong shapes and wrong types are input errors")
     CHECK(file.read_array<long double>("x").data.size() == 12);
 }
 
-TEST_CASE("h5: files that are missing, not HDF5, or read-only are input errors") {
+TEST_CASE(
+    "h5: missing or non-HDF5 files are input errors; failed creations and writes output errors") {
     const temp_path missing(".h5");
     CHECK(input_error_text([&] { h5_file file(missing.path(), file_mode::read_only); }) ==
           missing.string() + ": cannot open HDF5 file: no such file");
@@ -312,15 +314,15 @@ TEST_CASE("h5: files that are missing, not HDF5, or read-only are input errors")
     const temp_path dir("-dir");
     std::filesystem::create_directory(dir.path());
     CHECK(contains(
-        input_error_text([&] { h5_file file(dir.path() / "sub" / "x.h5", file_mode::create); }),
+        output_error_text([&] { h5_file file(dir.path() / "sub" / "x.h5", file_mode::create); }),
         (dir.path() / "sub" / "x.h5").string() + ": cannot create HDF5 file (HDF5: "));
 
     const temp_path path(".h5");
     { h5_file file(path.path(), file_mode::create); }
     h5_file file(path.path(), file_mode::read_only);
-    CHECK(contains(input_error_text([&] { file.write_dataset("x", std::vector<double>{1}); }),
+    CHECK(contains(output_error_text([&] { file.write_dataset("x", std::vector<double>{1}); }),
                    path.string() + ": cannot create dataset 'x' (HDF5: "));
-    CHECK(contains(input_error_text([&] { file.set_attribute("a", 1.0); }),
+    CHECK(contains(output_error_text([&] { file.set_attribute("a", 1.0); }),
                    path.string() + ": attribute 'a' of root group: cannot write"));
 }
 

@@ -55,16 +55,28 @@ inline std::filesystem::path source_dir() {
                                             : std::filesystem::path(".");
 }
 
-/// The what() of the input_error `f` throws, or a marker text when it throws nothing.
-/// Other exception types propagate (and fail the test).
-template <class F>
-std::string input_error_text(F&& f) {
+/// The what() of the exception of type E that `f` throws, or a marker text when it throws
+/// nothing. Other exception types propagate (and fail the test).
+template <class E, class F>
+std::string error_text(F&& f, const char* none) {
     try {
         f();
-    } catch (const input_error& e) {
+    } catch (const E& e) {
         return e.what();
     }
-    return "<no input_error thrown>";
+    return none;
+}
+
+/// The what() of the input_error (bad input, failed read) that `f` throws.
+template <class F>
+std::string input_error_text(F&& f) {
+    return error_text<input_error>(f, "<no input_error thrown>");
+}
+
+/// The what() of the output_error (failed write) that `f` throws.
+template <class F>
+std::string output_error_text(F&& f) {
+    return error_text<output_error>(f, "<no output_error thrown>");
 }
 
 /// Whether `text` contains `part`.

@@ -105,5 +105,5 @@ TEST_CASE_TEMPLATE("extended XYZ export", C, GRANVOX_DIMS) {
             CHECK(r[2] == 0.0);
     }
     std::filesystem::remove(path);
-    CHECK_THROWS_AS(io::write_extxyz("/nonexistent/dir/x.xyz", p), io::input_error);
+    CHECK_THROWS_AS(io::write_extxyz("/nonexistent/dir/x.xyz", p), io::output_error);
 }

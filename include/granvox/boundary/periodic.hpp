@@ -52,7 +52,8 @@ class periodic {
     /// Perpendicular height of the cell along lattice direction a: 1 / |row a of H^-1|.
     T height(int a) const { return T(1) / inv_.row(a).norm(); }
 
-    /// The position r mapped into the cell [0, 1)^D in fractional coordinates.
+    /// The periodic image of r inside the cell (fractional coordinates in [0, 1)), in Cartesian
+    /// coordinates.
     vec<D, T> wrap(const vec<D, T>& r) const {
         using std::floor;
         vec<D, T> s = inv_ * r;

@@ -1,5 +1,5 @@
-/// @file error.hpp  The one exception type granvox's readers and writers throw on bad input or
-/// failed I/O.
+/// @file error.hpp  The exceptions granvox's readers and writers throw: input_error for bad input
+/// or a failed read, output_error for a failed write, both an io_error naming the file.
 #pragma once
 
 #include <cstddef>
@@ -9,24 +9,24 @@
 
 namespace granvox::io {
 
-/// Bad input (or a failed read or write): what() names the file and the place in it.
+/// A failed read or write of a file: what() names the file and the place in it.
 ///
 /// Invariant: what() is "<source>:<line>: <message>" when a line is known, "<source>: <where>:
 /// <message>" when a record or field is known, else "<source>: <message>". source() and line()
 /// repeat the parts (line() is 0 when no line applies). The CLI maps this type to exit code 2.
-class input_error : public std::runtime_error {
+class io_error : public std::runtime_error {
   public:
     /// An error about the whole of `source` ("<source>: <message>").
-    input_error(std::string_view source, std::string_view message)
+    io_error(std::string_view source, std::string_view message)
         : std::runtime_error(compose(source, {}, 0, message)), source_(source) {}
 
     /// An error on 1-based line `line` of `source` ("<source>:<line>: <message>").
-    input_error(std::string_view source, std::size_t line, std::string_view message)
+    io_error(std::string_view source, std::size_t line, std::string_view message)
         : std::runtime_error(compose(source, {}, line, message)), source_(source), line_(line) {}
 
     /// An error at a named place of `source`, e.g. a record or a field ("<source>: <where>:
     /// <message>").
-    input_error(std::string_view source, std::string_view where, std::string_view message)
+    io_error(std::string_view source, std::string_view where, std::string_view message)
         : std::runtime_error(compose(source, where, 0, message)), source_(source) {}
 
     /// The file (or stream name) the error is about.
@@ -54,6 +54,18 @@ class input_error : public std::runtime_error {
 
     std::string source_;
     std::size_t line_ = 0;
+};
+
+/// Bad input, or a file that cannot be read.
+class input_error : public io_error {
+  public:
+    using io_error::io_error;
+};
+
+/// A file that cannot be written (created, extended, flushed, closed or moved into place).
+class output_error : public io_error {
+  public:
+    using io_error::io_error;
 };
 
 } // namespace granvox::io

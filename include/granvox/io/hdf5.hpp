@@ -390,7 +390,8 @@ inline std::vector<std::size_t> auto_chunk(const std::vector<std::size_t>& shape
 ///
 /// Invariant: a default-constructed or moved-from object holds no identifier (valid() is false) and
 /// its members other than valid() must not be called. Attribute names are single link names, not
-/// paths. Every failure throws input_error naming the file and object.
+/// paths. A failed read throws input_error, a failed write output_error, both naming the file and
+/// object.
 class h5_object {
   public:
     /// Whether an HDF5 object is held.
@@ -431,14 +432,15 @@ class h5_object {
     }
 
     /// Stores a scalar int64 attribute, replacing any attribute of that name.
-    /// Throws input_error when an unsigned value exceeds INT64_MAX.
+    /// Throws output_error when an unsigned value exceeds INT64_MAX.
     template <std::integral I>
     requires(!std::is_same_v<I, bool>) void set_attribute(std::string_view name, I value) {
         if constexpr (std::is_unsigned_v<I>) {
             if (static_cast<std::uintmax_t>(value) >
                 static_cast<std::uintmax_t>(std::numeric_limits<std::int64_t>::max())) {
-                throw input_error(file_name(), attribute_place(name) + " " + std::to_string(value) +
-                                                   " does not fit in int64");
+                throw output_error(file_name(), attribute_place(name) + " " +
+                                                    std::to_string(value) +
+                                                    " does not fit in int64");
             }
         }
         const auto stored = static_cast<std::int64_t>(value);
@@ -457,8 +459,8 @@ class h5_object {
         if (!type.valid() || H5Tset_size(type.get(), value.size() + 1) < 0 ||
             H5Tset_strpad(type.get(), H5T_STR_NULLTERM) < 0 ||
             H5Tset_cset(type.get(), H5T_CSET_UTF8) < 0) {
-            throw input_error(file_name(),
-                              attribute_place(name) + ": cannot make string type" + scope.suffix());
+            throw output_error(file_name(), attribute_place(name) + ": cannot make string type" +
+                                                scope.suffix());
         }
         const std::string text(value);
         write_attribute(name, type.get(), {}, text.c_str());
@@ -584,15 +586,15 @@ class h5_object {
         const detail::error_scope scope;
         const std::string n(name);
         if (H5Aexists(id(), n.c_str()) > 0 && H5Adelete(id(), n.c_str()) < 0) {
-            throw input_error(file_name(),
-                              attribute_place(name) + ": cannot replace" + scope.suffix());
+            throw output_error(file_name(),
+                               attribute_place(name) + ": cannot replace" + scope.suffix());
         }
         const detail::handle space = detail::make_space(shape);
         const detail::handle attr(
             H5Acreate2(id(), n.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), &H5Aclose);
         if (!space.valid() || !attr.valid() || H5Awrite(attr.get(), type, data) < 0) {
-            throw input_error(file_name(),
-                              attribute_place(name) + ": cannot write" + scope.suffix());
+            throw output_error(file_name(),
+                               attribute_place(name) + ": cannot write" + scope.suffix());
         }
     }
 
@@ -734,7 +736,8 @@ class h5_dataset : public h5_object {
 /// An open HDF5 group (or, through h5_file, a file's root group): children by path, and attributes.
 ///
 /// Paths are relative to this group ("a/b/x") or absolute in the file ("/a/b/x"). Writing creates
-/// missing intermediate groups. Every failure throws input_error naming the file and the object.
+/// missing intermediate groups. A failed read throws input_error, a failed write output_error, both
+/// naming file and object.
 class h5_group : public h5_object {
   public:
     /// An empty handle (valid() is false).
@@ -778,21 +781,21 @@ class h5_group : public h5_object {
     }
 
     /// Creates the group at `path`, and any missing intermediate groups.
-    /// Throws input_error when something already exists at `path` or creation fails.
+    /// Throws output_error when something already exists at `path` or creation fails.
     h5_group create_group(std::string_view path) {
         const detail::error_scope scope;
         if (detail::path_exists(id(), path)) {
-            throw input_error(file_name(),
-                              "'" + detail::child_path(id(), path) + "' already exists");
+            throw output_error(file_name(),
+                               "'" + detail::child_path(id(), path) + "' already exists");
         }
         const std::string p(path);
         const detail::handle lcpl = detail::intermediate_groups_lcpl();
         detail::handle group(H5Gcreate2(id(), p.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
                              &H5Gclose);
         if (!group.valid()) {
-            throw input_error(file_name(), "cannot create group '" +
-                                               detail::child_path(id(), path) + "'" +
-                                               scope.suffix());
+            throw output_error(file_name(), "cannot create group '" +
+                                                detail::child_path(id(), path) + "'" +
+                                                scope.suffix());
         }
         return h5_group(std::move(group));
     }
@@ -816,7 +819,7 @@ class h5_group : public h5_object {
     }
 
     /// Opens the group at `path`, creating it (and missing intermediate groups) when absent.
-    /// Throws input_error when a dataset is in the way or creation fails.
+    /// Throws output_error when a dataset is in the way or creation fails.
     h5_group require_group(std::string_view path) {
         if (exists(path)) {
             return open_group(path);
@@ -843,20 +846,20 @@ class h5_group : public h5_object {
         return h5_dataset(std::move(dataset));
     }
 
-    /// Removes the link at `path` (the file does not shrink). Throws input_error when it is
+    /// Removes the link at `path` (the file does not shrink). Throws output_error when it is
     /// missing.
     void remove(std::string_view path) {
         const detail::error_scope scope;
         const std::string p(path);
         if (!detail::path_exists(id(), path) || H5Ldelete(id(), p.c_str(), H5P_DEFAULT) < 0) {
-            throw input_error(file_name(), "cannot remove '" + detail::child_path(id(), path) +
-                                               "'" + scope.suffix());
+            throw output_error(file_name(), "cannot remove '" + detail::child_path(id(), path) +
+                                                "'" + scope.suffix());
         }
     }
 
     /// Writes a new dataset of the given shape (row-major, last index fastest; [] for a scalar)
     /// from `data`, which holds the product of `shape` elements; returns it open (e.g. to add
-    /// attributes). Throws input_error when something exists at `path` already or HDF5 fails;
+    /// attributes). Throws output_error when something exists at `path` already or HDF5 fails;
     /// std::invalid_argument when data is null with a nonzero size or `options` is malformed.
     template <h5_element T>
     h5_dataset write_dataset(std::string_view path, const T* data,
@@ -883,7 +886,7 @@ class h5_group : public h5_object {
         const detail::error_scope scope;
         const std::string where = detail::child_path(id(), path);
         if (detail::path_exists(id(), path)) {
-            throw input_error(file_name(), "'" + where + "' already exists");
+            throw output_error(file_name(), "'" + where + "' already exists");
         }
         const detail::handle space = detail::make_space(shape);
         const detail::handle dcpl(H5Pcreate(H5P_DATASET_CREATE), &H5Pclose);
@@ -892,14 +895,14 @@ class h5_group : public h5_object {
                 options.chunk.empty() ? detail::auto_chunk(shape, sizeof(T)) : options.chunk;
             const std::vector<hsize_t> dims(chunk.begin(), chunk.end());
             if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) {
-                throw input_error(file_name(), "cannot write '" + where +
-                                                   "': the HDF5 library has no deflate filter");
+                throw output_error(file_name(), "cannot write '" + where +
+                                                    "': the HDF5 library has no deflate filter");
             }
             if (H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()) < 0 ||
                 H5Pset_shuffle(dcpl.get()) < 0 ||
                 H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate_level)) < 0) {
-                throw input_error(file_name(),
-                                  "cannot set compression of '" + where + "'" + scope.suffix());
+                throw output_error(file_name(),
+                                   "cannot set compression of '" + where + "'" + scope.suffix());
             }
         }
         const std::string p(path);
@@ -908,12 +911,13 @@ class h5_group : public h5_object {
                                           lcpl.get(), dcpl.get(), H5P_DEFAULT),
                                &H5Dclose);
         if (!dataset.valid()) {
-            throw input_error(file_name(),
-                              "cannot create dataset '" + where + "'" + scope.suffix());
+            throw output_error(file_name(),
+                               "cannot create dataset '" + where + "'" + scope.suffix());
         }
         if (count != 0 && H5Dwrite(dataset.get(), detail::native_type<T>(), detail::h5s_all,
                                    detail::h5s_all, H5P_DEFAULT, data) < 0) {
-            throw input_error(file_name(), "cannot write dataset '" + where + "'" + scope.suffix());
+            throw output_error(file_name(),
+                               "cannot write dataset '" + where + "'" + scope.suffix());
         }
         return h5_dataset(std::move(dataset));
     }
@@ -1013,25 +1017,24 @@ class h5_group : public h5_object {
 class h5_file : public h5_group {
   public:
     /// Creates (truncating) or opens the file at `path`.
-    /// Throws input_error "<path>: cannot open HDF5 file: no such file", "...: not an HDF5 file",
-    /// or
-    /// "<path>: cannot create HDF5 file (HDF5: ...)".
+    /// Throws input_error "<path>: cannot open HDF5 file: no such file" or "...: not an HDF5
+    /// file", and output_error "<path>: cannot create HDF5 file (HDF5: ...)".
     h5_file(const std::filesystem::path& path, file_mode mode) : h5_group(open(path, mode)) {}
 
-    /// Writes buffered data to disk. Throws input_error when HDF5 fails.
+    /// Writes buffered data to disk. Throws output_error when HDF5 fails.
     void flush() {
         const detail::error_scope scope;
         if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) {
-            throw input_error(file_name(), "cannot flush" + scope.suffix());
+            throw output_error(file_name(), "cannot flush" + scope.suffix());
         }
     }
 
     /// Closes the file now (objects opened from it stay usable until they close). Throws
-    /// input_error when HDF5 reports a failure; afterwards valid() is false.
+    /// output_error when HDF5 reports a failure; afterwards valid() is false.
     void close() {
         const std::string name = file_name();
         if (close_now() < 0) {
-            throw input_error(name, "error closing HDF5 file");
+            throw output_error(name, "error closing HDF5 file");
         }
     }
 
@@ -1043,7 +1046,7 @@ class h5_file : public h5_group {
             detail::handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                                 &H5Fclose);
             if (!file.valid()) {
-                throw input_error(name, "cannot create HDF5 file" + scope.suffix());
+                throw output_error(name, "cannot create HDF5 file" + scope.suffix());
             }
             return file;
         }

@@ -94,7 +94,7 @@ template <int D, class T>
 void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
     std::ofstream out(path);
     if (!out)
-        throw input_error(path, "cannot open for writing");
+        throw output_error(path, "cannot open for writing");
     out << std::setprecision(std::numeric_limits<double>::max_digits10);
     const Eigen::Index n = p.radius.size();
     const T rmin = n ? p.radius.minCoeff() : T(0);
@@ -120,7 +120,7 @@ void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
         out << ' ' << double(p.radius[k]) << '\n';
     }
     if (!out)
-        throw input_error(path, "write failed");
+        throw output_error(path, "write failed");
 }
 
 } // namespace granvox::io

@@ -67,9 +67,9 @@ class scene {
     static_assert(Boundary::has_images && Boundary::vertex_dof == 0,
                   "only the periodic boundary is implemented; walls append their own terms here");
 
-    scene(Boundary box, radius_vector radius, Potential pot = {}, T skin = T(0.3),
+    scene(Boundary b, radius_vector radius, Potential pot = {}, T skin = T(0.3),
           neighbour_method method = neighbour_method::automatic)
-        : box_(std::move(box)), radius_(std::move(radius)), pair_(pot, skin, method) {
+        : boundary_(std::move(b)), radius_(std::move(radius)), pair_(pot, skin, method) {
         if (radius_.size() < 1)
             throw std::invalid_argument("a scene needs at least one grain");
         if (!(radius_.minCoeff() > T(0)))
@@ -82,27 +82,27 @@ class scene {
     Eigen::Index grain_dof() const { return D * radius_.size(); }
     /// All degrees of freedom: grains, then free boundary vertices.
     Eigen::Index dof() const { return grain_dof() + Boundary::vertex_dof; }
-    const Boundary& box() const { return box_; }
+    const Boundary& boundary() const { return boundary_; }
     const radius_vector& radius() const { return radius_; }
     const pair_term<D, T, Potential>& pair() const { return pair_; }
-    T volume() const { return box_.volume(); }
+    T volume() const { return boundary_.volume(); }
 
     void set_radius(radius_vector r) { radius_ = std::move(r); }
     /// Scales every radius by f.
     void scale_radius(T f) { radius_ *= f; }
-    void set_cell(const mat<D, T>& h) { box_.set_cell(h); }
+    void set_cell(const mat<D, T>& h) { boundary_.set_cell(h); }
 
     /// Packing fraction sum of grain volumes / cell volume.
     T packing_fraction() const {
         T v = 0;
         for (Eigen::Index k = 0; k < radius_.size(); ++k)
             v += ball_volume<D, T>(radius_[k]);
-        return v / box_.volume();
+        return v / boundary_.volume();
     }
 
     grain_view<D, T> view(const dof_vector& x) const {
         return {Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(x.data(), D, size()), radius_,
-                box_};
+                boundary_};
     }
 
     /// U(x); writes g = dU/dx (the objective of the minimisers).
@@ -114,11 +114,11 @@ class scene {
 
     T energy(const dof_vector& x) { return pair_.energy(view(x)); }
 
-    /// Virial stress Sigma = -(1/V) dU/de (compression positive; paper Eq. (6)).
+    /// Virial stress Sigma = -(1/V) dU/de (compression positive; paper Eq. (7)).
     mat<D, T> stress(const dof_vector& x) {
         mat<D, T> w = mat<D, T>::Zero();
         pair_.add_virial(view(x), w);
-        return w / box_.volume();
+        return w / boundary_.volume();
     }
 
     /// Pressure p = tr(Sigma) / D.
@@ -161,11 +161,11 @@ class scene {
     void deform(dof_vector& x, const mat<D, T>& F) {
         Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> xm(x.data(), D, size());
         xm = F * xm;
-        box_.deform(F);
+        boundary_.deform(F);
     }
 
   private:
-    Boundary box_;
+    Boundary boundary_;
     radius_vector radius_;
     pair_term<D, T, Potential> pair_;
 };

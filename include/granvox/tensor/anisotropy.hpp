@@ -2,7 +2,7 @@
 /// measures G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_C (paper Sec. II C) and A^U, for D = 2 and 3.
 ///
 /// R(Q) = e(Q) : C : e(Q) is the energy density of a unit probe strain e rotated by Q
-/// (paper Eq. (9)). Its Haar mean and variance follow from the harmonic decomposition of C
+/// (paper Eq. (10)). Its Haar mean and variance follow from the harmonic decomposition of C
 /// (derivation in docs/ANISOTROPY.md): with C = C_0 + C_2 + C_4 (isotropic, second-order and
 /// fourth-order harmonic parts, mutually orthogonal under the full contraction), Schur
 /// orthogonality on SO(D) gives
@@ -24,7 +24,7 @@
 
 namespace granvox {
 
-/// How the shear probe of G_DC, G_AC is normalised (PHYSICS.md section 3, docs/ANISOTROPY.md).
+/// How the shear probe of G_DC, G_AC is normalised (docs/PHYSICS.md section 5, docs/ANISOTROPY.md).
 enum class convention {
     /// Standard engineering convention: the shear probe is Gamma_6 with engineering shear strain
     /// gamma = 1, so G_DC is the Voigt-averaged shear modulus (mu for an isotropic solid).
@@ -50,8 +50,8 @@ inline convention parse_convention(std::string_view s) {
 /// Orientation mean and standard deviation of the response to one probe.
 template <class T>
 struct orientation_stats {
-    T mean;  ///< Haar average of R (paper Eq. (10))
-    T stdev; ///< square root of the Haar variance of R (paper Eq. (11))
+    T mean;  ///< Haar average of R (paper Eq. (13))
+    T stdev; ///< square root of the Haar variance of R (paper Eq. (14))
 };
 
 /// The shear and compressive anisotropy of one elastic tensor (paper Sec. II C).
