@@ -16,7 +16,13 @@ foreach(_src IN LISTS _granvox_cpp_tests)
         continue()   # the downstream project is built by install/consumer, not here
     endif()
     string(REGEX REPLACE "\\.test\\.cpp$" "" _name "${_src}")
-    granvox_add_test(NAME "${_name}" SOURCES "${_src}")
+    # These two compile their own variant of the library (CHOLMOD undefined; Eigen's allocation
+    # check armed), so they must not link the compiled instances.
+    if(_name STREQUAL "elastic/without_cholmod" OR _name STREQUAL "minimize/allocation")
+        granvox_add_test(NAME "${_name}" SOURCES "${_src}" NO_INSTANCES)
+    else()
+        granvox_add_test(NAME "${_name}" SOURCES "${_src}")
+    endif()
     list(APPEND _granvox_test_names "${_name}")
 endforeach()
 

@@ -100,7 +100,7 @@ TEST_CASE_TEMPLATE("a compressed Bravais lattice: linear response equals the clo
     s.energy_gradient(L.x, g);
     REQUIRE(g.cwiseAbs().maxCoeff() < T(1e-13)); // a lattice is in equilibrium by symmetry
     const auto lr = elastic::linear_response(s, L.x);
-    CHECK(lr.ok);
+    REQUIRE(lr.ok);
     CHECK(lr.rattlers == 0);
     // Bravais lattice: every grain is a centre of inversion, no non-affine relaxation.
     CHECK(lr.G2_relaxation.norm() <= T(1e-12) * lr.G2_affine.norm());
@@ -136,6 +136,7 @@ TEST_CASE_TEMPLATE("the energy definition is the curvature of the strained latti
     lattice<D, double> L(d, D == 2 ? 4 : 3);
     auto& s = *L.scene;
     const auto lr = elastic::linear_response(s, L.x);
+    REQUIRE(lr.ok);
     const double V = s.volume(), gamma = 1e-4;
     // W(e) = U(0) + V (s : e) + V/2 C^E e e + O(e^3), s = G1/V: check with e = +-gamma e_m
     // (second difference of U; a lattice needs no relaxation).
@@ -164,12 +165,12 @@ TEST_CASE_TEMPLATE("finite strain on a lattice reproduces both definitions", C, 
     lattice<D, double> L(d, D == 2 ? 4 : 3);
     auto& s = *L.scene;
     const auto lr = elastic::linear_response(s, L.x);
-    elastic::finite_strain_params<double> fp;
+    REQUIRE(lr.ok);
+    elastic::finite_strain_params<double> fp; // relaxation: prm.relax, FIRE 2.0 to 1e-14
     fp.gamma = 1e-6;
     fp.scheme = elastic::difference::central;
-    const auto fs = elastic::finite_strain(
-        s, L.x, fp, [](auto& sc, auto& y) { return minimize::fire2(sc, y); });
-    CHECK(fs.ok);
+    const auto fs = elastic::finite_strain(s, L.x, fp);
+    REQUIRE(fs.ok);
     CHECK((fs.C_stress - lr.C_stress).norm() <= 1e-7 * lr.C_stress.norm());
     CHECK((fs.C_energy - lr.C_energy).norm() <= 1e-7 * lr.C_energy.norm());
     // Paper sign convention: dSigma_n/dgamma_m = -s_m C^S_mn is positive on the compressive rows

@@ -29,13 +29,12 @@ jammed<D> make(int n, double p, std::uint64_t seed) {
 template <int D>
 jammed<D, long double> widen(const jammed<D>& j) {
     using L = long double;
-    return {periodic_scene<D, harmonic, L>(periodic<D, L>(j.scene.box().cell().template cast<L>()),
-                                           j.scene.radius().template cast<L>()),
-            j.x.template cast<L>(),
-            {}};
+    return {
+        periodic_scene<D, harmonic, L>(periodic<D, L>(j.scene.boundary().cell().template cast<L>()),
+                                       j.scene.radius().template cast<L>()),
+        j.x.template cast<L>(),
+        {}};
 }
-
-auto fire = [](auto& s, auto& x) { return minimize::fire2(s, x); };
 
 template <class M>
 double rel(const M& a, const M& b) {
@@ -55,7 +54,7 @@ TEST_CASE_TEMPLATE("finite strain converges to linear response as gamma shrinks"
         CAPTURE(gamma);
         elastic::finite_strain_params<double> fp;
         fp.gamma = gamma;
-        const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+        const auto fs = elastic::finite_strain(j.scene, j.x, fp);
         REQUIRE(fs.ok);
         CHECK(fs.relaxations == voigt_size<D>);
         const double err = rel(fs.C_stress, lr.C_stress);
@@ -68,7 +67,7 @@ TEST_CASE_TEMPLATE("finite strain converges to linear response as gamma shrinks"
     auto forward_error = [&](double gamma) {
         elastic::finite_strain_params<double> fp;
         fp.gamma = gamma;
-        const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+        const auto fs = elastic::finite_strain(j.scene, j.x, fp);
         REQUIRE(fs.ok);
         return rel(fs.C_stress, lr.C_stress);
     };
@@ -79,7 +78,7 @@ TEST_CASE_TEMPLATE("finite strain converges to linear response as gamma shrinks"
     elastic::finite_strain_params<double> fp;
     fp.gamma = 1e-6;
     fp.scheme = elastic::difference::central;
-    const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+    const auto fs = elastic::finite_strain(j.scene, j.x, fp);
     REQUIRE(fs.ok);
     CHECK(fs.relaxations == 2 * voigt_size<D>);
     CHECK(rel(fs.C_stress, lr.C_stress) < 1e-6);
@@ -93,7 +92,7 @@ TEST_CASE_TEMPLATE("the two definitions differ by the pre-stress terms", C, GRAN
     REQUIRE(lr.ok);
     const auto diff = elastic::stress_minus_energy<D, double>(lr.stress);
     CHECK(rel(voigt_matrix<D, double>(lr.C_stress - lr.C_energy), diff) < 1e-10);
-    // Of order p: PHYSICS.md quotes ~5 % for a 2D N = 24 packing at p = 0.023.
+    // Of order p: docs/PHYSICS.md quotes ~5 % for a 2D N = 24 packing at p = 0.023.
     const double frac = (lr.C_stress - lr.C_energy).norm() / lr.C_energy.norm();
     MESSAGE("|C^S - C^E| / |C^E| = " << frac);
     CHECK(frac > 1e-3);
@@ -110,11 +109,11 @@ TEST_CASE_TEMPLATE("p = 1e-7: near-isostatic packings with rattlers, double agai
         CAPTURE(seed);
         auto j = make<D>(32, 1e-7, seed);
         const auto lr = elastic::linear_response(j.scene, j.x);
-        CHECK(lr.ok);
+        REQUIRE(lr.ok);
         with_rattlers += lr.rattlers > 0;
         auto w = widen<D>(j);
         const auto ref = elastic::linear_response(w.scene, w.x);
-        CHECK(ref.ok);
+        REQUIRE(ref.ok);
         const double err = double((lr.C_stress.template cast<long double>() - ref.C_stress).norm() /
                                   ref.C_stress.norm());
         MESSAGE("seed " << seed << ": rattlers " << lr.rattlers << ", lambda_min(H) "
@@ -143,7 +142,7 @@ TEST_CASE_TEMPLATE("N = 16: several images of a pair, linear response against fi
     elastic::finite_strain_params<double> fp;
     fp.gamma = 1e-6;
     fp.scheme = elastic::difference::central;
-    const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+    const auto fs = elastic::finite_strain(j.scene, j.x, fp);
     REQUIRE(fs.ok);
     CHECK(rel(fs.C_stress, lr.C_stress) < 1e-6);
     CHECK(rel(fs.C_energy, lr.C_energy) < 1e-6);
@@ -170,7 +169,7 @@ TEST_CASE_TEMPLATE("a packing with a negative eigenvalue of C is reported, not a
         elastic::finite_strain_params<double> fp;
         fp.gamma = 1e-7;
         fp.scheme = elastic::difference::central;
-        const auto fs = elastic::finite_strain(j.scene, j.x, fp, fire);
+        const auto fs = elastic::finite_strain(j.scene, j.x, fp);
         REQUIRE(fs.ok);
         CHECK(elastic::moduli_eigenvalues<D, double>(fs.C_stress)[0] ==
               doctest::Approx(ev[0]).epsilon(1e-4));

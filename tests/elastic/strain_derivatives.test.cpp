@@ -19,7 +19,7 @@ struct random_scene {
     Eigen::VectorXd x;
     random_scene(int n, double phi, std::uint64_t seed)
         : s(make_box(n, phi), bidisperse_radii<double>(n)),
-          x(random_positions<D, double>(s.box(), n, seed)) {}
+          x(random_positions<D, double>(s.boundary(), n, seed)) {}
     static periodic<D, double> make_box(int n, double phi) {
         auto box = cube_for_fraction<D, double>(bidisperse_radii<double>(n), phi);
         mat<D, double> F = mat<D, double>::Identity();
@@ -139,11 +139,11 @@ TEST_CASE_TEMPLATE("strain directions reproduce the paper's elementary strains",
         // The Voigt strain of sym(E_m) is the unit vector e_m (engineering shears).
         const mat<D, double> eps = (E + E.transpose()) / 2;
         const voigt_vector<D, double> v = strain_to_voigt<D, double>(eps);
-        CHECK((v - voigt_vector<D, double>::Unit(m)).norm() == doctest::Approx(0));
+        CHECK((v - voigt_vector<D, double>::Unit(m)).norm() == 0.0); // exact: halves of 1
         // F = I + Gamma_m^T with Gamma_m = s_m gamma E_m^T.
         const double g = 1e-3;
         CHECK(
             (elementary_strain<D, double>(m, g).transpose() - elementary_strain_sign<D>(m) * g * E)
-                .norm() == doctest::Approx(0));
+                .norm() <= 1e-15 * g);
     }
 }

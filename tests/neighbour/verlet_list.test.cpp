@@ -53,17 +53,6 @@ std::vector<std::tuple<int, int, std::vector<int>>> pairs(const verlet_list<D, T
     return out;
 }
 
-template <int D, class T>
-mat<D, T> skew() {
-    mat<D, T> h = mat<D, T>::Identity();
-    h(0, 1) = T(0.35);
-    if constexpr (D == 3) {
-        h(0, 2) = T(-0.25);
-        h(1, 2) = T(0.4);
-    }
-    return h;
-}
-
 } // namespace
 
 TEST_CASE_TEMPLATE("the cell list lists exactly the brute-force pairs, each once", C,
@@ -74,8 +63,10 @@ TEST_CASE_TEMPLATE("the cell list lists exactly the brute-force pairs, each once
     // larger cells have more bins; fractional coordinates in [-2, 3) put grains several cells
     // away from the reference cell.
     const int n = D == 2 ? 300 : 400;
+    int compared = 0,
+        fell_back = 0; // cases where the cell list was used / fell back to brute force
     for (const T scale : {T(5.2), T(8.3), T(11.7)})
-        for (const auto& shape : {mat<D, T>(mat<D, T>::Identity()), skew<D, T>()})
+        for (const auto& shape : {mat<D, T>(mat<D, T>::Identity()), test::skewed_shape<D, T>()})
             for (const double lo : {0.0, -2.0}) {
                 CAPTURE(scale);
                 CAPTURE(lo);
@@ -87,8 +78,11 @@ TEST_CASE_TEMPLATE("the cell list lists exactly the brute-force pairs, each once
                 brute.build(s.x, s.box, s.r);
                 if (shape == mat<D, T>::Identity()) // a skewed cell may have fewer bins
                     CHECK(cells.used_cells());
-                if (!cells.used_cells())
+                if (!cells.used_cells()) {
+                    ++fell_back;
                     continue;
+                }
+                ++compared;
                 const auto pc = pairs(cells), pb = pairs(brute);
                 const std::set<std::tuple<int, int, std::vector<int>>> sc(pc.begin(), pc.end()),
                     sb(pb.begin(), pb.end());
@@ -98,6 +92,10 @@ TEST_CASE_TEMPLATE("the cell list lists exactly the brute-force pairs, each once
                 for (const auto& [i, j, m] : pc)
                     CHECK(i < j); // >= 3 bins: no grain meets its own image
             }
+    MESSAGE(compared << " cell-list cases compared with brute force, " << fell_back
+                     << " skewed cells too thin for 3 bins (brute force)");
+    CHECK(compared + fell_back == 12);
+    CHECK(compared >= 6); // every cubic cell uses the cell list
 }
 
 TEST_CASE_TEMPLATE("pairs with image 0 come first; shifts are H n and follow the cell", C,
@@ -105,8 +103,8 @@ TEST_CASE_TEMPLATE("pairs with image 0 come first; shifts are H n and follow the
     constexpr int D = C::D;
     using T = typename C::T;
     for (const auto method : {neighbour_method::cell_list, neighbour_method::brute_force}) {
-        auto s = random_setup<D, T>(D == 2 ? 200 : 300, T(D == 2 ? 12 : 7.5), skew<D, T>(), 5, -0.3,
-                                    1.3);
+        auto s = random_setup<D, T>(D == 2 ? 200 : 300, T(D == 2 ? 12 : 7.5),
+                                    test::skewed_shape<D, T>(), 5, -0.3, 1.3);
         verlet_list<D, T> l(T(0.3), method);
         l.build(s.x, s.box, s.r);
         REQUIRE(l.direct() <= l.size());

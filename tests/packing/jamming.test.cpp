@@ -54,8 +54,11 @@ TEST_CASE_TEMPLATE("the same seed gives the same packing bit for bit", C, GRANVO
     auto a = make<D>(24, 1e-4, 7, jamming_protocol::fast);
     auto b = make<D>(24, 1e-4, 7, jamming_protocol::fast);
     REQUIRE(a.result.converged);
+    REQUIRE(b.result.converged);
     CHECK(a.x == b.x);
-    CHECK(a.scene.radius() == b.scene.radius());
+    CHECK(a.scene.boundary().cell() == b.scene.boundary().cell()); // growth compresses the cell
+    CHECK(a.result.steps == b.result.steps);
+    CHECK(a.result.minimizer_iterations == b.result.minimizer_iterations);
     auto c = make<D>(24, 1e-4, 8, jamming_protocol::fast);
     CHECK(a.x != c.x);
 }
@@ -70,7 +73,7 @@ TEST_CASE_TEMPLATE("a higher target pressure gives a denser packing with more co
     prm.target_pressure = 1e-2;
     const double phi_lo = lo.scene.packing_fraction();
     const auto z_lo = analyse_contacts<D, double>(lo.scene.contacts(lo.x), 32).n_contacts;
-    const auto r = jam(lo.scene, lo.x, prm, [](auto& s, auto& x) { return minimize::fire2(s, x); });
+    const auto r = jam(lo.scene, lo.x, prm);
     REQUIRE(r.converged);
     CHECK(std::abs(lo.scene.pressure(lo.x) - 1e-2) / 1e-2 < 1e-3);
     CHECK(lo.scene.packing_fraction() > phi_lo);
@@ -82,7 +85,7 @@ TEST_CASE_TEMPLATE("long double relaxation agrees with double", C, GRANVOX_DIMS)
     auto j = make<D>(24, 1e-3, 5, jamming_protocol::fast);
     REQUIRE(j.result.converged);
     periodic_scene<D, harmonic, long double> sl(
-        periodic<D, long double>(j.scene.box().cell().template cast<long double>()),
+        periodic<D, long double>(j.scene.boundary().cell().template cast<long double>()),
         j.scene.radius().template cast<long double>());
     Eigen::Matrix<long double, Eigen::Dynamic, 1> xl = j.x.template cast<long double>();
     minimize::fire2_params<long double> prm;
@@ -100,6 +103,5 @@ TEST_CASE("bad protocol input is rejected") {
     auto j = make<2>(8, 1e-3, 1, jamming_protocol::fast);
     jamming_params<double> prm;
     prm.target_pressure = -1;
-    CHECK_THROWS_AS(jam(j.scene, j.x, prm, [](auto& s, auto& x) { return minimize::fire2(s, x); }),
-                    std::invalid_argument);
+    CHECK_THROWS_AS(jam(j.scene, j.x, prm), std::invalid_argument);
 }

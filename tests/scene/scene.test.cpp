@@ -1,6 +1,7 @@
-/// @file periodic_scene.test.cpp  The periodic pair energy against independent routes: finite
-/// differences (gradient, Hessian, virial), brute-force image sums, and the pair list against
-/// brute force; in 2D and 3D, double and long double.
+/// @file scene.test.cpp  The scene (scene.hpp, periodic_scene.hpp): its state layout and
+/// accessors, and the periodic pair energy against independent routes: finite differences
+/// (gradient, Hessian, virial), brute-force image sums, and the pair list against brute force; in
+/// 2D and 3D, double and long double.
 #include <doctest/doctest.h>
 
 #include <random>
@@ -42,17 +43,6 @@ random_scene(int n, double phi, std::uint64_t seed, mat<D, T> shape = mat<D, T>:
     return {periodic_scene<D, Potential, T>(box, r, pot, T(0.3), method), x};
 }
 
-template <int D, class T>
-mat<D, T> skewed() {
-    mat<D, T> h = mat<D, T>::Identity();
-    h(0, 1) = T(0.4); // triclinic: theta_xy of about 68 degrees
-    if constexpr (D == 3) {
-        h(0, 2) = T(-0.3);
-        h(1, 2) = T(0.5);
-    }
-    return h;
-}
-
 } // namespace
 
 TEST_CASE_TEMPLATE("gradient and Hessian match finite differences", C, GRANVOX_DIMS) {
@@ -80,17 +70,18 @@ TEST_CASE_TEMPLATE("gradient and Hessian match finite differences", C, GRANVOX_D
     };
     auto [s1, x1] = random_scene<D, T>(40, D == 2 ? 0.9 : 0.7, 1);
     check(s1, x1);
-    auto [s2, x2] = random_scene<D, T, hertzian>(40, D == 2 ? 0.9 : 0.7, 2, skewed<D, T>());
+    auto [s2, x2] =
+        random_scene<D, T, hertzian>(40, D == 2 ? 0.9 : 0.7, 2, test::skewed_shape<D, T>());
     check(s2, x2);
-    auto [s3, x3] =
-        random_scene<D, T, power_law>(30, D == 2 ? 0.9 : 0.7, 3, skewed<D, T>(), {1.0, 2.7});
+    auto [s3, x3] = random_scene<D, T, power_law>(30, D == 2 ? 0.9 : 0.7, 3,
+                                                  test::skewed_shape<D, T>(), {1.0, 2.7});
     check(s3, x3);
 }
 
 TEST_CASE_TEMPLATE("virial stress is minus the strain derivative of U over V", C, GRANVOX_DIMS) {
     constexpr int D = C::D;
     using T = typename C::T;
-    auto [scene, x] = random_scene<D, T>(50, D == 2 ? 0.88 : 0.68, 4, skewed<D, T>());
+    auto [scene, x] = random_scene<D, T>(50, D == 2 ? 0.88 : 0.68, 4, test::skewed_shape<D, T>());
     const mat<D, T> sigma = scene.stress(x);
     CHECK(scene.pressure(x) > 0); // compressed: positive pressure
     const double h = 1e-6;
@@ -104,7 +95,7 @@ TEST_CASE_TEMPLATE("virial stress is minus the strain derivative of U over V", C
             sp.deform(xp, mat<D, T>(mat<D, T>::Identity() + h * E));
             sm.deform(xm, mat<D, T>(mat<D, T>::Identity() - h * E));
             const double dU = (sp.energy(xp) - sm.energy(xm)) / (2 * h);
-            const double expected = -scene.box().volume() * (sigma.cwiseProduct(E)).sum();
+            const double expected = -scene.boundary().volume() * (sigma.cwiseProduct(E)).sum();
             CHECK(close(dU, expected, 1e-7, 1e-3));
         }
 }
@@ -112,7 +103,7 @@ TEST_CASE_TEMPLATE("virial stress is minus the strain derivative of U over V", C
 TEST_CASE_TEMPLATE("energy is invariant under translation and periodic wrapping", C, GRANVOX_DIMS) {
     constexpr int D = C::D;
     using T = typename C::T;
-    auto [scene, x] = random_scene<D, T>(60, D == 2 ? 0.9 : 0.7, 5, skewed<D, T>());
+    auto [scene, x] = random_scene<D, T>(60, D == 2 ? 0.9 : 0.7, 5, test::skewed_shape<D, T>());
     Eigen::VectorXd g(scene.dof());
     const double u0 = scene.energy_gradient(x, g);
     Eigen::VectorXd net = Eigen::VectorXd::Zero(D);
@@ -123,7 +114,7 @@ TEST_CASE_TEMPLATE("energy is invariant under translation and periodic wrapping"
     vec<D, T> c = vec<D, T>::Constant(T(0.37));
     for (int k = 0; k < 60; ++k) // a translation plus lattice jumps of every second grain
         y.template segment<D>(D * k) +=
-            c + (k % 2 ? vec<D, T>(scene.box().cell().col(0)) : vec<D, T>::Zero());
+            c + (k % 2 ? vec<D, T>(scene.boundary().cell().col(0)) : vec<D, T>::Zero());
     CHECK(close(scene.energy(y), u0, 1e-12));
 }
 
@@ -133,7 +124,7 @@ TEST_CASE_TEMPLATE("several images of one pair: sum equals a brute-force image s
     using T = typename C::T;
     // N = 16 (3D) or 6 (2D), compressed in a skewed cell: the range exceeds half the cell.
     const int n = D == 3 ? 16 : 6;
-    auto [scene, x] = random_scene<D, T>(n, D == 2 ? 1.1 : 1.3, 6, skewed<D, T>());
+    auto [scene, x] = random_scene<D, T>(n, D == 2 ? 1.1 : 1.3, 6, test::skewed_shape<D, T>());
     double brute = 0;
     int multi = 0;
     const auto& r = scene.radius();
@@ -144,7 +135,7 @@ TEST_CASE_TEMPLATE("several images of one pair: sum equals a brute-force image s
             Eigen::Matrix<int, D, 1> k = Eigen::Matrix<int, D, 1>::Constant(-m);
             while (true) {
                 const vec<D, T> dr = x.template segment<D>(D * b) - x.template segment<D>(D * a) +
-                                     scene.box().cell() * k.template cast<T>();
+                                     scene.boundary().cell() * k.template cast<T>();
                 const bool self_half = a != b || (k.array() != 0).any();
                 int first = 0;
                 while (first < D && k[first] == 0)
@@ -173,7 +164,7 @@ TEST_CASE_TEMPLATE("several images of one pair: sum equals a brute-force image s
 TEST_CASE_TEMPLATE("cell list finds exactly the brute-force pairs", C, GRANVOX_DIMS) {
     constexpr int D = C::D;
     using T = typename C::T;
-    for (const auto& shape : {mat<D, T>(mat<D, T>::Identity()), skewed<D, T>()}) {
+    for (const auto& shape : {mat<D, T>(mat<D, T>::Identity()), test::skewed_shape<D, T>()}) {
         auto [cells, x] =
             random_scene<D, T>(D == 2 ? 600 : 400, 0.5, 7, shape, {}, neighbour_method::cell_list);
         auto [brute, x2] = random_scene<D, T>(D == 2 ? 600 : 400, 0.5, 7, shape, {},
@@ -219,4 +210,49 @@ TEST_CASE_TEMPLATE("long double agrees with double", C, GRANVOX_DIMS) {
     auto [sl, xl] = random_scene<D, long double>(80, D == 2 ? 0.9 : 0.7, 8);
     CHECK(close<long double>(sl.energy(xl), sd.energy(xd), 1e-13L));
     CHECK(close<long double>(sl.pressure(xl), sd.pressure(xd), 1e-13L));
+}
+
+TEST_CASE_TEMPLATE("state layout, radii, packing fraction and affine deformation", C,
+                   GRANVOX_DIMS_SCALARS) {
+    constexpr int D = C::D;
+    using T = typename C::T;
+    using scene_t = periodic_scene<D, harmonic, T>;
+    using radii = typename scene_t::radius_vector;
+    CHECK_THROWS_AS(scene_t(periodic<D, T>::cube(T(4)), radii()), std::invalid_argument);
+    CHECK_THROWS_AS(scene_t(periodic<D, T>::cube(T(4)), radii::Constant(3, T(0))),
+                    std::invalid_argument);
+    radii r(4);
+    r << T(0.5), T(0.5), T(0.7), T(0.7);
+    scene_t s(periodic<D, T>::cube(T(4)), r);
+    static_assert(scene_t::dim == D && scene_t::boundary_type::vertex_dof == 0);
+    CHECK(s.size() == 4);
+    CHECK(s.grain_dof() == D * 4);
+    CHECK(s.dof() == D * 4); // a periodic cell appends no vertex coordinates
+    T grains = 0;
+    for (int k = 0; k < 4; ++k)
+        grains += ball_volume<D, T>(r[k]);
+    CHECK(close(s.packing_fraction(), grains / s.volume(), T(1e-15)));
+    s.scale_radius(T(2));
+    CHECK(close(s.packing_fraction(), grains * T(D == 2 ? 4 : 8) / s.volume(), T(1e-15)));
+    s.set_radius(r);
+    CHECK(s.radius() == r);
+
+    // deform maps grains and cell by F: fractional coordinates, and so the energy, are unchanged
+    typename scene_t::dof_vector x(D * 4);
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> u(0, 4);
+    for (Eigen::Index k = 0; k < x.size(); ++k)
+        x[k] = T(u(rng));
+    const typename scene_t::dof_vector x0 = x;
+    const mat<D, T> h0 = s.boundary().cell();
+    mat<D, T> F = mat<D, T>::Identity();
+    F(0, 1) = T(0.3);
+    F(D - 1, D - 1) = T(0.9);
+    s.deform(x, F);
+    CHECK((s.boundary().cell() - F * h0).cwiseAbs().maxCoeff() <= T(1e-15));
+    for (int k = 0; k < 4; ++k)
+        CHECK((x.template segment<D>(D * k) - F * x0.template segment<D>(D * k))
+                  .cwiseAbs()
+                  .maxCoeff() <= T(1e-14));
+    CHECK(close(s.volume(), h0.determinant() * F.determinant(), T(1e-14)));
 }

@@ -36,6 +36,19 @@ voigt_matrix<D, T> random_symmetric(std::mt19937_64& rng) {
     return C;
 }
 
+/// The shape of a triclinic test cell: the identity with off-diagonal tilts (theta_xy of about
+/// 68 degrees); scale it for a cell of another size.
+template <int D, class T>
+mat<D, T> skewed_shape() {
+    mat<D, T> h = mat<D, T>::Identity();
+    h(0, 1) = T(0.4);
+    if constexpr (D == 3) {
+        h(0, 2) = T(-0.3);
+        h(1, 2) = T(0.5);
+    }
+    return h;
+}
+
 /// A random rotation (Haar in 2D exactly; random Euler angles in 3D).
 template <int D, class T>
 mat<D, T> random_rotation(std::mt19937_64& rng) {

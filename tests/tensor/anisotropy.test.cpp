@@ -200,17 +200,23 @@ TEST_CASE_TEMPLATE("universal index is non-negative for stable tensors and flags
                    GRANVOX_DIMS) {
     constexpr int D = C::D;
     using T = typename C::T;
+    // Random tensors are mostly unstable (a random cubic part alone often is): draw until 20
+    // stable ones have been checked, at weak and strong triclinic parts.
     std::mt19937_64 rng(21);
-    for (int trial = 0; trial < 50; ++trial) {
-        const auto r = random_elastic_tensor<D, T>(T(1), rng);
+    int stable = 0, trials = 0;
+    for (; stable < 20 && trials < 20000; ++trials) {
+        const auto r = random_elastic_tensor<D, T>(T(trials % 2 ? 0.05 : 0.5), rng);
+        if (!r.stable)
+            continue;
+        ++stable;
         const auto vr = voigt_reuss_averages<D, T>(r.C);
-        if (r.stable) {
-            CHECK(vr.defined);
-            CHECK(vr.A_U >= T(-1e-12));
-            CHECK(vr.G_V >= vr.G_R * (T(1) - T(1e-12))); // Voigt bound >= Reuss bound
-            CHECK(vr.K_V >= vr.K_R * (T(1) - T(1e-12)));
-        }
+        CHECK(vr.defined);
+        CHECK(vr.A_U >= T(-1e-12));
+        CHECK(vr.G_V >= vr.G_R * (T(1) - T(1e-12))); // Voigt bound >= Reuss bound
+        CHECK(vr.K_V >= vr.K_R * (T(1) - T(1e-12)));
     }
+    CAPTURE(trials);
+    REQUIRE(stable == 20);
     voigt_matrix<D, T> sing = isotropic_tensor<D, T>(T(1), T(1));
     sing(D, D) = 0; // a vanishing shear stiffness: G_R = 0
     const auto vr = voigt_reuss_averages<D, T>(sing);

@@ -70,7 +70,7 @@ TEST_CASE_TEMPLATE("elementary strains have the paper's signs", C, GRANVOX_DIMS)
         CHECK((v - expected).norm() <= 1e-18);
         // Gamma_m is upper triangular: r -> r (Gamma + I) for row vectors.
         CHECK(G.template triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm() == 0.0);
-        CHECK(G.sum() == doctest::Approx(is_shear<D>(m) ? g : -g));
+        CHECK(std::abs(G.sum() - (is_shear<D>(m) ? g : -g)) <= 1e-15 * g);
     }
 }
 

@@ -32,6 +32,7 @@
 #include <Eigen/SparseCholesky>
 #include <Spectra/SymEigsSolver.h>
 
+#include "granvox/core/instances.hpp"
 #include "granvox/elastic/factorisation.hpp"
 #include "granvox/elastic/moduli.hpp"
 #include "granvox/packing/contacts.hpp"
@@ -380,3 +381,15 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
 }
 
 } // namespace granvox::elastic
+
+/// linear_response for scene S (core/instances.hpp).
+#define GRANVOX_LINEAR_RESPONSE_INSTANCES(S)                                                       \
+    GRANVOX_INSTANTIATE granvox::elastic::linear_response_result<S::dim, S::scalar>                \
+    granvox::elastic::linear_response<S>(                                                          \
+        S&, const S::dof_vector&, const ::granvox::elastic::linear_response_params<S::scalar>&);
+
+#if defined(GRANVOX_COMPILED_INSTANCES) && !defined(GRANVOX_INSTANTIATE)
+#define GRANVOX_INSTANTIATE extern template
+GRANVOX_INSTANCE_SCENES(GRANVOX_LINEAR_RESPONSE_INSTANCES)
+#undef GRANVOX_INSTANTIATE
+#endif

@@ -1,0 +1,44 @@
+/// @file instances.hpp  Compiled instances, an optional build mode: the heavy function templates
+/// (linear response, finite strain, jamming, the minimisers, measure) for the common scenes,
+/// compiled once into a library instead of in every translation unit that calls them.
+///
+/// granvox is header-only, and nothing changes for a program that just includes it. A program
+/// built with GRANVOX_COMPILED_INSTANCES defined and linked with the instances (the CMake target
+/// granvox::instances, built from src/instances/) sees an explicit instantiation declaration
+/// (`extern template`) of each function below for each scene in GRANVOX_INSTANCE_SCENES, so it
+/// compiles the calls but not the bodies: the same code, built once. Each heavy header ends by
+/// declaring its instances with the X-macro pattern below; src/instances/ defines them.
+#pragma once
+
+#include "granvox/scene/periodic_scene.hpp"
+
+namespace granvox::instances {
+
+using pbc2 = periodic_scene<2, harmonic, double>;
+using pbc3 = periodic_scene<3, harmonic, double>;
+using pbc2_hertzian = periodic_scene<2, hertzian, double>;
+using pbc3_hertzian = periodic_scene<3, hertzian, double>;
+using pbc2_long = periodic_scene<2, harmonic, long double>;
+using pbc3_long = periodic_scene<3, harmonic, long double>;
+
+} // namespace granvox::instances
+
+/// X(Scene) for every scene granvox::instances compiles, by dimension.
+#define GRANVOX_INSTANCE_SCENES_2D(X)                                                              \
+    X(::granvox::instances::pbc2)                                                                  \
+    X(::granvox::instances::pbc2_hertzian) X(::granvox::instances::pbc2_long)
+#define GRANVOX_INSTANCE_SCENES_3D(X)                                                              \
+    X(::granvox::instances::pbc3)                                                                  \
+    X(::granvox::instances::pbc3_hertzian) X(::granvox::instances::pbc3_long)
+#define GRANVOX_INSTANCE_SCENES(X) GRANVOX_INSTANCE_SCENES_2D(X) GRANVOX_INSTANCE_SCENES_3D(X)
+
+// Each heavy header H defines GRANVOX_<H>_INSTANCES(S): its function templates instantiated
+// for scene S, each written `GRANVOX_INSTANTIATE <signature>;`. It then ends with
+//
+//   #if defined(GRANVOX_COMPILED_INSTANCES) && !defined(GRANVOX_INSTANTIATE)
+//   #define GRANVOX_INSTANTIATE extern template
+//   GRANVOX_INSTANCE_SCENES(GRANVOX_<H>_INSTANCES)
+//   #undef GRANVOX_INSTANTIATE
+//   #endif
+//
+// and src/instances/ defines GRANVOX_INSTANTIATE as `template` to compile the same list.
