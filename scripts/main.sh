@@ -9,7 +9,9 @@ jobs=${GRANVOX_JOBS:-2}
 
 bash scripts/setup.sh
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+gen=()
+[[ -f build/CMakeCache.txt ]] || gen=(-G Ninja) # as scripts/test.sh: an existing tree keeps its own
+cmake -S . -B build "${gen[@]}" -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$jobs" --target granvox_cli
 
 # The CLI's path as CMake knows it (written at configure time), else the conventional place.

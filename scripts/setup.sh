@@ -3,7 +3,7 @@
 set -euo pipefail
 
 packages=(
-    cmake g++ clang-format
+    cmake ninja-build g++ clang clang-format
     libeigen3-dev libspectra-dev
     libsuitesparse-dev libopenblas0-serial
     libboost-dev libboost-iostreams-dev libboost-program-options-dev
