@@ -188,20 +188,20 @@ struct fire_traits {
     /// curvature is unchanged.
     template <class Params, class T>
     static void scale_lengths(Params&, T) {}
+
+    // The budgets of both variants, from the former fire.test.cpp: the quadratic < 3000
+    // iterations (measured 2065 FIRE 2.0, 1840 FIRE); Rosenbrock < 3000 in 2 and 10 dimensions
+    // (measured 920-1970 over both variants, per run not recorded); the ring < 500 (measured 316
+    // FIRE 2.0, 367 FIRE).
+    static constexpr budget quadratic{3000, 3001};
+    static constexpr budget rosenbrock_2{3000, 3001};
+    static constexpr budget rosenbrock_10{3000, 3001};
+    static constexpr budget ring{500, 501};
 };
 
 template <>
 struct contract_traits<fire2_policy> : fire_traits {
     static constexpr method which = method::fire2;
-
-    // Former fire.test.cpp: iterations < 3000, measured 2065 (double).
-    static constexpr budget quadratic{3000, 3001};
-    // Former fire.test.cpp: iterations < 3000 for both FIRE variants in 2 and 10 dimensions,
-    // measured 920-1970 (which run took which was not recorded, so no tighter per-run budget).
-    static constexpr budget rosenbrock_2{3000, 3001};
-    static constexpr budget rosenbrock_10{3000, 3001};
-    // Former fire.test.cpp: iterations < 500, measured 316.
-    static constexpr budget ring{500, 501};
 
     template <class T>
     static std::vector<std::pair<const char*, fire2_params<T>>> invalid_params() {
@@ -221,14 +221,6 @@ struct contract_traits<fire2_policy> : fire_traits {
 template <>
 struct contract_traits<fire_original_policy> : fire_traits {
     static constexpr method which = method::fire;
-
-    // Former fire.test.cpp: iterations < 3000, measured 1840 (double).
-    static constexpr budget quadratic{3000, 3001};
-    // As for FIRE 2.0 (measured 920-1970 over both variants).
-    static constexpr budget rosenbrock_2{3000, 3001};
-    static constexpr budget rosenbrock_10{3000, 3001};
-    // Former fire.test.cpp: iterations < 500, measured 367.
-    static constexpr budget ring{500, 501};
 
     template <class T>
     static std::vector<std::pair<const char*, fire_params<T>>> invalid_params() {

@@ -27,6 +27,35 @@ struct field {
     field_value value;
 };
 
+/// Appends fields to a table, each value converted to its kind (numbers to double, counts to
+/// int64, matrices and vectors of any scalar to double).
+class field_writer {
+  public:
+    explicit field_writer(std::vector<field>& table) : table_(table) {}
+
+    void text(const char* name, std::string_view v) { table_.push_back({name, std::string(v)}); }
+    void texts(const char* name, std::vector<std::string> v) {
+        table_.push_back({name, std::move(v)});
+    }
+    void flag(const char* name, bool v) { table_.push_back({name, v}); }
+    void count(const char* name, long v) { table_.push_back({name, std::int64_t(v)}); }
+    template <class T>
+    void number(const char* name, T v) {
+        table_.push_back({name, double(v)});
+    }
+    template <class M>
+    void matrix(const char* name, const M& m) {
+        table_.push_back({name, Eigen::MatrixXd(m.template cast<double>())});
+    }
+    template <class V>
+    void vector(const char* name, const V& v) {
+        table_.push_back({name, Eigen::VectorXd(v.template cast<double>())});
+    }
+
+  private:
+    std::vector<field>& table_;
+};
+
 /// The field named `name`, or nullptr.
 inline const field_value* find_field(const std::vector<field>& table, std::string_view name) {
     for (const field& f : table)

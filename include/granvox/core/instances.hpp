@@ -12,6 +12,8 @@
 
 #include "granvox/scene/periodic_scene.hpp"
 
+// src/CMakeLists.txt reads the aliases below (one translation unit of linear response each):
+// keep them one a line, `using <name> = ...;`, and listed in GRANVOX_INSTANCE_SCENES_2D/3D.
 namespace granvox::instances {
 
 using pbc2 = periodic_scene<2, harmonic, double>;

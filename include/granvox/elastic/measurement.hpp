@@ -166,68 +166,60 @@ template <int D, class T>
 std::vector<field> fields(const measurement<D, T>& r) {
     const auto& p = r.params;
     std::vector<field> t;
-    auto text = [&](const char* name, std::string_view v) { t.push_back({name, std::string(v)}); };
-    auto num = [&](const char* name, T v) { t.push_back({name, double(v)}); };
-    auto count = [&](const char* name, long v) { t.push_back({name, std::int64_t(v)}); };
-    auto mat = [&](const char* name, const voigt_matrix<D, T>& c) {
-        t.push_back({name, Eigen::MatrixXd(c.template cast<double>())});
-    };
-    auto vec = [&](const char* name, const auto& v) {
-        t.push_back({name, Eigen::VectorXd(v.template cast<double>())});
-    };
+    field_writer w(t);
     std::vector<std::string> labels;
     for (int m = 0; m < voigt_size<D>; ++m)
         labels.push_back(voigt_label<D>(m));
+    const auto& he = r.linear.hessian_eigenvalues;
 
-    text("method", to_string(p.method));
-    text("method_description", describe(p.method));
-    text("definition", to_string(p.def));
-    text("definition_description", describe(p.def));
-    text("convention", to_string(p.conv));
-    text("A_U_definition", universal_index_definition(D));
-    t.push_back({"voigt_order", labels});
-    text("units", "eps / sigma_s^D");
-    text("granvox_version", version_string);
-    count("dimension", D);
-    count("N", r.n);
-    num("pressure", r.pressure);
-    num("phi", r.phi);
-    mat("C", r.C());
-    mat("C_energy", r.C_energy);
-    mat("C_stress", r.C_stress);
-    vec("eigenvalues", r.eigenvalues());
-    vec("eigenvalues_energy", r.eig_energy);
-    vec("eigenvalues_stress", r.eig_stress);
-    count("negative_eigenvalues", r.negative_eigenvalues);
-    num("asymmetry_stress", r.asymmetry_stress);
+    w.text("method", to_string(p.method));
+    w.text("method_description", describe(p.method));
+    w.text("definition", to_string(p.def));
+    w.text("definition_description", describe(p.def));
+    w.text("convention", to_string(p.conv));
+    w.text("A_U_definition", universal_index_definition(D));
+    w.texts("voigt_order", labels);
+    w.text("units", "eps / sigma_s^D");
+    w.text("granvox_version", version_string);
+    w.count("dimension", D);
+    w.count("N", r.n);
+    w.number("pressure", r.pressure);
+    w.number("phi", r.phi);
+    w.matrix("C", r.C());
+    w.matrix("C_energy", r.C_energy);
+    w.matrix("C_stress", r.C_stress);
+    w.vector("eigenvalues", r.eigenvalues());
+    w.vector("eigenvalues_energy", r.eig_energy);
+    w.vector("eigenvalues_stress", r.eig_stress);
+    w.count("negative_eigenvalues", r.negative_eigenvalues);
+    w.number("asymmetry_stress", r.asymmetry_stress);
     append_fields(t, r.report);
-    vec("hessian_eigenvalues", Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>>(
-                                   r.linear.hessian_eigenvalues.data(),
-                                   Eigen::Index(r.linear.hessian_eigenvalues.size())));
-    count("rattlers", r.linear.rattlers);
-    count("contacts", r.linear.contacts);
-    count("free_dof", r.linear.free_dof);
-    count("zero_pivots", r.linear.zero_pivots);
-    count("negative_pivots", r.linear.negative_pivots);
-    text("factorisation", r.linear.factorisation);
-    text("factorisation_note", r.linear.factorisation_note);
-    t.push_back({"linear_response_ok", r.linear.ok});
-    text("linear_response_diagnosis", r.linear.diagnosis);
-    t.push_back({"flags", r.flags});
-    t.push_back({"ok", r.ok});
-    t.push_back({"seconds", r.seconds});
-    t.push_back({"seconds_total", r.seconds_total});
+    w.vector("hessian_eigenvalues", Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>>(
+                                        he.data(), Eigen::Index(he.size())));
+    w.count("rattlers", r.linear.rattlers);
+    w.count("contacts", r.linear.contacts);
+    w.count("free_dof", r.linear.free_dof);
+    w.count("zero_pivots", r.linear.zero_pivots);
+    w.count("negative_pivots", r.linear.negative_pivots);
+    w.text("factorisation", r.linear.factorisation);
+    w.text("factorisation_note", r.linear.factorisation_note);
+    w.flag("linear_response_ok", r.linear.ok);
+    w.text("linear_response_diagnosis", r.linear.diagnosis);
+    w.texts("flags", r.flags);
+    w.flag("ok", r.ok);
+    w.number("seconds", r.seconds);
+    w.number("seconds_total", r.seconds_total);
     if (r.finite) {
-        num("step", p.finite.gamma);
-        text("scheme", to_string(p.finite.scheme));
-        text("minimiser", minimize::method_names.name(p.finite.relax.which));
-        num("relaxation_tolerance", p.finite.relax.force_tol);
-        count("relaxations", r.finite->relaxations);
-        count("relaxation_iterations", r.finite->iterations);
-        num("worst_force", r.finite->worst_force);
-        t.push_back({"finite_strain_ok", r.finite->ok});
-        num("finite_vs_linear", r.finite_vs_linear);
-        t.push_back({"seconds_linear_response", r.linear.seconds_total});
+        w.number("step", p.finite.gamma);
+        w.text("scheme", to_string(p.finite.scheme));
+        w.text("minimiser", minimize::method_names.name(p.finite.relax.which));
+        w.number("relaxation_tolerance", p.finite.relax.force_tol);
+        w.count("relaxations", r.finite->relaxations);
+        w.count("relaxation_iterations", r.finite->iterations);
+        w.number("worst_force", r.finite->worst_force);
+        w.flag("finite_strain_ok", r.finite->ok);
+        w.number("finite_vs_linear", r.finite_vs_linear);
+        w.number("seconds_linear_response", r.linear.seconds_total);
     }
     return t;
 }

@@ -43,22 +43,22 @@ inline const char* universal_index_definition(int dim) {
 /// A_U, A_U_defined, G_V, G_R, K_V, K_R, min_eigenvalue.
 template <class T>
 void append_fields(std::vector<field>& table, const tensor_report<T>& r) {
-    auto num = [&](const char* name, T v) { table.push_back({name, double(v)}); };
-    num("G_DC", r.a.G_DC);
-    num("G_AC", r.a.G_AC);
-    num("B_DC", r.a.B_DC);
-    num("U_DC", r.a.U_DC);
-    num("U_AC", r.a.U_AC);
-    num("A_G", r.a.A_G);
-    num("A_C", r.a.A_C);
-    table.push_back({"A_C_defined", r.a.A_C_defined});
-    num("A_U", r.vr.A_U);
-    table.push_back({"A_U_defined", r.vr.defined});
-    num("G_V", r.vr.G_V);
-    num("G_R", r.vr.G_R);
-    num("K_V", r.vr.K_V);
-    num("K_R", r.vr.K_R);
-    num("min_eigenvalue", r.min_eigenvalue);
+    field_writer w(table);
+    w.number("G_DC", r.a.G_DC);
+    w.number("G_AC", r.a.G_AC);
+    w.number("B_DC", r.a.B_DC);
+    w.number("U_DC", r.a.U_DC);
+    w.number("U_AC", r.a.U_AC);
+    w.number("A_G", r.a.A_G);
+    w.number("A_C", r.a.A_C);
+    w.flag("A_C_defined", r.a.A_C_defined);
+    w.number("A_U", r.vr.A_U);
+    w.flag("A_U_defined", r.vr.defined);
+    w.number("G_V", r.vr.G_V);
+    w.number("G_R", r.vr.G_R);
+    w.number("K_V", r.vr.K_V);
+    w.number("K_R", r.vr.K_R);
+    w.number("min_eigenvalue", r.min_eigenvalue);
 }
 
 } // namespace granvox
