@@ -12,7 +12,7 @@
 
 #include "granvox/scene/periodic_scene.hpp"
 
-// src/CMakeLists.txt reads the aliases below (one translation unit of linear response each):
+// src/CMakeLists.txt reads the aliases below (linear response: one translation unit per scalar):
 // keep them one a line, `using <name> = ...;`, and listed in GRANVOX_INSTANCE_SCENES_2D/3D.
 namespace granvox::instances {
 
