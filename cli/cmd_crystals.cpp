@@ -39,7 +39,8 @@ moments moments_of(const std::vector<double>& x) {
 }
 
 nlohmann::json to_json(const moments& m) {
-    return {{"mean", number(m.mean)}, {"std", number(m.stdev)}, {"count", m.count}};
+    return {
+        {"mean", io::json_number(m.mean)}, {"std", io::json_number(m.stdev)}, {"count", m.count}};
 }
 
 } // namespace
@@ -90,9 +91,9 @@ int run_crystals(std::span<char*> args) {
                         {"A_G", to_json(mg)},
                         {"A_C", to_json(mc)},
                         {"A_U", to_json(mu)},
-                        {"ensemble_A_G", number(ens.A_G())},
-                        {"ensemble_A_C", number(ens.A_C())},
-                        {"max_abs_diff_A_U_vs_database", number(max_au_diff)}});
+                        {"ensemble_A_G", io::json_number(ens.A_G())},
+                        {"ensemble_A_C", io::json_number(ens.A_C())},
+                        {"max_abs_diff_A_U_vs_database", io::json_number(max_au_diff)}});
             return exit_ok;
         }
         std::printf("%zu tensors from %s (convention %s)\n", records.size(), file.c_str(),

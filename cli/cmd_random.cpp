@@ -145,10 +145,11 @@ int run_random_tensors(std::span<char*> args) {
             long n_stable = 0;
             for (std::size_t k = b; k < e; ++k)
                 n_stable += s.stable[k];
-            rows.push_back({{"delta", deltas[i]},
-                            {"stable_fraction", double(n_stable) / double(per_delta)},
-                            {"median_A_G_stable", number(stable_median(s.A_G, s.stable, b, e))},
-                            {"median_A_C_stable", number(stable_median(s.A_C, s.stable, b, e))}});
+            rows.push_back(
+                {{"delta", deltas[i]},
+                 {"stable_fraction", double(n_stable) / double(per_delta)},
+                 {"median_A_G_stable", io::json_number(stable_median(s.A_G, s.stable, b, e))},
+                 {"median_A_C_stable", io::json_number(stable_median(s.A_C, s.stable, b, e))}});
         }
         const double total = double(deltas.size()) * double(per_delta);
         if (vm.count("json")) {

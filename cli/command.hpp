@@ -98,11 +98,6 @@ int guarded(std::string_view name, F&& body) {
     return exit_bad_input;
 }
 
-/// A JSON number, or null when not finite.
-inline nlohmann::json number(double x) {
-    return io::json_number(x);
-}
-
 /// A field table as text, one field a line ("name: value"; a matrix as indented rows, a list
 /// of texts one per line, "none" when empty).
 inline void print_fields(const std::vector<field>& table) {

@@ -82,10 +82,10 @@ packing_report report_of(Scene& s, const typename Scene::dof_vector& x, double m
 
 inline nlohmann::json to_json(const packing_report& r) {
     return {{"N", r.n},
-            {"phi", number(r.phi)},
-            {"pressure", number(r.pressure)},
-            {"energy", number(r.energy)},
-            {"max_force", number(r.max_force)},
+            {"phi", io::json_number(r.phi)},
+            {"pressure", io::json_number(r.pressure)},
+            {"energy", io::json_number(r.energy)},
+            {"max_force", io::json_number(r.max_force)},
             {"contacts", r.contacts},
             {"rattlers", r.rattlers},
             {"isostatic_contacts", r.isostatic},
