@@ -48,6 +48,7 @@ int jam_run(const jam_options& o) {
         j["protocol"] = o.protocol;
         j["potential"] = o.potential;
         j["seed"] = o.seed;
+        j["boundary"] = o.b.kind_name;
         j["target_pressure"] = o.pressure;
         j["minimisations"] = jr.steps;
         j["out"] = o.out;
@@ -73,13 +74,11 @@ int jam_run(const jam_options& o) {
 int run_jam(std::span<char*> args) {
     return guarded("jam", [&] {
         jam_options o;
-        std::string boundary;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "dim", po::value(&o.dim)->default_value(3), "dimension, 2 or 3")(
             "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
             "pressure", po::value(&o.pressure)->required(), "target pressure p_t")(
-            "boundary", po::value(&boundary)->default_value("pbc"), "boundary: pbc")(
             "seed", po::value(&o.seed)->default_value(1), "random seed of the placement")(
             "protocol", po::value(&o.protocol)->default_value("paper"), "paper | fast")(
             "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
@@ -89,11 +88,14 @@ int run_jam(std::span<char*> args) {
             "last sweep pressure")("out", po::value(&o.out)->required(), "output HDF5 file")(
             "xyz", po::value(&o.xyz), "also write extended XYZ (OVITO) of the jammed packing");
         add_minimizer_options(opts, o.m);
+        add_boundary_options(opts, o.b);
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
-                           "granvox jam --dim D --n N --pressure P [--boundary pbc] [--seed S] "
-                           "[--protocol paper|fast] --out FILE.h5 [--json]"))
+                           "granvox jam --dim D --n N --pressure P [--boundary pbc|fix|flex] "
+                           "[--shape cubic|rhombohedral|triclinic] [--angles A,B,C] "
+                           "[--flex-plane xy|xz|yz] [--seed S] [--protocol paper|fast] "
+                           "--out FILE.h5 [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         if (o.dim != 2 && o.dim != 3)
@@ -103,8 +105,7 @@ int run_jam(std::span<char*> args) {
                               std::to_string(o.n));
         if (!(o.pressure > 0) || !std::isfinite(o.pressure))
             throw usage_error("--pressure must be positive");
-        if (boundary != "pbc")
-            throw usage_error("--boundary '" + boundary + "' is not available (only pbc so far)");
+        finish_boundary_options(o.b, o.dim);
         finish_minimizer_options(o.m);
         if (o.sweep < 0 || (o.sweep > 1 && !(o.sweep_max > o.pressure)))
             throw usage_error("--sweep needs K >= 2 and --sweep-max above --pressure");

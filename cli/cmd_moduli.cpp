@@ -1,11 +1,13 @@
 /// @file cmd_moduli.cpp  `granvox moduli`: the elastic modulus tensor of a stored packing (linear
 /// response or the paper's finite strains), its spectrum and anisotropy; optionally stored back
 /// into the packing file as <path>/moduli/<method>.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 
+#include "boundary_common.hpp"
 #include "moduli_common.hpp"
 
 namespace granvox::cli {
@@ -40,12 +42,23 @@ std::string packing_path(const io::h5_file& f, const moduli_cli& o) {
                                 "granvox jam or granvox sweep?)");
 }
 
-template <int D, class Potential>
-int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
+template <class Scene, int D = Scene::dim>
+int moduli_run(const moduli_cli& o, Scene& s, const io::packing_record<D, double>& rec,
                const std::string& path) {
     const Eigen::Index n = rec.radius.size();
-    periodic_scene<D, Potential, double> s(periodic<D, double>(rec.cell), rec.radius);
     Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rec.positions.data(), D * n);
+    if constexpr (Scene::has_vertices) {
+        std::vector<bool> mask;
+        for (const auto f : rec.free_vertices)
+            mask.push_back(f != 0);
+        if (std::find(mask.begin(), mask.end(), true) != mask.end()) {
+            if constexpr (!Scene::boundary_type::flexible)
+                throw io::input_error(o.in,
+                                      "packing '" + path + "': fixed walls with free vertices");
+            else
+                x = s.set_free(x, mask);
+        }
+    }
     const auto r = elastic::measure(s, x, o.m);
 
     std::string stored;
@@ -62,11 +75,12 @@ int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
         j["in"] = o.in;
         j["path"] = path;
         j["potential"] = rec.potential;
+        j["boundary"] = rec.boundary;
         j["stored"] = stored.empty() ? nlohmann::json(nullptr) : nlohmann::json(stored);
         print_json(j);
     } else {
-        std::printf("# granvox moduli: %s, packing '%s' (%s potential)\n", o.in.c_str(),
-                    path.c_str(), rec.potential.c_str());
+        std::printf("# granvox moduli: %s, packing '%s' (%s potential, %s)\n", o.in.c_str(),
+                    path.c_str(), rec.potential.c_str(), rec.boundary.c_str());
         print_moduli(r);
         if (!stored.empty())
             std::printf("stored: %s:/%s\n", o.in.c_str(), stored.c_str());
@@ -77,15 +91,34 @@ int moduli_run(const moduli_cli& o, const io::packing_record<D, double>& rec,
 template <int D>
 int moduli_dim(const moduli_cli& o, const io::packing_record<D, double>& rec,
                const std::string& path) {
-    if (rec.boundary != "pbc")
-        throw io::input_error(o.in, "packing '" + path + "': boundary '" + rec.boundary +
-                                        "' is not supported (only pbc)");
-    if (rec.potential == "harmonic")
-        return moduli_run<D, harmonic>(o, rec, path);
-    if (rec.potential == "hertzian")
-        return moduli_run<D, hertzian>(o, rec, path);
-    throw io::input_error(o.in, "packing '" + path + "': unknown potential '" + rec.potential +
-                                    "' (expected harmonic or hertzian)");
+    if (!rec.positions.allFinite() || !rec.radius.allFinite())
+        throw io::input_error(o.in, "packing '" + path + "': non-finite grain position or radius");
+    if (rec.potential != "harmonic" && rec.potential != "hertzian")
+        throw io::input_error(o.in, "packing '" + path + "': unknown potential '" + rec.potential +
+                                        "' (expected harmonic or hertzian)");
+    if (rec.boundary == "pbc") {
+        if (!(rec.cell.determinant() > 0))
+            throw io::input_error(o.in, "packing '" + path + "': cell with det <= 0");
+        const periodic<D, double> box(rec.cell);
+        if (rec.potential == "harmonic") {
+            periodic_scene<D, harmonic, double> s(box, rec.radius);
+            return moduli_run(o, s, rec, path);
+        }
+        periodic_scene<D, hertzian, double> s(box, rec.radius);
+        return moduli_run(o, s, rec, path);
+    }
+    if (rec.boundary != "fix" && rec.boundary != "flex")
+        throw io::input_error(o.in, "packing '" + path + "': unknown boundary '" + rec.boundary +
+                                        "' (expected pbc, fix or flex)");
+    if (rec.potential != "harmonic")
+        throw io::input_error(o.in, "packing '" + path +
+                                        "': walls are built for the harmonic potential only");
+    if (rec.boundary == "fix") {
+        fixed_scene<D> s(walls_of<fixed_walls<D>>(rec, o.in), rec.radius);
+        return moduli_run(o, s, rec, path);
+    }
+    flexible_scene<D> s(walls_of<flexible_walls<D>>(rec, o.in), rec.radius);
+    return moduli_run(o, s, rec, path);
 }
 
 /// Reads the packing at `path` of dimension D and closes the file.

@@ -44,11 +44,11 @@ int sweep_run(const sweep_options& o) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!o.json)
         std::printf(
-            "# granvox sweep: %dD N %d seed %llu, %d pressures %.3e ... %.3e (cell shape fixed), "
-            "%s protocol, %s potential\n# moduli: %s%s; definition %s; %s convention; "
+            "# granvox sweep: %dD N %d seed %llu, %s, %d pressures %.3e ... %.3e (cell shape "
+            "fixed), %s protocol, %s potential\n# moduli: %s%s; definition %s; %s convention; "
             "pN^2 with N = %d\n# %3s %13s %13s %8s %8s %11s %12s %12s %12s %13s%s\n",
-            D, o.n, static_cast<unsigned long long>(o.seed), o.pressures, o.pressure, o.pmax,
-            o.protocol.c_str(), o.potential.c_str(),
+            D, o.n, static_cast<unsigned long long>(o.seed), o.b.kind_name.c_str(), o.pressures,
+            o.pressure, o.pmax, o.protocol.c_str(), o.potential.c_str(),
             o.finite ? "finite strain (shown) and linear response" : "linear response",
             o.finite ? "" : " (energy and stress definitions stored)",
             std::string(to_string(o.mod.def)).c_str(), std::string(to_string(o.mod.conv)).c_str(),
@@ -125,6 +125,7 @@ int sweep_run(const sweep_options& o) {
                     {"dimension", D},
                     {"N", o.n},
                     {"seed", o.seed},
+                    {"boundary", o.b.kind_name},
                     {"protocol", o.protocol},
                     {"potential", o.potential},
                     {"method", o.finite ? "finite" : "linear"},
@@ -175,12 +176,13 @@ int run_sweep(std::span<char*> args) {
             "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
                                                           "output HDF5 file");
         add_minimizer_options(opts, o.m);
+        add_boundary_options(opts, o.b);
         po::positional_options_description pos;
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
                            "granvox sweep --dim D --n N --seed S --out FILE.h5 [--pressures K] "
                            "[--pmin P] [--pmax P] [--protocol paper|fast] [--method "
-                           "linear|finite] [--json]"))
+                           "linear|finite] [--boundary pbc|fix|flex] [--shape S] [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         o.finite = parse_moduli_method(method) == elastic::method::finite;
@@ -201,6 +203,7 @@ int run_sweep(std::span<char*> args) {
             throw usage_error("--pmax must be above --pmin");
         if (!(o.mod.finite.gamma > 0) || !std::isfinite(o.mod.finite.gamma))
             throw usage_error("--step must be a positive strain");
+        finish_boundary_options(o.b, o.dim);
         finish_minimizer_options(o.m);
         o.mod.finite.relax = o.m.choice; // finite-strain relaxations use the jamming settings
         parse_jamming_protocol(o.protocol);

@@ -1,6 +1,6 @@
 /// @file jam_common.hpp  What `granvox jam` and `granvox sweep` share: jamming a bidisperse
-/// packing, continuing it through log-spaced pressures with the cell shape fixed, and the packing
-/// record that io::write_packing stores.
+/// packing in a periodic cell or a voxel, continuing it through log-spaced pressures with the
+/// cell (voxel) shape fixed, and the packing record that io::write_packing stores.
 #pragma once
 
 #include <chrono>
@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "boundary_common.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "packing_common.hpp"
@@ -23,18 +24,20 @@ struct jam_setup {
     std::uint64_t seed = 1;
     std::string protocol = "paper", potential = "harmonic";
     minimizer_options m;
+    boundary_options b;
 };
 
 /// The record of the relaxed state (s, x) reached with jamming parameters prm at target p_target.
-template <int D, class Potential>
-io::packing_record<D, double>
-record_of(periodic_scene<D, Potential, double>& s, const Eigen::VectorXd& x, const jam_setup& o,
-          const jamming_params<double>& prm, const packing_report& r, double p_target) {
+template <class Scene>
+io::packing_record<Scene::dim, double>
+record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_params<double>& prm,
+          const packing_report& r, double p_target) {
+    constexpr int D = Scene::dim;
     io::packing_record<D, double> rec;
     rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, o.n);
     rec.radius = s.radius();
-    rec.cell = s.boundary().cell();
-    rec.potential = std::string(Potential::name());
+    set_boundary_fields(rec, s, x, o.b);
+    rec.potential = std::string(Scene::potential_type::name());
     rec.seed = o.seed;
     rec.protocol_name = std::string(to_string(prm.protocol));
     rec.protocol = {
@@ -69,28 +72,23 @@ inline std::string sweep_group(std::size_t k) {
     return name;
 }
 
-/// Jams a packing to o.pressure with protocol o.protocol, then (count >= 2) compresses it with the
-/// cell shape fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1
-/// ... count - 1, each reached with the fast iteration. Calls visit(scene, x, record, report) on
-/// every relaxed state, in order; returns the jamming result of the first state. Throws
+/// Jams the packing (s, x) with prm, then (count >= 2) compresses it with the cell (voxel) shape
+/// fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
+/// count - 1, each reached with the fast iteration. Flexible walls jam with every vertex free and
+/// are then held (the paper's FLEX protocol). Calls visit(scene, x, record, report) on every
+/// relaxed state, in order; returns the jamming result of the first state. Throws
 /// std::runtime_error when a jamming or sweep step fails.
-template <int D, class Potential, class Visit>
-jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max, Visit&& visit) {
-    jamming_params<double> prm;
-    prm.protocol = parse_jamming_protocol(o.protocol);
-    prm.target_pressure = o.pressure;
-    prm.minimiser = o.m.choice;
-    const auto radius = bidisperse_radii<double>(o.n);
-    const double phi0 = prm.protocol == jamming_protocol::paper
-                            ? prm.phi_start
-                            : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
-    const auto box = cube_for_fraction<D, double>(radius, phi0);
-    Eigen::VectorXd x = random_positions<D, double>(box, o.n, o.seed);
-    periodic_scene<D, Potential, double> s(box, radius);
+template <class Scene, class Visit>
+jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const jam_setup& o,
+                                           const jamming_params<double>& prm, int count,
+                                           double p_max, Visit&& visit) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto jr = jam(s, x, prm);
     if (!jr.converged)
         throw std::runtime_error("jamming failed: " + jr.diagnosis);
+    if constexpr (Scene::has_vertices)
+        if (s.free_vertices() > 0)
+            x = s.hold_vertices(x);
     const packing_report rep =
         report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
     visit(s, x, record_of(s, x, o, prm, rep, o.pressure), rep);
@@ -111,6 +109,42 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
         visit(s, x, record_of(s, x, o, sp, rk, sp.target_pressure), rk);
     }
     return jr;
+}
+
+/// Jams a packing to o.pressure with protocol o.protocol in the boundary of o.b (see
+/// jam_and_sweep_scene). Walls are built for the harmonic potential only.
+template <int D, class Potential, class Visit>
+jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max, Visit&& visit) {
+    jamming_params<double> prm;
+    prm.protocol = parse_jamming_protocol(o.protocol);
+    prm.target_pressure = o.pressure;
+    prm.minimiser = o.m.choice;
+    const auto radius = bidisperse_radii<double>(o.n);
+    const double phi0 = prm.protocol == jamming_protocol::paper
+                            ? prm.phi_start
+                            : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
+    if (o.b.kind == boundary_kind::pbc) {
+        const auto box = cube_for_fraction<D, double>(radius, phi0);
+        Eigen::VectorXd x = random_positions<D, double>(box, o.n, o.seed);
+        periodic_scene<D, Potential, double> s(box, radius);
+        return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
+    }
+    if constexpr (std::is_same_v<Potential, harmonic>) {
+        const mat<D, double> h =
+            cell_for_fraction<D, double>(radius, phi0, voxel_shape_matrix<D>(o.b));
+        Eigen::VectorXd x = random_positions<D, double>(h, o.n, o.seed);
+        if (o.b.kind == boundary_kind::fix) {
+            fixed_scene<D> s(fixed_walls<D>::voxel(h, o.b.form), radius);
+            return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
+        }
+        flexible_walls<D> w = flexible_walls<D>::voxel(h, o.b.form);
+        w.shape() = wall_shape<D, double>::flex(w.mesh(), o.b.plane);
+        flexible_scene<D> s(w, radius);
+        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+        return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
+    } else {
+        throw usage_error("--boundary fix and flex are built for the harmonic potential only");
+    }
 }
 
 } // namespace granvox::cli

@@ -16,6 +16,7 @@ int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
 int run_moduli(std::span<char*> args);
 int run_sweep(std::span<char*> args);
+int run_voxel_modes(std::span<char*> args);
 } // namespace granvox::cli
 
 namespace {
@@ -27,7 +28,7 @@ const std::array commands{
             granvox::cli::run_anisotropy},
     command{"crystals", "anisotropy statistics of the DFT crystal database (paper Fig. 2a)",
             granvox::cli::run_crystals},
-    command{"jam", "jam a bidisperse packing to a target pressure (periodic cell)",
+    command{"jam", "jam a bidisperse packing to a target pressure (periodic cell or voxel)",
             granvox::cli::run_jam},
     command{"minimize", "minimise a given configuration in a periodic box",
             granvox::cli::run_minimize},
@@ -38,6 +39,8 @@ const std::array commands{
             granvox::cli::run_random_tensors},
     command{"sweep", "jam, compress through K pressures and store each packing with its moduli",
             granvox::cli::run_sweep},
+    command{"voxel-modes", "zero modes of the empty flexible voxel (paper Fig. 1c)",
+            granvox::cli::run_voxel_modes},
 };
 
 void print_usage(std::ostream& out) {

@@ -63,11 +63,10 @@ struct packing_report {
 template <class Scene>
 packing_report report_of(Scene& s, const typename Scene::dof_vector& x, double max_force,
                          long iterations, double seconds) {
-    constexpr int D = Scene::dim;
-    auto net = analyse_contacts<D, typename Scene::scalar>(s.contacts(x), int(s.size()));
+    auto net = contact_network_of(s, x);
     packing_report r;
     r.n = long(s.size());
-    r.phi = double(s.packing_fraction());
+    r.phi = double(s.packing_fraction(x));
     r.pressure = double(s.pressure(x));
     r.energy = double(s.energy(x));
     r.max_force = max_force;

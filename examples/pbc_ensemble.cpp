@@ -2,7 +2,8 @@
 /// the lowest pressure, then compress through log-spaced pressures with the cell fixed and
 /// measure C (linear response, stress definition = the paper's) and its anisotropy at each.
 /// One CSV line per packing and pressure, flushed as it goes (tools/plot_ensemble.py plots the
-/// ensemble means of A_G and A_C against p N^2, the paper's Fig. 2c).
+/// ensemble means of A_G and A_C against p N^2, the paper's Fig. 2c); `network` fingerprints the
+/// contact list (packing/contacts.hpp).
 ///
 /// usage: pbc_ensemble DIM NS SEEDS [PRESSURES=30] [PMIN=1e-7] [PMAX=1e-2] [FIRST_SEED=1]
 ///   NS: comma-separated grain numbers, e.g. 16,32,64
@@ -27,7 +28,7 @@ using namespace granvox;
 template <int D>
 int run(const std::vector<int>& ns, int seeds, int np, double pmin, double pmax, int first) {
     std::printf("D,N,seed,k,p_target,p,pN2,phi,contacts,rattlers,excess,G_DC,G_AC,B_DC,U_DC,U_AC,"
-                "A_G,A_C,min_eig_C,lr_ok,seconds\n");
+                "A_G,A_C,min_eig_C,lr_ok,network,seconds\n");
     std::fflush(stdout);
     auto relax = [](auto& s, auto& x) { return minimize::fire2(s, x); };
     for (const int n : ns)
@@ -52,15 +53,16 @@ int run(const std::vector<int>& ns, int seeds, int np, double pmin, double pmax,
                 const auto C = voigt_matrix<D, double>((lr.C_stress + lr.C_stress.transpose()) / 2);
                 const auto a = anisotropy<D, double>(C, convention::paper);
                 const double p = s.pressure(x);
-                const auto net = analyse_contacts<D, double>(s.contacts(x), n);
+                const auto net = contact_network_of(s, x);
                 const double secs =
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
                 std::printf("%d,%d,%d,%d,%.6e,%.10e,%.6e,%.10f,%ld,%ld,%ld,%.10e,%.10e,%.10e,"
-                            "%.10e,%.10e,%.10e,%.10e,%.10e,%d,%.3f\n",
+                            "%.10e,%.10e,%.10e,%.10e,%.10e,%d,%016llx,%.3f\n",
                             D, n, seed, k, prm.target_pressure, p, p * n * n, s.packing_fraction(),
                             net.n_contacts, net.n_rattlers, net.excess(), a.G_DC, a.G_AC, a.B_DC,
                             a.U_DC, a.U_AC, a.A_G, a.A_C,
                             elastic::moduli_eigenvalues<D, double>(lr.C_stress)[0], int(lr.ok),
+                            static_cast<unsigned long long>(network_fingerprint(net.contacts)),
                             secs);
                 std::fflush(stdout);
             }

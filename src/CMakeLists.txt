@@ -6,13 +6,16 @@
 # compiles calls, not bodies.
 set(_header "${PROJECT_SOURCE_DIR}/include/granvox/core/instances.hpp")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_header}")
-# The scenes: the aliases `using <name> = periodic_scene<D, Potential, T>;` of instances.hpp,
-# its one list of them, split by scalar type.
+# The periodic scenes: the aliases `using <name> = periodic_scene<D, Potential, T>;` of
+# instances.hpp, split by scalar type (walled scenes have a unit per dimension, below).
 file(STRINGS "${_header}" _aliases REGEX "^using [a-z0-9_]+ = ")
 set(_scenes_double "")
 set(_scenes_long "")
 foreach(_line IN LISTS _aliases)
     string(REGEX REPLACE "^using ([a-z0-9_]+) = .*" "\\1" _scene "${_line}")
+    if(NOT _line MATCHES "periodic_scene")
+        continue()   # walled scenes: their own units below
+    endif()
     if(_line MATCHES "long double")
         list(APPEND _scenes_long "${_scene}")
     else()
@@ -44,9 +47,16 @@ endforeach()
 foreach(_dim 2D 3D)
     string(TOLOWER "${_dim}" _d)
     _granvox_instance_unit("minimize_${_d}"
-        "GRANVOX_INSTANCE_SCENES_${_dim}(GRANVOX_MINIMIZE_INSTANCES)\nGRANVOX_INSTANCE_SCENES_${_dim}(GRANVOX_JAMMING_INSTANCES)\nGRANVOX_INSTANCE_SCENES_${_dim}(GRANVOX_FINITE_STRAIN_INSTANCES)\n")
+        "GRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_MINIMIZE_INSTANCES)\nGRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_JAMMING_INSTANCES)\nGRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_FINITE_STRAIN_INSTANCES)\n")
     _granvox_instance_unit("measurement_${_d}"
-        "GRANVOX_INSTANCE_SCENES_${_dim}(GRANVOX_MEASUREMENT_INSTANCES)\n")
+        "GRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_MEASUREMENT_INSTANCES)\n")
+    # Walled scenes (fixed and flexible walls, harmonic, double): every heavy template, one unit
+    # per dimension.
+    set(_walls "")
+    foreach(_group LINEAR_RESPONSE MINIMIZE JAMMING FINITE_STRAIN MEASUREMENT)
+        string(APPEND _walls "GRANVOX_INSTANCE_WALL_SCENES_${_dim}(GRANVOX_${_group}_INSTANCES)\n")
+    endforeach()
+    _granvox_instance_unit("walls_${_d}" "${_walls}")
 endforeach()
 
 add_library(granvox_instances STATIC ${_sources})

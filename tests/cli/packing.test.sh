@@ -54,7 +54,7 @@ expect 2 "even" "$bin" jam --dim 3 --n 1 --pressure 1e-4 --out "$tmp/x.h5"
 expect 2 "pressure" "$bin" jam --dim 3 --n 16 --pressure 0 --out "$tmp/x.h5"
 expect 2 "pressure" "$bin" jam --dim 3 --n 16 --pressure -1e-3 --out "$tmp/x.h5"
 expect 2 "dim" "$bin" jam --dim 4 --n 16 --pressure 1e-3 --out "$tmp/x.h5"
-expect 2 "boundary" "$bin" jam --dim 3 --n 16 --pressure 1e-3 --boundary fix --out "$tmp/x.h5"
+expect 2 "boundary" "$bin" jam --dim 3 --n 16 --pressure 1e-3 --boundary box --out "$tmp/x.h5"
 expect 2 "protocol" "$bin" jam --dim 3 --n 16 --pressure 1e-3 --protocol slow --out "$tmp/x.h5"
 expect 2 "out" "$bin" jam --dim 3 --n 16 --pressure 1e-3
 expect 2 "cannot open" "$bin" minimize --init "$tmp/none.txt" --box 5

@@ -224,7 +224,7 @@ TEST_CASE_TEMPLATE("state layout, radii, packing fraction and affine deformation
     radii r(4);
     r << T(0.5), T(0.5), T(0.7), T(0.7);
     scene_t s(periodic<D, T>::cube(T(4)), r);
-    static_assert(scene_t::dim == D && scene_t::boundary_type::vertex_dof == 0);
+    static_assert(scene_t::dim == D && !scene_t::has_vertices);
     CHECK(s.size() == 4);
     CHECK(s.grain_dof() == D * 4);
     CHECK(s.dof() == D * 4); // a periodic cell appends no vertex coordinates

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -20,12 +21,16 @@ class periodic {
   public:
     static constexpr int dim = D;
     using scalar = T;
-    /// Boundary-policy traits (scene.hpp): a periodic cell has no vertex degrees of freedom and
-    /// no energy of its own, grains interact through images, and U is invariant under a uniform
-    /// translation of all grains (D global zero modes).
-    static constexpr int vertex_dof = 0;
+    /// Boundary-policy traits (scene.hpp): a periodic cell has no vertices and no energy of its
+    /// own, grains interact through images, and U is invariant under a uniform translation of all
+    /// grains (D global zero modes). The cell is its own pair geometry.
     static constexpr bool has_images = true;
     static constexpr bool translation_invariant = true;
+    static constexpr bool has_vertices = false;
+    using geometry_type = periodic;
+    /// The energy terms a periodic cell adds to the grain-grain term: none.
+    template <class Potential>
+    using terms = std::tuple<>;
 
     periodic() : periodic(mat<D, T>::Identity()) {}
     /// A cell with lattice vectors the columns of h; throws std::invalid_argument if det h <= 0.
@@ -34,6 +39,7 @@ class periodic {
     static periodic cube(T side) { return periodic(mat<D, T>(side * mat<D, T>::Identity())); }
 
     const mat<D, T>& cell() const { return h_; }
+    const periodic& geometry() const { return *this; }
     const mat<D, T>& inverse() const { return inv_; }
     T volume() const { return det_; }
 
@@ -48,6 +54,9 @@ class periodic {
 
     /// Affine deformation of the cell, H -> F H (positions follow as r -> F r).
     void deform(const mat<D, T>& F) { set_cell(F * h_); }
+
+    /// A change of the unit of length by f: H -> f H.
+    void dilate(T f) { set_cell(f * h_); }
 
     /// Perpendicular height of the cell along lattice direction a: 1 / |row a of H^-1|.
     T height(int a) const { return T(1) / inv_.row(a).norm(); }

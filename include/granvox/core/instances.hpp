@@ -11,6 +11,7 @@
 #pragma once
 
 #include "granvox/scene/periodic_scene.hpp"
+#include "granvox/scene/walled_scene.hpp"
 
 // src/CMakeLists.txt reads the aliases below (linear response: one translation unit per scalar):
 // keep them one a line, `using <name> = ...;`, and listed in GRANVOX_INSTANCE_SCENES_2D/3D.
@@ -22,16 +23,29 @@ using pbc2_hertzian = periodic_scene<2, hertzian, double>;
 using pbc3_hertzian = periodic_scene<3, hertzian, double>;
 using pbc2_long = periodic_scene<2, harmonic, long double>;
 using pbc3_long = periodic_scene<3, harmonic, long double>;
+using fix2 = fixed_scene<2, harmonic, double>;
+using fix3 = fixed_scene<3, harmonic, double>;
+using flex2 = flexible_scene<2, harmonic, double>;
+using flex3 = flexible_scene<3, harmonic, double>;
 
 } // namespace granvox::instances
 
-/// X(Scene) for every scene granvox::instances compiles, by dimension.
-#define GRANVOX_INSTANCE_SCENES_2D(X)                                                              \
+/// X(Scene) for every scene granvox::instances compiles, by boundary and dimension (the walled
+/// scenes have translation units of their own in src/).
+#define GRANVOX_INSTANCE_PBC_SCENES_2D(X)                                                          \
     X(::granvox::instances::pbc2)                                                                  \
     X(::granvox::instances::pbc2_hertzian) X(::granvox::instances::pbc2_long)
-#define GRANVOX_INSTANCE_SCENES_3D(X)                                                              \
+#define GRANVOX_INSTANCE_PBC_SCENES_3D(X)                                                          \
     X(::granvox::instances::pbc3)                                                                  \
     X(::granvox::instances::pbc3_hertzian) X(::granvox::instances::pbc3_long)
+#define GRANVOX_INSTANCE_WALL_SCENES_2D(X)                                                         \
+    X(::granvox::instances::fix2) X(::granvox::instances::flex2)
+#define GRANVOX_INSTANCE_WALL_SCENES_3D(X)                                                         \
+    X(::granvox::instances::fix3) X(::granvox::instances::flex3)
+#define GRANVOX_INSTANCE_SCENES_2D(X)                                                              \
+    GRANVOX_INSTANCE_PBC_SCENES_2D(X) GRANVOX_INSTANCE_WALL_SCENES_2D(X)
+#define GRANVOX_INSTANCE_SCENES_3D(X)                                                              \
+    GRANVOX_INSTANCE_PBC_SCENES_3D(X) GRANVOX_INSTANCE_WALL_SCENES_3D(X)
 #define GRANVOX_INSTANCE_SCENES(X) GRANVOX_INSTANCE_SCENES_2D(X) GRANVOX_INSTANCE_SCENES_3D(X)
 
 // Each heavy header H defines GRANVOX_<H>_INSTANCES(S): its function templates instantiated

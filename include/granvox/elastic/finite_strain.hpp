@@ -1,6 +1,7 @@
 /// @file finite_strain.hpp  The paper's protocol for the elastic tensor: apply each elementary
-/// strain Gamma_m (Appendix B) of size gamma affinely to grains and boundary, relax the free
-/// degrees of freedom with the boundary fixed, and difference the measured response.
+/// strain Gamma_m (Appendix B) of size gamma affinely to grains and boundary (cell, or every wall
+/// vertex, held or free), relax the free degrees of freedom (grains and free vertices) with the
+/// held ones fixed, and difference the measured response.
 ///
 /// From every relaxed strained state F = I + Gamma_m^T it records the virial Sigma(F) and
 /// dU/dF = G1(F) F^-T (G1(F) = -V(F) Sigma(F) the strain gradient of the deformed scene; the
@@ -71,7 +72,7 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
     using T = typename Scene::scalar;
     const auto t0 = std::chrono::steady_clock::now();
     finite_strain_result<D, T> out;
-    const T V0 = s.volume();
+    const T V0 = s.volume(x);
 
     struct response {
         mat<D, T> stress, dUdF;

@@ -6,6 +6,8 @@
 /// Null space, handled exactly rather than by a tether:
 /// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
 ///   coordinates are not relaxed (their contacts carry no force in a relaxed packing);
+/// - held boundary vertices are not coordinates at all: they move with F only (scene.hpp), and
+///   free ones are relaxed with the grains;
 /// - a translation-invariant scene (PBC) has the D uniform translations of the active grains in
 ///   the null space of H, and every column of Xi is orthogonal to them (Newton's third law). The
 ///   columns are projected onto the complement, one active grain is pinned (its D rows and columns
@@ -59,11 +61,12 @@ struct linear_response_params {
 /// What linear_response() returns.
 template <int D, class T>
 struct linear_response_result {
-    voigt_matrix<D, T> C_energy;                  ///< C^E (symmetric)
-    voigt_matrix<D, T> C_stress;                  ///< C^S (row = strain, column = stress)
-    mat<D, T> stress;                             ///< virial Sigma (compression positive)
-    mat<D, T> G1;                                 ///< dU/dF at F = I
-    strain_matrix<D, T> G2_affine, G2_relaxation; ///< d2U/dF dF and Xi^T H^+ Xi
+    voigt_matrix<D, T> C_energy; ///< C^E (symmetric)
+    voigt_matrix<D, T> C_stress; ///< C^S (row = strain, column = stress)
+    mat<D, T> stress;            ///< virial Sigma (compression positive)
+    mat<D, T> G1;                ///< dU/dF at F = I
+    /// d2U/dF dF and Xi^T H^+ Xi; row = response (component of dU/dF), column = strain
+    strain_matrix<D, T> G2_affine, G2_relaxation;
     std::vector<T> hessian_eigenvalues; ///< smallest non-trivial eigenvalues of H, ascending
     long rattlers = 0;
     long contacts = 0;         ///< contacts between non-rattlers
@@ -205,17 +208,25 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             "(Debian libsuitesparse-dev) and the scalar double");
     const auto t0 = std::chrono::steady_clock::now();
     linear_response_result<D, T> out;
-    const T V = s.volume();
+    const T V = s.volume(x);
 
     out.stress = s.stress(x);
     out.G1 = s.strain_gradient(x);
     out.G2_affine = s.strain_hessian(x);
     const auto xi = s.mixed_hessian(x);
+    // The relaxation responds to every term: with free vertices the shape energy of flexible
+    // walls adds to the right-hand side, d x / d F = -H^+ (Xi + Xi_structure), while dU/dF is
+    // of the material terms (scene.hpp). Then G2 = A - Xi^T H^+ (Xi + Xi_structure).
+    const bool structure = Scene::has_structure_terms && s.free_vertices() > 0;
+    typename Scene::mixed_matrix xi_structure;
+    if (structure)
+        xi_structure = xi + s.structure_mixed_hessian(x);
+    const auto& xi_rhs = structure ? xi_structure : xi;
     const Eigen::SparseMatrix<T> H = s.hessian(x);
 
-    // Free coordinates: non-rattler grains (then boundary vertices, none in PBC).
+    // Free coordinates: non-rattler grains, then free boundary vertices.
     const int n = int(s.size());
-    const auto net = analyse_contacts<D, T>(s.contacts(x), n);
+    const auto net = contact_network_of(s, x);
     out.rattlers = prm.remove_rattlers ? net.n_rattlers : 0;
     out.contacts = net.n_contacts;
     std::vector<int> active_of(std::size_t(s.dof()), -1); // dof -> active index
@@ -231,9 +242,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         dof_of.push_back(k);
     }
     const auto n_active = Eigen::Index(dof_of.size());
-    constexpr bool translations = Scene::boundary_type::translation_invariant;
+    constexpr bool translations = Scene::translation_invariant;
 
     out.G2_relaxation.setZero();
+    mat<D, T> volume_relaxation = mat<D, T>::Zero();
+    bool relaxed_volume = false;
     if (n_active > (translations ? D : 0)) {
         // Pin the first active grain when translations are zero modes.
         std::vector<int> reduced(std::size_t(n_active), -1);
@@ -267,14 +280,18 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         // state, so Xi(:, ab) = Xi(:, ba): D (D + 1) / 2 solves instead of D^2. Checked, not
         // assumed; otherwise all D^2 columns are solved.
         using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
-        block xa(n_active, D * D);
-        for (Eigen::Index k = 0; k < n_active; ++k)
+        block xa(n_active, D * D), xr(n_active, D * D);
+        for (Eigen::Index k = 0; k < n_active; ++k) {
             xa.row(k) = xi.row(dof_of[std::size_t(k)]);
+            xr.row(k) = xi_rhs.row(dof_of[std::size_t(k)]);
+        }
         T asym = 0;
         for (int a = 0; a < D; ++a)
             for (int b = a + 1; b < D; ++b)
-                asym = std::max(asym, (xa.col(a * D + b) - xa.col(b * D + a)).norm());
-        const bool symmetric = asym <= T(1e3) * std::numeric_limits<T>::epsilon() * xa.norm();
+                asym = std::max({asym, (xa.col(a * D + b) - xa.col(b * D + a)).norm(),
+                                 (xr.col(a * D + b) - xr.col(b * D + a)).norm()});
+        const bool symmetric =
+            asym <= T(1e3) * std::numeric_limits<T>::epsilon() * std::max(xa.norm(), xr.norm());
         std::vector<int> solved;            // the columns ab solved
         std::array<int, D * D> solved_of{}; // F component ab -> its solved column
         for (int a = 0; a < D; ++a)
@@ -310,21 +327,38 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             }
             detail::pseudo_inverse_op<D, T, factor_type> op{&factor, &reduced, n_active, n_reduced,
                                                             translations};
-            block rhs(n_active, Eigen::Index(solved.size()));
+            block rhs(n_active, Eigen::Index(solved.size())), lhs(rhs.rows(), rhs.cols());
             for (std::size_t c = 0; c < solved.size(); ++c) {
                 const int ab = solved[c], ba = (ab % D) * D + ab / D;
                 rhs.col(Eigen::Index(c)) =
+                    symmetric ? block((xr.col(ab) + xr.col(ba)) / T(2)) : block(xr.col(ab));
+                lhs.col(Eigen::Index(c)) =
                     symmetric ? block((xa.col(ab) + xa.col(ba)) / T(2)) : block(xa.col(ab));
             }
             block u = rhs;
             op.apply(u);
-            op.project(rhs);
-            const block g = rhs.transpose() * u; // Xi^T P H^+ P Xi over the solved columns
+            op.project(lhs);
+            // g(p, q) = (P Xi)_p^T H^+ (P Xi_rhs)_q over the solved columns: row = response
+            // (the component p of dU/dF), column = strain applied (q).
+            const block g = lhs.transpose() * u;
             for (int p = 0; p < D * D; ++p)
                 for (int q = 0; q < D * D; ++q)
                     out.G2_relaxation(p, q) =
                         g(solved_of[std::size_t(p)], solved_of[std::size_t(q)]);
-            out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
+            if (!structure) // otherwise not symmetric in general (the shape term is not in A)
+                out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
+            if (s.free_vertices() > 0) {
+                // The volume relaxes with the free vertices: dV/dF_q = V delta + dV/dx . dx/dF_q,
+                // dx/dF_q = -H^+ Xi_rhs(:, q) (u holds H^+ Xi_rhs over the solved columns).
+                const vector vg_all = s.volume_gradient(x);
+                vector vg(n_active);
+                for (Eigen::Index k = 0; k < n_active; ++k)
+                    vg[k] = vg_all[dof_of[std::size_t(k)]];
+                const vector w = -(u.transpose() * vg) / V;
+                for (int q = 0; q < D * D; ++q)
+                    volume_relaxation(q / D, q % D) = w[solved_of[std::size_t(q)]];
+                relaxed_volume = true;
+            }
 
             if (prm.hessian_eigenvalues > 0)
                 out.hessian_eigenvalues = detail::smallest_eigenvalues<D, T>(
@@ -373,8 +407,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     }
 
     const strain_matrix<D, T> g2 = out.G2_affine - out.G2_relaxation;
-    out.C_energy = energy_moduli<D, T>(g2, V);
-    out.C_stress = stress_moduli<D, T>(g2, out.G1, V);
+    // energy_moduli contracts E_m : g2 : E_n with m the strain: the transpose of g2's (response,
+    // strain) order, which matters only when g2 is not symmetric.
+    out.C_energy = energy_moduli<D, T>(structure ? strain_matrix<D, T>(g2.transpose()) : g2, V);
+    out.C_stress =
+        stress_moduli<D, T>(g2, out.G1, V, relaxed_volume ? &volume_relaxation : nullptr);
     out.seconds_total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;

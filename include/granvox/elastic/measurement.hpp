@@ -110,7 +110,7 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     r.params = prm;
     r.n = long(s.size());
     r.pressure = s.pressure(x);
-    r.phi = s.packing_fraction();
+    r.phi = s.packing_fraction(x);
 
     r.linear = linear_response(s, x, prm.linear);
     if (!r.linear.ok) {

@@ -79,9 +79,13 @@ voigt_matrix<D, T> energy_moduli(const strain_matrix<D, T>& g2, T volume) {
     return c;
 }
 
-/// C^S_mn = (1/V) E_m,cd (G2_abcd + delta_bc G1_ad - delta_cd G1_ab), (a, b) = voigt pair of n.
+/// C^S_mn = (1/V) E_m,cd (G2_abcd + delta_bc G1_ad - v_cd G1_ab), (a, b) = voigt pair of n,
+/// with v_cd = (dV/dF_cd) / V the relative change of volume: delta_cd when the volume follows F
+/// affinely (a periodic cell, held walls), plus `volume_relaxation`_cd when free wall vertices
+/// relax (their share of dV/dF / V).
 template <int D, class T>
-voigt_matrix<D, T> stress_moduli(const strain_matrix<D, T>& g2, const mat<D, T>& g1, T volume) {
+voigt_matrix<D, T> stress_moduli(const strain_matrix<D, T>& g2, const mat<D, T>& g1, T volume,
+                                 const mat<D, T>* volume_relaxation = nullptr) {
     voigt_matrix<D, T> c;
     for (int m = 0; m < voigt_size<D>; ++m) {
         const mat<D, T> e = strain_direction<D, T>(m);
@@ -97,6 +101,8 @@ voigt_matrix<D, T> stress_moduli(const strain_matrix<D, T>& g2, const mat<D, T>&
                         k += g1(a, d);
                     if (cc == d)
                         k -= g1(a, b);
+                    if (volume_relaxation)
+                        k -= (*volume_relaxation)(cc, d) * g1(a, b);
                     v += e(cc, d) * k;
                 }
             c(m, n) = v / volume;

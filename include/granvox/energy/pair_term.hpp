@@ -1,63 +1,88 @@
 /// @file pair_term.hpp  The grain-grain energy term U = sum_pairs U(1 - r_ij/sigma_ij): energy,
-/// gradient, sparse Hessian and virial, over a Verlet list of periodic images.
+/// gradient, sparse Hessian, virial and strain derivatives, over a Verlet list in the scene's
+/// geometry (periodic images, or open space inside walls).
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
-#include "granvox/boundary/periodic.hpp"
+#include "granvox/energy/contact.hpp"
+#include "granvox/energy/view.hpp"
 #include "granvox/neighbour/verlet_list.hpp"
 #include "granvox/potential/pair_potential.hpp"
 
 namespace granvox {
 
-/// What an energy term sees: grain positions (D x N, unwrapped), radii and the cell.
-template <int D, class T>
-struct grain_view {
-    Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>> x;
-    const Eigen::Matrix<T, Eigen::Dynamic, 1>& radius;
-    const periodic<D, T>& box;
-};
-
-/// One interacting pair of the current configuration.
-template <int D, class T>
-struct contact {
-    int i, j;                       ///< grains (i == j: a grain and its own image)
-    Eigen::Matrix<int, D, 1> image; ///< image shift of j
-    vec<D, T> r;                    ///< x_j + H n - x_i
-    T overlap;                      ///< delta = 1 - |r| / sigma_ij > 0
-};
-
-/// Grain-grain repulsion through every periodic image within range.
-template <int D, real_scalar T, pair_potential<T> Potential>
+/// Grain-grain repulsion (through every periodic image within range, in a periodic cell).
+template <int D, real_scalar T, pair_potential<T> Potential, class Geometry = periodic<D, T>>
 class pair_term {
   public:
+    static constexpr bool material = true;
+    using view = grain_view<D, T, Geometry>;
+
     explicit pair_term(Potential pot = {}, T skin = T(0.3),
                        neighbour_method method = neighbour_method::automatic)
         : pot_(pot), list_(skin, method) {}
 
     const Potential& potential() const { return pot_; }
-    const verlet_list<D, T>& list() const { return list_; }
+    const verlet_list<D, T, Geometry>& list() const { return list_; }
+
+    /// The same interface as every energy term of a scene (scene.hpp): over a scene_view, with
+    /// the gradient as a state vector (the grains are its first D N entries).
+    template <class B, class G>
+    T energy_gradient(const scene_view<D, T, B>& v, G& g) {
+        Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, v.grains.x.cols());
+        return energy_gradient(v.grains, gm);
+    }
+    template <class B>
+    T energy(const scene_view<D, T, B>& v) {
+        return energy(v.grains);
+    }
+    template <class B>
+    void add_hessian(const scene_view<D, T, B>& v, std::vector<Eigen::Triplet<T>>& t) {
+        add_hessian(v.grains, t);
+    }
+    template <class B>
+    void add_strain_gradient(const scene_view<D, T, B>& v, mat<D, T>& g) {
+        add_strain_gradient(v.grains, g);
+    }
+    template <class B, class M>
+    void add_strain_hessian(const scene_view<D, T, B>& v, M& h) {
+        add_strain_hessian(v.grains, h);
+    }
+    template <class B, class M>
+    void add_mixed_hessian(const scene_view<D, T, B>& v, M& xi) {
+        add_mixed_hessian(v.grains, xi);
+    }
+    template <class B>
+    void add_contacts(const scene_view<D, T, B>& v, std::vector<contact<D, T>>& out) {
+        const auto c = contacts(v.grains);
+        out.insert(out.end(), c.begin(), c.end());
+    }
 
     /// Rebuilds the pair list if the configuration left its range of validity.
-    void update(const grain_view<D, T>& s) { list_.update(s.x, s.box, s.radius); }
+    void update(const view& s) { list_.update(s.x, s.box, s.radius); }
 
     /// Calls f(k, i, j, r, sigma, r2) for every listed pair that overlaps (|r| < sigma_ij), in
     /// list order; k indexes the list (list().image[k] is the pair's image).
     template <class F>
-    void for_each_overlap(const grain_view<D, T>& s, F&& f) {
+    void for_each_overlap(const view& s, F&& f) {
         update(s);
         scan(s, f);
     }
 
-    /// U, and adds dU/dx to g (D x N).
+    /// U, and adds dU/dx to g (D x N). NaN when a position is not finite (so that a minimiser
+    /// stops with status non_finite instead of dropping the grain).
     template <class Grad>
-    T energy_gradient(const grain_view<D, T>& s, Grad& g) {
+    T energy_gradient(const view& s, Grad& g) {
         using std::sqrt;
         update(s);
+        if (!list_.finite())
+            return std::numeric_limits<T>::quiet_NaN();
         T u = 0;
         scan(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
@@ -71,9 +96,11 @@ class pair_term {
     }
 
     /// U alone.
-    T energy(const grain_view<D, T>& s) {
+    T energy(const view& s) {
         using std::sqrt;
         update(s);
+        if (!list_.finite())
+            return std::numeric_limits<T>::quiet_NaN();
         T u = 0;
         scan(s, [&](std::size_t, int, int, const vec<D, T>&, T sigma, T r2) {
             u += pot_.value(T(1) - sqrt(r2) / sigma);
@@ -82,7 +109,7 @@ class pair_term {
     }
 
     /// Adds V Sigma = -dU/de = sum_pairs (-dU/dr) r r^T / r (compression positive).
-    void add_virial(const grain_view<D, T>& s, mat<D, T>& w) {
+    void add_virial(const view& s, mat<D, T>& w) {
         using std::sqrt;
         for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
@@ -92,7 +119,7 @@ class pair_term {
 
     /// Adds the Hessian d2U/dx dx as triplets (dof index D * grain + axis). Per pair the block
     /// K = U_rr n n^T + (U_r / r)(I - n n^T) enters +K on (i,i), (j,j) and -K on (i,j), (j,i).
-    void add_hessian(const grain_view<D, T>& s, std::vector<Eigen::Triplet<T>>& t) {
+    void add_hessian(const view& s, std::vector<Eigen::Triplet<T>>& t) {
         using std::sqrt;
         for_each_overlap(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
@@ -113,7 +140,7 @@ class pair_term {
     }
 
     /// The overlapping pairs.
-    std::vector<contact<D, T>> contacts(const grain_view<D, T>& s) {
+    std::vector<contact<D, T>> contacts(const view& s) {
         using std::sqrt;
         std::vector<contact<D, T>> out;
         for_each_overlap(s, [&](std::size_t k, int a, int b, const vec<D, T>& r, T sigma, T r2) {
@@ -124,7 +151,7 @@ class pair_term {
 
     /// Adds dU/dF_ab at F = I, the deformation x -> F x, H -> F H applied to every pair
     /// vector r: sum_pairs t_a r_b with t = dU/dr = U_r n (n = r / |r|).
-    void add_strain_gradient(const grain_view<D, T>& s, mat<D, T>& g) {
+    void add_strain_gradient(const view& s, mat<D, T>& g) {
         using std::sqrt;
         for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
@@ -136,7 +163,7 @@ class pair_term {
     /// Adds d2U/dF_ab dF_cd at F = I (row and column a D + b): sum_pairs K_ac r_b r_d, with
     /// K the pair stiffness block of add_hessian.
     template <class M>
-    void add_strain_hessian(const grain_view<D, T>& s, M& h) {
+    void add_strain_hessian(const view& s, M& h) {
         for_each_overlap(s, [&](std::size_t, int, int, const vec<D, T>& r, T sigma, T r2) {
             const mat<D, T> K = stiffness(r, sigma, r2);
             for (int a = 0; a < D; ++a)
@@ -150,7 +177,7 @@ class pair_term {
     /// Adds Xi = d2U/dx dF_ab at F = I (rows dof D k + c, columns a D + b). Per pair
     /// d(t_a r_b)/dr_c = K_ac r_b + t_a delta_bc enters + on grain j and - on grain i.
     template <class M>
-    void add_mixed_hessian(const grain_view<D, T>& s, M& xi) {
+    void add_mixed_hessian(const view& s, M& xi) {
         using std::sqrt;
         for_each_overlap(s, [&](std::size_t, int i, int j, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
@@ -182,7 +209,7 @@ class pair_term {
     /// without the shift add, then the others. (Branch-free variants, which compact the
     /// overlapping pairs into a buffer first or evaluate every pair, measured slower.)
     template <class F>
-    void scan(const grain_view<D, T>& s, F&& f) const {
+    void scan(const view& s, F&& f) const {
         const std::size_t n = list_.size(), n0 = list_.direct();
         const int* li = list_.i.data();
         const int* lj = list_.j.data();
@@ -200,7 +227,7 @@ class pair_term {
     }
 
     Potential pot_;
-    verlet_list<D, T> list_;
+    verlet_list<D, T, Geometry> list_;
 };
 
 } // namespace granvox

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -22,8 +23,23 @@ template <int D, class T = double>
 struct packing_record {
     Eigen::Matrix<T, D, Eigen::Dynamic> positions; ///< unwrapped grain centres, one per column
     Eigen::Matrix<T, Eigen::Dynamic, 1> radius;
-    mat<D, T> cell = mat<D, T>::Identity(); ///< lattice vectors as columns (PBC)
-    std::string boundary = "pbc";
+    /// PBC: lattice vectors as columns. Walls: the voxel's edge matrix at rest (the mesh and,
+    /// for FLEX, the rest shape of the walls are generated from it: boundary/wall_mesh.hpp).
+    mat<D, T> cell = mat<D, T>::Identity();
+    std::string boundary = "pbc"; ///< "pbc", "fix" or "flex"
+    /// Walls only: every vertex position (one per column, mesh order), whether it is free (1)
+    /// or held (0), the grain-wall form, the FLEX plane without diagonal springs, and the shape
+    /// name ("cubic", ..., or "angles").
+    Eigen::Matrix<T, D, Eigen::Dynamic> vertices;
+    std::vector<std::int64_t> free_vertices;
+    std::string wall_form, flex_plane, shape;
+    /// Walls only: the mesh, rows of vertex indices: facets [F, D] (inward orientation) with the
+    /// face of each, edges [E, 2] with whether each carries a spring (FLEX), hinges [H, 4].
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, D> facets;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> facet_face;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 2> edges;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> springs;
+    Eigen::Matrix<std::int64_t, Eigen::Dynamic, 4> hinges;
     std::string potential = "harmonic";
     std::uint64_t seed = 0;
     std::map<std::string, double> protocol; ///< protocol parameters by name
@@ -48,6 +64,20 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
     g.set_attribute("protocol", p.protocol_name);
     g.set_attribute("granvox_version", p.library_version);
     g.set_attribute("scalar", sizeof(T) == sizeof(double) ? "float64" : "long double");
+    if (p.boundary != "pbc") {
+        const Eigen::Matrix<T, Eigen::Dynamic, D> v = p.vertices.transpose();
+        g.write_dataset("vertices", v);
+        g.write_dataset("free_vertices", p.free_vertices);
+        g.set_attribute("wall_form", p.wall_form);
+        g.set_attribute("flex_plane", p.flex_plane);
+        g.set_attribute("shape", p.shape);
+        h5_group m = g.require_group("mesh");
+        m.write_dataset("facets", p.facets);
+        m.write_dataset("facet_face", p.facet_face);
+        m.write_dataset("edges", p.edges);
+        m.write_dataset("springs", p.springs);
+        m.write_dataset("hinges", p.hinges);
+    }
     h5_group prm = g.require_group("protocol_parameters");
     for (const auto& [k, v] : p.protocol)
         prm.set_attribute(k, v);
@@ -74,6 +104,30 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
                               " radii for " + std::to_string(p.positions.cols()) + " grains");
     p.cell = g.read_matrix<T, D, D>("cell");
     p.boundary = g.attribute_string("boundary");
+    if (p.boundary != "pbc") {
+        if (!g.is_dataset("vertices"))
+            throw input_error(file.file_name(), "packing '" + path + "' has boundary '" +
+                                                    p.boundary + "' but no dataset 'vertices'");
+        p.vertices = g.read_matrix<T, Eigen::Dynamic, D>("vertices").transpose();
+        p.free_vertices = g.read_vector<std::int64_t>("free_vertices");
+        if (p.free_vertices.size() != std::size_t(p.vertices.cols()))
+            throw input_error(file.file_name(),
+                              "packing '" + path + "': " + std::to_string(p.free_vertices.size()) +
+                                  " free flags for " + std::to_string(p.vertices.cols()) +
+                                  " vertices");
+        p.wall_form = g.attribute_string("wall_form");
+        p.flex_plane = g.attribute_string("flex_plane");
+        p.shape = g.attribute_string("shape");
+        if (!g.is_group("mesh"))
+            throw input_error(file.file_name(), "packing '" + path + "' has boundary '" +
+                                                    p.boundary + "' but no group 'mesh'");
+        const h5_group m = g.open_group("mesh");
+        p.facets = m.read_matrix<std::int64_t, Eigen::Dynamic, D>("facets");
+        p.facet_face = m.read_matrix<std::int64_t, Eigen::Dynamic, 1>("facet_face");
+        p.edges = m.read_matrix<std::int64_t, Eigen::Dynamic, 2>("edges");
+        p.springs = m.read_matrix<std::int64_t, Eigen::Dynamic, 1>("springs");
+        p.hinges = m.read_matrix<std::int64_t, Eigen::Dynamic, 4>("hinges");
+    }
     p.potential = g.attribute_string("potential");
     p.seed = std::uint64_t(g.attribute_int64("seed"));
     p.protocol_name = g.attribute_string("protocol");
@@ -88,8 +142,10 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
 }
 
 /// Writes extended XYZ (OVITO reads Lattice, Properties and pbc): species S (small) / L
-/// (large: radius above the smallest), wrapped positions, radius. 2D packings get z = 0 and a
-/// unit third lattice vector with pbc="T T F".
+/// (large: radius above the smallest), positions (wrapped into the cell for PBC), radius. 2D
+/// packings get z = 0 and a unit third lattice vector with pbc="T T F". Walled packings: the
+/// Lattice is the voxel at rest with pbc="F F F", and every wall vertex follows as a particle of
+/// species V and radius 0, so OVITO shows the voxel as it is.
 template <int D, class T>
 void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
     std::ofstream out(path);
@@ -100,16 +156,21 @@ void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
     const T rmin = n ? p.radius.minCoeff() : T(0);
     Eigen::Matrix3d lat = Eigen::Matrix3d::Identity();
     lat.topLeftCorner<D, D>() = p.cell.template cast<double>();
-    out << n << "\nLattice=\"";
+    const bool walls = p.boundary != "pbc";
+    const Eigen::Index nv = walls ? p.vertices.cols() : 0;
+    out << n + nv << "\nLattice=\"";
     for (int c = 0; c < 3; ++c)
         for (int a = 0; a < 3; ++a)
             out << lat(a, c) << (c == 2 && a == 2 ? "" : " ");
-    out << "\" Properties=species:S:1:pos:R:3:radius:R:1 pbc=\"T T " << (D == 3 ? "T" : "F")
+    out << "\" Properties=species:S:1:pos:R:3:radius:R:1 pbc=\""
+        << (walls    ? "F F F"
+            : D == 3 ? "T T T"
+                     : "T T F")
         << "\"\n";
     const mat<D, T> inv = p.cell.inverse();
     for (Eigen::Index k = 0; k < n; ++k) {
         vec<D, T> s = inv * p.positions.col(k);
-        for (int a = 0; a < D; ++a) {
+        for (int a = 0; a < D && !walls; ++a) {
             using std::floor;
             s[a] -= floor(s[a]);
         }
@@ -118,6 +179,12 @@ void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
         for (int a = 0; a < 3; ++a)
             out << ' ' << (a < D ? double(r[a]) : 0.0);
         out << ' ' << double(p.radius[k]) << '\n';
+    }
+    for (Eigen::Index k = 0; k < nv; ++k) {
+        out << 'V';
+        for (int a = 0; a < 3; ++a)
+            out << ' ' << (a < D ? double(p.vertices(a, k)) : 0.0);
+        out << " 0\n";
     }
     if (!out)
         throw output_error(path, "write failed");

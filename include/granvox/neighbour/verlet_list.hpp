@@ -1,6 +1,8 @@
-/// @file verlet_list.hpp  Verlet pair list with a skin for periodic cells, built by a cell list
-/// in fractional coordinates (O(N)) or by brute force over all pairs and images (tiny or thin
-/// cells, where a pair may interact through several images).
+/// @file verlet_list.hpp  Verlet pair list with a skin, generic over the geometry: a periodic cell
+/// (pairs through images) or open space inside walls (direct pairs only). Built by a cell list
+/// (O(N): bins in fractional coordinates of the periodic cell, or over the bounding box of the
+/// grains in open space) or by brute force over all pairs and images (tiny or thin periodic cells,
+/// where a pair may interact through several images, and small scenes).
 #pragma once
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 
+#include "granvox/boundary/open_space.hpp"
 #include "granvox/boundary/periodic.hpp"
 
 namespace granvox {
@@ -19,6 +22,15 @@ enum class neighbour_method {
     automatic, ///< cell list when every axis has >= 3 bins, brute force otherwise
     brute_force,
     cell_list,
+};
+
+/// What the Verlet list needs of a geometry: a cell matrix H that follows affine deformations
+/// (needs_rebuild) and whether there are images (then also inverse(), height(a) and
+/// for_each_image(dr, cutoff, f), as periodic.hpp has them).
+template <class G>
+concept pair_geometry = requires(const G& g) {
+    { g.cell() } -> std::convertible_to<mat<G::dim, typename G::scalar>>;
+    { G::has_images } -> std::convertible_to<bool>;
 };
 
 /// Candidate pairs (i, j, n): grain j seen from grain i through image shift n, within
@@ -31,7 +43,7 @@ enum class neighbour_method {
 /// then those with n != 0; within each part, pairs are grouped by the cell-list bin of one member
 /// (spatial order, so consecutive pairs touch nearby grains). The order is a deterministic
 /// function of the positions, cell, radii and skin.
-template <int D, real_scalar T = double>
+template <int D, real_scalar T = double, pair_geometry Geometry = periodic<D, T>>
 class verlet_list {
   public:
     using index_vec = Eigen::Matrix<int, D, 1>;
@@ -48,6 +60,8 @@ class verlet_list {
     std::size_t direct() const { return n_direct_; }
     T skin() const { return skin_; }
     long builds() const { return builds_; }
+    /// False when the last build met a non-finite position (the list is then empty).
+    bool finite() const { return finite_; }
     bool used_cells() const { return used_cells_; }
 
     /// True when the list may miss a pair for these positions, cell and radii. With
@@ -58,7 +72,7 @@ class verlet_list {
     /// sigma_ref + 2 dr. The list is exact while
     /// s_min skin - (1 - s_min)^+ 2 r_max >= 2 (u_max + dr).
     template <class Positions, class Radii>
-    bool needs_rebuild(const Positions& x, const periodic<D, T>& box, const Radii& radius) const {
+    bool needs_rebuild(const Positions& x, const Geometry& box, const Radii& radius) const {
         if (builds_ == 0 || x.cols() != x_ref_.cols() || radius.size() != r_ref_.size())
             return true;
         T dr = 0;
@@ -104,7 +118,7 @@ class verlet_list {
     /// Makes the list valid for x, box, radius: rebuilds when needs_rebuild, otherwise refreshes
     /// the image shifts H n if the cell changed. Returns true on a rebuild.
     template <class Positions, class Radii>
-    bool update(const Positions& x, const periodic<D, T>& box, const Radii& radius) {
+    bool update(const Positions& x, const Geometry& box, const Radii& radius) {
         if (needs_rebuild(x, box, radius)) {
             build(x, box, radius);
             return true;
@@ -119,7 +133,7 @@ class verlet_list {
 
     /// Builds the list for positions x (D x N, unwrapped), the cell and radii.
     template <class Positions, class Radii>
-    void build(const Positions& x, const periodic<D, T>& box, const Radii& radius) {
+    void build(const Positions& x, const Geometry& box, const Radii& radius) {
         i.clear();
         j.clear();
         image.clear();
@@ -128,20 +142,27 @@ class verlet_list {
         far_j_.clear();
         far_image_.clear();
         const Eigen::Index n = x.cols();
+        finite_ = x.allFinite();
+        if (!finite_) { // no list: the energy terms report a non-finite energy
+            n_direct_ = 0;
+            x_ref_ = x;
+            r_ref_ = radius;
+            h_ref_ = box.cell();
+            h_shift_ = box.cell();
+            ++builds_;
+            return;
+        }
         const T rmax = n > 0 ? radius.maxCoeff() : T(0);
         const T reach = T(2) * rmax + skin_;
         bool cells = method_ == neighbour_method::cell_list;
-        index_vec bins;
-        for (int a = 0; a < D; ++a) {
-            using std::floor;
-            bins[a] = std::max(1, int(floor(box.height(a) / reach)));
-        }
+        const binning bin = binning_of(x, box, reach);
         if (method_ == neighbour_method::automatic)
-            cells = bins.minCoeff() >= 3 && n > 64;
-        if (cells && bins.minCoeff() < 3)
-            cells = false; // a cell list cannot be exact with fewer than 3 bins
+            cells =
+                n > 64 && (Geometry::has_images ? bin.bins.minCoeff() >= 3 : bin.bins.prod() > 1);
+        if (Geometry::has_images && cells && bin.bins.minCoeff() < 3)
+            cells = false; // a periodic cell list cannot be exact with fewer than 3 bins
         if (cells)
-            build_cells(x, box, radius, bins);
+            build_cells(x, box, radius, bin);
         else
             build_brute(x, box, radius);
         // Pairs with n != 0 after those with n = 0.
@@ -162,6 +183,41 @@ class verlet_list {
     }
 
   private:
+    /// The bins of a cell list: fractional coordinates f = inverse (x - origin) in [0, 1) per
+    /// axis for a periodic cell (origin 0, wrapped), or over the bounding box of the grains in
+    /// open space (not wrapped). Every bin is at least `reach` wide in every direction.
+    struct binning {
+        vec<D, T> origin = vec<D, T>::Zero();
+        mat<D, T> inverse = mat<D, T>::Identity();
+        index_vec bins = index_vec::Ones();
+    };
+
+    template <class Positions>
+    static binning binning_of(const Positions& x, const Geometry& box, T reach) {
+        using std::floor;
+        binning b;
+        if constexpr (Geometry::has_images) {
+            b.inverse = box.inverse();
+            for (int a = 0; a < D; ++a)
+                b.bins[a] = std::max(1, int(floor(box.height(a) / reach)));
+        } else {
+            if (x.cols() == 0)
+                return b;
+            const vec<D, T> lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
+            b.origin = lo;
+            for (int a = 0; a < D; ++a) {
+                const T extent = hi[a] - lo[a];
+                // at most ~2^20 bins in all (grains spread far apart would ask for more);
+                // clamped as a floating-point number, so that no huge value reaches int
+                const T nb = floor(extent / reach);
+                b.bins[a] = nb >= T(1) ? int(std::min(nb, T(D == 2 ? 1024 : 101))) : 1;
+                // Slightly wider than the extent so that the last grain falls inside.
+                b.inverse(a, a) = T(1) / (extent + reach);
+            }
+        }
+        return b;
+    }
+
     /// Records pair (a, b) with image m of b (a <= b).
     void add(int a, int b, const index_vec& m) {
         if (m.isZero()) {
@@ -176,7 +232,7 @@ class verlet_list {
     }
 
     template <class Positions, class Radii>
-    void build_brute(const Positions& x, const periodic<D, T>& box, const Radii& radius) {
+    void build_brute(const Positions& x, const Geometry& box, const Radii& radius) {
         const int n = int(x.cols());
         for (int a = 0; a < n; ++a) {
             for (int b = a; b < n; ++b) {
@@ -196,14 +252,16 @@ class verlet_list {
         }
     }
 
-    /// Cell list with >= 3 bins on every axis, so that a pair interacts through at most one
-    /// image and the 3^D neighbour bins of a bin are distinct. Grains are sorted into bins
+    /// Cell list. Periodic: >= 3 bins on every axis, so that a pair interacts through at most one
+    /// image and the 3^D neighbour bins of a bin are distinct. Open space: any number of bins,
+    /// neighbour bins beyond the bounding box skipped. Grains are sorted into bins
     /// (counting sort: grain order within a bin is by index); every pair of bins is visited once
     /// through the half stencil of offsets o > 0 (first nonzero component positive) plus o = 0
     /// with the later grain of the bin, so no pair is tested twice.
     template <class Positions, class Radii>
-    void build_cells(const Positions& x, const periodic<D, T>& box, const Radii& radius,
-                     const index_vec& bins) {
+    void build_cells(const Positions& x, const Geometry& box, const Radii& radius,
+                     const binning& bin) {
+        const index_vec& bins = bin.bins;
         using std::floor;
         const int n = int(x.cols());
         int total = 1;
@@ -214,7 +272,7 @@ class verlet_list {
         bin_of_.resize(nn);
         start_.assign(std::size_t(total) + 1, 0);
         for (int p = 0; p < n; ++p) {
-            const vec<D, T> f = box.inverse() * x.col(p);
+            const vec<D, T> f = bin.inverse * (x.col(p) - bin.origin);
             int flat = 0, stride = 1;
             for (int a = 0; a < D; ++a) {
                 const T fl = floor(f[a]);
@@ -236,7 +294,10 @@ class verlet_list {
         for (int p = 0; p < n; ++p) {
             const std::size_t slot = std::size_t(fill_[std::size_t(bin_of_[std::size_t(p)])]++);
             order_[slot] = p;
-            wrapped_[slot] = x.col(p) - box.cell() * floor_[std::size_t(p)].template cast<T>();
+            if constexpr (Geometry::has_images)
+                wrapped_[slot] = x.col(p) - box.cell() * floor_[std::size_t(p)].template cast<T>();
+            else
+                wrapped_[slot] = x.col(p);
             rad_[slot] = radius[p];
         }
         // The half stencil.
@@ -286,6 +347,7 @@ class verlet_list {
                 for (const index_vec& o : stencil) {
                     index_vec m = index_vec::Zero();
                     int nb = 0, stride = 1;
+                    bool outside = false;
                     for (int a = 0; a < D; ++a) {
                         int cb = c[a] + o[a];
                         if (cb < 0) {
@@ -298,6 +360,10 @@ class verlet_list {
                         nb += cb * stride;
                         stride *= bins[a];
                     }
+                    if constexpr (!Geometry::has_images)
+                        outside = !m.isZero(); // no bin beyond the bounding box
+                    if (outside)
+                        continue;
                     const int q0 = start_[std::size_t(nb)], q1 = start_[std::size_t(nb) + 1];
                     if (q0 == q1)
                         continue;
@@ -325,6 +391,7 @@ class verlet_list {
     neighbour_method method_;
     long builds_ = 0;
     bool used_cells_ = false;
+    bool finite_ = true;
     std::size_t n_direct_ = 0;
     Eigen::Matrix<T, D, Eigen::Dynamic> x_ref_;
     Eigen::Matrix<T, Eigen::Dynamic, 1> r_ref_;

@@ -79,10 +79,11 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> bidisperse_radii(int n, T ratio = T(1.4)) {
     return r;
 }
 
-/// Uniform random positions in the cell (deterministic for a seed: mt19937_64 and the
-/// canonical 53-bit conversion, which the C++ standard fixes).
+/// Uniform random positions H s, s uniform in [0, 1)^D: in a periodic cell or a voxel with edge
+/// matrix H (deterministic for a seed: mt19937_64 and the canonical 53-bit conversion, which the
+/// C++ standard fixes).
 template <int D, class T>
-Eigen::Matrix<T, Eigen::Dynamic, 1> random_positions(const periodic<D, T>& box, int n,
+Eigen::Matrix<T, Eigen::Dynamic, 1> random_positions(const mat<D, T>& cell, int n,
                                                      std::uint64_t seed) {
     std::mt19937_64 rng(seed);
     Eigen::Matrix<T, Eigen::Dynamic, 1> x(D * n);
@@ -90,19 +91,32 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> random_positions(const periodic<D, T>& box, 
         vec<D, T> s;
         for (int a = 0; a < D; ++a)
             s[a] = T(std::generate_canonical<double, 53>(rng));
-        x.template segment<D>(D * k) = box.cell() * s;
+        x.template segment<D>(D * k) = cell * s;
     }
     return x;
+}
+
+template <int D, class T>
+Eigen::Matrix<T, Eigen::Dynamic, 1> random_positions(const periodic<D, T>& box, int n,
+                                                     std::uint64_t seed) {
+    return random_positions<D, T>(box.cell(), n, seed);
+}
+
+/// The cell of shape `shape` (any scale) scaled so that `radius` fills packing fraction phi.
+template <int D, class T>
+mat<D, T> cell_for_fraction(const Eigen::Matrix<T, Eigen::Dynamic, 1>& radius, T phi,
+                            const mat<D, T>& shape) {
+    T v = 0;
+    for (Eigen::Index k = 0; k < radius.size(); ++k)
+        v += ball_volume<D, T>(radius[k]);
+    using std::pow;
+    return mat<D, T>(pow(v / (phi * shape.determinant()), T(1) / T(D)) * shape);
 }
 
 /// A cubic (square) periodic cell in which `radius` fills packing fraction phi.
 template <int D, class T>
 periodic<D, T> cube_for_fraction(const Eigen::Matrix<T, Eigen::Dynamic, 1>& radius, T phi) {
-    T v = 0;
-    for (Eigen::Index k = 0; k < radius.size(); ++k)
-        v += ball_volume<D, T>(radius[k]);
-    using std::pow;
-    return periodic<D, T>::cube(pow(v / phi, T(1) / T(D)));
+    return periodic<D, T>(cell_for_fraction<D, T>(radius, phi, mat<D, T>::Identity()));
 }
 
 /// Drives `scene` (positions x) to the target pressure with the cell shape fixed (growth is an
@@ -131,16 +145,14 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
             return false;
         }
         out.pressure = scene.pressure(x);
-        out.phi = scene.packing_fraction();
+        out.phi = scene.packing_fraction(x);
         return true;
     };
     // Growing the grains by f in a fixed cell is, up to the unit of length, the affine
     // compression of cell and positions by 1/f. granvox compresses, so that lengths stay in units
     // of the small diameter and pressures and forces in eps/sigma_s^D and eps/sigma_s: the target
     // pressure and the force tolerance keep their meaning (docs/PHYSICS.md section 1).
-    auto to_fraction = [&](T phi_new) {
-        scene.deform(x, mat<D, T>(pow(out.phi / phi_new, T(1) / T(D)) * mat<D, T>::Identity()));
-    };
+    auto to_fraction = [&](T phi_new) { scene.dilate(x, pow(out.phi / phi_new, T(1) / T(D))); };
     auto grow = [&](T dphi_over_phi) { to_fraction(out.phi * (T(1) + dphi_over_phi)); };
     auto done = [&] { return abs(out.pressure - pt) / pt < prm.tolerance; };
 

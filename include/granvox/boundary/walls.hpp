@@ -1,0 +1,143 @@
+/// @file walls.hpp  Walled boundaries: grains in open space, held in by the facets of a wall mesh
+/// whose vertices are held (FIX) or may be freed (FLEX, with the shape energy of the walls).
+///
+/// The boundary owns the mesh, the position of every vertex and which vertices are free. The
+/// positions of free vertices live in the scene's state vector (scene.hpp): the copy here is
+/// then the one of the last scene::hold or scene::set_free. Energy terms: the grain-wall term,
+/// and for FLEX the shape term.
+#pragma once
+
+#include <stdexcept>
+#include <tuple>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "granvox/boundary/open_space.hpp"
+#include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/energy/shape_term.hpp"
+#include "granvox/energy/wall_term.hpp"
+
+namespace granvox {
+
+/// A walled boundary. Flexible = false (FIX): every vertex held, no shape energy, no vertex in
+/// the state. Flexible = true (FLEX): vertices free or held at run time, shape energy U_w.
+template <int D, real_scalar T, bool Flexible>
+requires spatial_dimension<D>
+class walls {
+  public:
+    static constexpr int dim = D;
+    using scalar = T;
+    static constexpr bool has_images = false;
+    /// Moving the grains alone changes U_gw: no global zero mode of the grains.
+    static constexpr bool translation_invariant = false;
+    static constexpr bool has_vertices = true;
+    static constexpr bool flexible = Flexible;
+    using geometry_type = open_space<D, T>;
+    using vertex_matrix = Eigen::Matrix<T, D, Eigen::Dynamic>;
+    template <class Potential>
+    using terms =
+        std::conditional_t<Flexible, std::tuple<wall_term<D, T, Potential>, shape_term<D, T>>,
+                           std::tuple<wall_term<D, T, Potential>>>;
+
+    /// Walls of mesh m (vertex positions as in m), every vertex held. `frame`: a matrix that
+    /// follows the deformations (open_space), the voxel's edge matrix.
+    walls(wall_mesh<D, T> m, const mat<D, T>& frame, wall_form form = wall_form::per_triangle)
+        : mesh_(std::move(m)), geometry_(frame), form_(form) {
+        vertices_.resize(D, mesh_.vertices());
+        for (int k = 0; k < mesh_.vertices(); ++k)
+            vertices_.col(k) = mesh_.vertex[std::size_t(k)];
+        free_.assign(std::size_t(mesh_.vertices()), false);
+        if constexpr (Flexible)
+            shape_ = wall_shape<D, T>::flex(mesh_);
+    }
+
+    /// One voxel with edge matrix h (boundary/wall_mesh.hpp).
+    static walls voxel(const mat<D, T>& h, wall_form form = wall_form::per_triangle) {
+        return walls(voxel_mesh<D, T>(h), h, form);
+    }
+
+    const wall_mesh<D, T>& mesh() const { return mesh_; }
+    const geometry_type& geometry() const { return geometry_; }
+    wall_form form() const { return form_; }
+    /// Vertex positions (held ones authoritative; free ones as last synchronised by the scene).
+    const vertex_matrix& vertices() const { return vertices_; }
+    vertex_matrix& vertices() { return vertices_; }
+    const std::vector<bool>& free() const { return free_; }
+
+    /// The shape energy's strengths, springs and rest values (FLEX only).
+    const wall_shape<D, T>& shape() const requires Flexible { return shape_; }
+    wall_shape<D, T>& shape() requires Flexible { return shape_; }
+
+    /// Marks which vertices are free; the scene keeps the state in step (scene::set_free).
+    void set_free_mask(std::vector<bool> mask) {
+        if (mask.size() != free_.size())
+            throw std::invalid_argument("free mask has " + std::to_string(mask.size()) +
+                                        " entries for " + std::to_string(free_.size()) +
+                                        " vertices");
+        if constexpr (!Flexible)
+            for (const bool f : mask)
+                if (f)
+                    throw std::invalid_argument("fixed walls (FIX) hold every vertex; free "
+                                                "vertices need flexible walls (FLEX)");
+        free_ = std::move(mask);
+    }
+
+    /// Volume (2D: area) inside the walls at vertex positions p (D x vertices).
+    template <class Points>
+    T volume(const Points& p) const {
+        return enclosed_volume(mesh_, p);
+    }
+    T volume() const { return volume(vertices_); }
+
+    /// dV/dp of every vertex (D x vertices) at positions p.
+    template <class Points>
+    vertex_matrix volume_gradient(const Points& p) const {
+        vertex_matrix g = vertex_matrix::Zero(D, p.cols());
+        const T sign = D == 2 ? T(0.5) : T(-1) / T(6);
+        for (const auto& f : mesh_.facets) {
+            if constexpr (D == 2) {
+                const vec<D, T> p0 = p.col(f.v[0]), p1 = p.col(f.v[1]);
+                g.col(f.v[0]) += sign * vec<D, T>(p1[1], -p1[0]);
+                g.col(f.v[1]) += sign * vec<D, T>(-p0[1], p0[0]);
+            } else {
+                const vec<D, T> p0 = p.col(f.v[0]), p1 = p.col(f.v[1]), p2 = p.col(f.v[2]);
+                g.col(f.v[0]) += sign * p1.cross(p2);
+                g.col(f.v[1]) += sign * p2.cross(p0);
+                g.col(f.v[2]) += sign * p0.cross(p1);
+            }
+        }
+        return g;
+    }
+
+    /// Affine deformation of the stored vertices and of the frame (x -> F x).
+    void deform(const mat<D, T>& F) {
+        vertices_ = F * vertices_;
+        geometry_.deform(F);
+    }
+
+    /// A change of the unit of length by f: positions and the rest shape.
+    void dilate(T f) {
+        deform(mat<D, T>(f * mat<D, T>::Identity()));
+        if constexpr (Flexible)
+            shape_.dilate(f);
+    }
+
+  private:
+    wall_mesh<D, T> mesh_;
+    geometry_type geometry_;
+    wall_form form_;
+    vertex_matrix vertices_;
+    std::vector<bool> free_;
+    struct no_shape {};
+    std::conditional_t<Flexible, wall_shape<D, T>, no_shape> shape_{};
+};
+
+/// Fixed walls (the paper's FIX).
+template <int D, real_scalar T = double>
+using fixed_walls = walls<D, T, false>;
+/// Flexible walls (the paper's FLEX).
+template <int D, real_scalar T = double>
+using flexible_walls = walls<D, T, true>;
+
+} // namespace granvox

@@ -1,0 +1,390 @@
+/// @file shape_term.hpp  The shape energy of flexible walls (paper Eq. (3)),
+///   U_w = eps_v/2 sum_cells (v/v0 - 1)^2 + eps_a sum_facets (a/a0 - 1)^2
+///       + eps_l sum_springs (l/l0 - 1)^2 + eps_theta sum_hinges b(theta),
+/// over cell volumes (2D: areas), facet areas (2D: segment lengths), the edges that carry a spring
+/// and the hinges. Rest values are those of the mesh as built (wall_shape, boundary/walls.hpp).
+/// Bending b(theta): a 3D hinge is the signed dihedral angle between the two triangles of a face,
+/// 0 for a flat face, where the paper's (theta/theta0 - 1)^2 is undefined: granvox uses
+/// b = (theta - theta0)^2 (radians) for dihedral hinges. A 2D hinge is the angle at a vertex
+/// between its two segments, never 0 in a cell, with the paper's b = (theta/theta0 - 1)^2.
+/// The shape energy holds the walls together; it is not part of the stress of the grains
+/// (material = false): see scene.hpp.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <type_traits>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/energy/contact.hpp"
+#include "granvox/energy/local_term.hpp"
+#include "granvox/energy/view.hpp"
+
+namespace granvox {
+
+/// Strengths and rest values of the shape energy; rest values are filled from a mesh by
+/// wall_shape::at_rest.
+template <int D, class T>
+struct wall_shape {
+    T volume = 0, area = 0, length = 1,
+      bending = D == 3 ? 1 : 0; ///< eps_v, eps_a, eps_l, eps_theta
+    std::vector<bool> spring;   ///< per edge: carries a length spring
+    std::vector<T> rest_length, rest_area, rest_angle, rest_volume;
+
+    /// The paper's FLEX construction: every edge a spring except the diagonals of the faces
+    /// normal to `plane`'s normal axis (3D), every hinge bending, no area or volume term; in 2D
+    /// four edge springs and no bending. Rest values from m at its vertex positions.
+    static wall_shape flex(const wall_mesh<D, T>& m, voxel_plane plane = voxel_plane::xy);
+
+    /// Multiplies every rest length by f (areas f^(D-1), volumes f^D; angles unchanged).
+    void dilate(T f) {
+        using std::pow;
+        for (T& l : rest_length)
+            l *= f;
+        for (T& a : rest_area)
+            a *= pow(f, T(D - 1));
+        for (T& v : rest_volume)
+            v *= pow(f, T(D));
+    }
+};
+
+namespace shape {
+
+/// Edge spring k (l/l0 - 1)^2 on points (a, b).
+template <int D, class S, class R>
+void edge_gradient(const Eigen::Matrix<S, 2 * D, 1>& q, R l0, R k, S& u,
+                   Eigen::Matrix<S, 2 * D, 1>& g) {
+    using std::sqrt;
+    const Eigen::Matrix<S, D, 1> e = q.template segment<D>(D) - q.template segment<D>(0);
+    const S l = sqrt(e.squaredNorm());
+    const S s = l / S(l0) - S(1);
+    u = S(k) * s * s;
+    const Eigen::Matrix<S, D, 1> gb = (S(2) * S(k) * s / (S(l0) * l)) * e;
+    g.template segment<D>(0) = -gb;
+    g.template segment<D>(D) = gb;
+}
+
+/// Facet area term k (a/a0 - 1)^2 on the D points of a facet (3D: a = |m|/2; 2D: a = length).
+template <int D, class S, class R>
+void area_gradient(const Eigen::Matrix<S, D * D, 1>& q, R a0, R k, S& u,
+                   Eigen::Matrix<S, D * D, 1>& g) {
+    using std::sqrt;
+    using V = Eigen::Matrix<S, D, 1>;
+    if constexpr (D == 2) {
+        edge_gradient<2, S, R>(q, a0, k, u, g);
+    } else {
+        const V p0 = q.template segment<3>(0), e1 = q.template segment<3>(3) - p0,
+                e2 = q.template segment<3>(6) - p0;
+        const V m = e1.cross(e2);
+        const S mn = sqrt(m.squaredNorm());
+        const S a = mn / S(2);
+        const S s = a / S(a0) - S(1);
+        u = S(k) * s * s;
+        const S ua = S(2) * S(k) * s / S(a0); // dU/da
+        const V n = m / mn;
+        const V g1 = (ua / S(2)) * e2.cross(n), g2 = (ua / S(2)) * n.cross(e1);
+        g.template segment<3>(3) = g1;
+        g.template segment<3>(6) = g2;
+        g.template segment<3>(0) = -(g1 + g2);
+    }
+}
+
+/// The hinge angle and its gradient. 3D, points (a, b, c, d): the dihedral angle about e = b - a
+/// from the normal m1 = e x (c - a) of triangle (a, b, c) to m2 = (d - a) x e of (b, a, d),
+/// theta = atan2((m1 x m2) . e / |e|, m1 . m2), 0 when flat. 2D, points (a, b, c): the angle at b
+/// from b -> a to b -> c, counterclockwise.
+template <int D, class S>
+S hinge_angle(const Eigen::Matrix<S, D*(D + 1), 1>& q, Eigen::Matrix<S, D*(D + 1), 1>& dtheta) {
+    using std::atan2, std::sqrt;
+    using V = Eigen::Matrix<S, D, 1>;
+    if constexpr (D == 2) {
+        const V a = q.template segment<2>(0), b = q.template segment<2>(2),
+                c = q.template segment<2>(4);
+        const V u1 = a - b, u2 = c - b;
+        const S th = atan2(u1[0] * u2[1] - u1[1] * u2[0], u1.dot(u2));
+        // theta = angle(u2) - angle(u1), d angle(u)/du = J u / |u|^2 with J u = (-u_y, u_x).
+        const V da = -V(-u1[1], u1[0]) / u1.squaredNorm();
+        const V dc = V(-u2[1], u2[0]) / u2.squaredNorm();
+        dtheta.template segment<2>(0) = da;
+        dtheta.template segment<2>(4) = dc;
+        dtheta.template segment<2>(2) = -(da + dc);
+        return th;
+    } else {
+        const V a = q.template segment<3>(0), b = q.template segment<3>(3),
+                c = q.template segment<3>(6), d = q.template segment<3>(9);
+        const V e = b - a;
+        const V m1 = e.cross(c - a), m2 = (d - a).cross(e);
+        const S el = sqrt(e.squaredNorm());
+        const S th = atan2(m1.cross(m2).dot(e) / el, m1.dot(m2));
+        // Wings move the angle at 1 / (their height over the edge), along their normals; the edge
+        // ends take the rest by translation and rotation invariance.
+        const V dc = -(el / m1.squaredNorm()) * m1, dd = -(el / m2.squaredNorm()) * m2;
+        const S ac = (c - a).dot(e) / (el * el), ad = (d - a).dot(e) / (el * el);
+        dtheta.template segment<3>(6) = dc;
+        dtheta.template segment<3>(9) = dd;
+        dtheta.template segment<3>(0) = -(S(1) - ac) * dc - (S(1) - ad) * dd;
+        dtheta.template segment<3>(3) = -ac * dc - ad * dd;
+        return th;
+    }
+}
+
+/// Bending energy k b(theta) of one hinge (see the file comment for b).
+template <int D, class S, class R>
+void hinge_gradient(const Eigen::Matrix<S, D*(D + 1), 1>& q, R theta0, R k, S& u,
+                    Eigen::Matrix<S, D*(D + 1), 1>& g) {
+    Eigen::Matrix<S, D*(D + 1), 1> dth;
+    const S th = hinge_angle<D, S>(q, dth);
+    if constexpr (D == 3) {
+        const S s = th - S(theta0);
+        u = S(k) * s * s;
+        g = (S(2) * S(k) * s) * dth;
+    } else {
+        const S s = th / S(theta0) - S(1);
+        u = S(k) * s * s;
+        g = (S(2) * S(k) * s / S(theta0)) * dth;
+    }
+}
+
+/// Volume term k/2 (v/v0 - 1)^2 of a cell: q holds the cell's vertices (local order), `facets` its
+/// facets in local vertex indices.
+template <int D, class S, class R>
+void volume_gradient(const Eigen::Matrix<S, Eigen::Dynamic, 1>& q,
+                     const std::vector<std::array<int, D>>& facets, R v0, R k, S& u,
+                     Eigen::Matrix<S, Eigen::Dynamic, 1>& g) {
+    using V = Eigen::Matrix<S, D, 1>;
+    g.setZero(q.size());
+    S v = S(0);
+    const S sign = D == 2 ? S(0.5) : S(-1) / S(6);
+    for (const auto& f : facets) {
+        if constexpr (D == 2) {
+            const V p0 = q.template segment<2>(2 * f[0]), p1 = q.template segment<2>(2 * f[1]);
+            v += sign * (p0[0] * p1[1] - p0[1] * p1[0]);
+            g.template segment<2>(2 * f[0]) += sign * V(p1[1], -p1[0]);
+            g.template segment<2>(2 * f[1]) += sign * V(-p0[1], p0[0]);
+        } else {
+            const V p0 = q.template segment<3>(3 * f[0]), p1 = q.template segment<3>(3 * f[1]),
+                    p2 = q.template segment<3>(3 * f[2]);
+            v += sign * p0.dot(p1.cross(p2));
+            g.template segment<3>(3 * f[0]) += sign * p1.cross(p2);
+            g.template segment<3>(3 * f[1]) += sign * p2.cross(p0);
+            g.template segment<3>(3 * f[2]) += sign * p0.cross(p1);
+        }
+    }
+    const S s = v / S(v0) - S(1);
+    u = S(k) / S(2) * s * s;
+    g *= S(k) * s / S(v0);
+}
+
+} // namespace shape
+
+template <int D, class T>
+wall_shape<D, T> wall_shape<D, T>::flex(const wall_mesh<D, T>& m, voxel_plane plane) {
+    wall_shape s;
+    const Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>> p(m.vertex[0].data(), D,
+                                                                  m.vertices());
+    s.spring.resize(m.edges.size());
+    for (std::size_t k = 0; k < m.edges.size(); ++k) {
+        const auto& e = m.edges[k];
+        const bool removed =
+            D == 3 && e.diagonal_of >= 0 && e.diagonal_of / 2 == normal_axis(plane);
+        s.spring[k] = !removed;
+        s.rest_length.push_back((p.col(e.b) - p.col(e.a)).norm());
+    }
+    for (const auto& f : m.facets) {
+        Eigen::Matrix<T, D, D> q;
+        for (int c = 0; c < D; ++c)
+            q.col(c) = p.col(f.v[std::size_t(c)]);
+        s.rest_area.push_back(facet_normal<D, T>(q).norm() / (D == 3 ? T(2) : T(1)));
+    }
+    for (const auto& h : m.hinges) {
+        Eigen::Matrix<T, D*(D + 1), 1> q, dth;
+        q.template segment<D>(0) = p.col(h.a);
+        q.template segment<D>(D) = p.col(h.b);
+        q.template segment<D>(2 * D) = p.col(h.c);
+        if constexpr (D == 3)
+            q.template segment<D>(3 * D) = p.col(h.d);
+        s.rest_angle.push_back(shape::hinge_angle<D, T>(q, dth));
+    }
+    for (const auto& c : m.cells) {
+        std::vector<int> facets(c.facets.begin(), c.facets.end());
+        T v = 0;
+        for (const int f : facets) {
+            Eigen::Matrix<T, D, D> q;
+            for (int k = 0; k < D; ++k)
+                q.col(k) = p.col(m.facets[std::size_t(f)].v[std::size_t(k)]);
+            v += q.determinant();
+        }
+        s.rest_volume.push_back(D == 2 ? v / T(2) : -v / T(6));
+    }
+    return s;
+}
+
+/// The shape term over a scene_view of a flexible boundary (boundary.mesh(), boundary.shape()).
+template <int D, class T>
+class shape_term {
+  public:
+    static constexpr bool material = false;
+
+    template <class View, class G>
+    T energy_gradient(const View& v, G& g) {
+        T u = 0;
+        for_each_element(v, [&](auto& q, const auto& dofs, auto&& grad) {
+            using vector = std::decay_t<decltype(q)>;
+            T ue;
+            vector ge(q.size());
+            grad(q, ue, ge);
+            u += ue;
+            local::add_gradient<D>(dofs, ge, g);
+        });
+        return u;
+    }
+
+    template <class View>
+    T energy(const View& v) {
+        T u = 0;
+        for_each_element(v, [&](auto& q, const auto&, auto&& grad) {
+            std::decay_t<decltype(q)> ge(q.size());
+            T ue;
+            grad(q, ue, ge);
+            u += ue;
+        });
+        return u;
+    }
+
+    template <class View>
+    void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& t) {
+        for_each_element(v, [&](auto& q, const auto& dofs, auto&& grad) {
+            local::add_hessian<D, T>(dofs, hessian(q, grad), t);
+        });
+    }
+
+    template <class View>
+    void add_strain_gradient(const View& v, mat<D, T>& out) {
+        for_each_element(v, [&](auto& q, const auto&, auto&& grad) {
+            std::decay_t<decltype(q)> ge(q.size());
+            T ue;
+            grad(q, ue, ge);
+            local::add_strain_gradient<D>(points(q), ge, out);
+        });
+    }
+
+    template <class View, class M>
+    void add_strain_hessian(const View& v, M& out) {
+        for_each_element(v, [&](auto& q, const auto&, auto&& grad) {
+            local::add_strain_hessian<D>(points(q), hessian(q, grad), out);
+        });
+    }
+
+    template <class View, class M>
+    void add_mixed_hessian(const View& v, M& xi) {
+        for_each_element(v, [&](auto& q, const auto& dofs, auto&& grad) {
+            std::decay_t<decltype(q)> ge(q.size());
+            const auto h = hessian(q, grad, &ge);
+            local::add_mixed_hessian<D>(dofs, points(q), ge, h, xi);
+        });
+    }
+
+    template <class View>
+    void add_contacts(const View&, std::vector<contact<D, T>>&) {}
+
+  private:
+    template <class Q>
+    static auto points(const Q& q) {
+        return Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(q.data(), D, q.size() / D);
+    }
+
+    /// Forward-mode Hessian of an element's gradient function.
+    template <class Q, class Grad>
+    static auto hessian(const Q& q, Grad&& grad, Q* g = nullptr) {
+        constexpr int N = Q::RowsAtCompileTime;
+        return local::jacobian<N, T>(
+            q,
+            [&](const auto& qa, auto& ga) {
+                typename std::decay_t<decltype(qa)>::Scalar ua;
+                grad(qa, ua, ga);
+            },
+            g);
+    }
+
+    /// Calls f(q, dofs, grad) for every element with a non-zero strength: q its coordinates,
+    /// dofs its points' dof indices, grad(q, u, g) its energy and gradient in any scalar.
+    template <class View, class F>
+    void for_each_element(const View& v, F&& f) const {
+        const auto& m = v.boundary.mesh();
+        const auto& s = v.boundary.shape();
+        auto gather = [&](auto& q, auto& dofs, const int* idx, int n) {
+            for (int k = 0; k < n; ++k) {
+                q.template segment<D>(D * k) = v.vertices.col(idx[k]);
+                dofs[std::size_t(k)] = v.vertex_dof[std::size_t(idx[k])];
+            }
+        };
+        if (s.length != T(0))
+            for (std::size_t k = 0; k < m.edges.size(); ++k) {
+                if (!s.spring[k])
+                    continue;
+                const int idx[2] = {m.edges[k].a, m.edges[k].b};
+                Eigen::Matrix<T, 2 * D, 1> q;
+                std::array<int, 2> dofs;
+                gather(q, dofs, idx, 2);
+                const T l0 = s.rest_length[k], eps = s.length;
+                f(q, dofs, [l0, eps](const auto& qa, auto& ua, auto& ga) {
+                    shape::edge_gradient<D>(qa, l0, eps, ua, ga);
+                });
+            }
+        if (s.area != T(0))
+            for (std::size_t k = 0; k < m.facets.size(); ++k) {
+                Eigen::Matrix<T, D * D, 1> q;
+                std::array<int, D> dofs;
+                gather(q, dofs, m.facets[k].v.data(), D);
+                const T a0 = s.rest_area[k], eps = s.area;
+                f(q, dofs, [a0, eps](const auto& qa, auto& ua, auto& ga) {
+                    shape::area_gradient<D>(qa, a0, eps, ua, ga);
+                });
+            }
+        if (s.bending != T(0))
+            for (std::size_t k = 0; k < m.hinges.size(); ++k) {
+                const auto& h = m.hinges[k];
+                const int idx[4] = {h.a, h.b, h.c, h.d};
+                Eigen::Matrix<T, D*(D + 1), 1> q;
+                std::array<int, D + 1> dofs;
+                gather(q, dofs, idx, D + 1);
+                const T t0 = s.rest_angle[k], eps = s.bending;
+                f(q, dofs, [t0, eps](const auto& qa, auto& ua, auto& ga) {
+                    shape::hinge_gradient<D>(qa, t0, eps, ua, ga);
+                });
+            }
+        if (s.volume != T(0))
+            for (std::size_t c = 0; c < m.cells.size(); ++c) {
+                const auto& cell = m.cells[c];
+                const int n = int(cell.vertices.size());
+                std::vector<std::array<int, D>> facets;
+                for (const int fi : cell.facets) {
+                    std::array<int, D> lf;
+                    for (int k = 0; k < D; ++k) {
+                        const int gv = m.facets[std::size_t(fi)].v[std::size_t(k)];
+                        lf[std::size_t(k)] =
+                            int(std::find(cell.vertices.begin(), cell.vertices.end(), gv) -
+                                cell.vertices.begin());
+                    }
+                    facets.push_back(lf);
+                }
+                Eigen::Matrix<T, Eigen::Dynamic, 1> q(D * n);
+                std::vector<int> dofs(static_cast<std::size_t>(n));
+                gather(q, dofs, cell.vertices.data(), n);
+                const T v0 = s.rest_volume[c], eps = s.volume;
+                f(q, dofs, [v0, eps, facets](const auto& qa, auto& ua, auto& ga) {
+                    using S = typename std::decay_t<decltype(qa)>::Scalar;
+                    Eigen::Matrix<S, Eigen::Dynamic, 1> gd(qa.size());
+                    shape::volume_gradient<D>(Eigen::Matrix<S, Eigen::Dynamic, 1>(qa), facets, v0,
+                                              eps, ua, gd);
+                    ga = gd;
+                });
+            }
+    }
+};
+
+} // namespace granvox

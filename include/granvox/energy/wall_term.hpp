@@ -1,0 +1,296 @@
+/// @file wall_term.hpp  The grain-wall energy term (paper Eq. (2)): each grain against the plane of
+/// each facet of its own voxel,
+///   U_gw = sum_cells sum_{i in cell} sum_{facets f of cell} w_f U(1 - d_if / sigma_i),  d_if <
+///   sigma_i,
+/// with U the scene's pair potential, sigma_i the grain's radius and d_if = (x_i - p_f0) . n_f the
+/// signed distance from the grain centre to the facet's plane along its inward unit normal n_f.
+/// Forms (wall_form): `per_triangle`, the paper's, w_f = 1 on each of the 12 triangles, so a flat
+/// face pushes through both of its triangles (twice the stiffness of one plane); `per_face`,
+/// w_f = 1 / (facets of its face), one plane's worth per flat face. In 2D a face is one segment and
+/// the two coincide. The distance is signed, not the paper's |d|: a grain that has crossed a plane
+/// is pushed back in, never out (docs/PHYSICS.md, section 2).
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/core/enum_names.hpp"
+#include "granvox/energy/contact.hpp"
+#include "granvox/energy/local_term.hpp"
+#include "granvox/energy/view.hpp"
+#include "granvox/potential/pair_potential.hpp"
+
+namespace granvox {
+
+/// How a grain-wall term weighs the facets of a face.
+enum class wall_form { per_triangle, per_face };
+
+inline constexpr enum_names<wall_form, 2> wall_form_names{
+    "wall form", {{{wall_form::per_triangle, "per_triangle"}, {wall_form::per_face, "per_face"}}}};
+
+/// One grain against one facet: points (grain, p_0 .. p_{D-1}), coordinates q (D (D + 1)).
+/// Writes u and the gradient g; the signed distance and unit normal in *d_out, *n_out.
+/// Templated on the scalar for the forward-mode Hessian (energy/local_term.hpp).
+template <int D, class S, class Potential, class R>
+void grain_facet_gradient(const Potential& pot, const Eigen::Matrix<S, D*(D + 1), 1>& q, R radius,
+                          R weight, S& u, Eigen::Matrix<S, D*(D + 1), 1>& g) {
+    using std::sqrt;
+    using V = Eigen::Matrix<S, D, 1>;
+    const V x = q.template segment<D>(0), p0 = q.template segment<D>(D);
+    Eigen::Matrix<S, D, D> p;
+    for (int k = 0; k < D; ++k)
+        p.col(k) = q.template segment<D>(D + D * k);
+    const V m = facet_normal<D, S>(p);
+    const S mn = sqrt(m.squaredNorm());
+    const V n = m / mn;
+    const V w = x - p0;
+    const S d = w.dot(n);
+    g.setZero();
+    u = S(0);
+    if (!(d < S(radius)))
+        return;
+    const S delta = S(1) - d / S(radius);
+    u = S(weight) * pot.value(delta);
+    const S ud = -S(weight) * pot.d1(delta) / S(radius); // dU/dd
+    const V q_perp = (w - d * n) / mn;                   // (I - n n^T) w / |m|
+    g.template segment<D>(0) = ud * n;
+    V gsum = ud * n; // the vertex gradients sum to minus the grain's
+    if constexpr (D == 2) {
+        const V g1 = ud * V(q_perp[1], -q_perp[0]); // J^T q, m = J (p1 - p0)
+        g.template segment<D>(2 * D) = g1;
+        gsum += g1;
+    } else {
+        const V e1 = p.col(1) - p0, e2 = p.col(2) - p0;
+        const V g1 = ud * e2.cross(q_perp), g2 = ud * q_perp.cross(e1);
+        g.template segment<D>(2 * D) = g1;
+        g.template segment<D>(3 * D) = g2;
+        gsum += g1 + g2;
+    }
+    g.template segment<D>(D) = -gsum;
+}
+
+/// The grain-wall term over a scene_view of a walled boundary (boundary.mesh(),
+/// boundary.form()). Counts in the stress (it is the grains' push on the walls).
+template <int D, class T, class Potential>
+class wall_term {
+  public:
+    static constexpr bool material = true;
+    static constexpr int P = D + 1; ///< points of an element: the grain and the facet
+    static constexpr int Q = D * P; ///< their coordinates
+    using local_vector = Eigen::Matrix<T, Q, 1>;
+    using local_matrix = Eigen::Matrix<T, Q, Q>;
+
+    explicit wall_term(Potential pot = {}) : pot_(pot) {}
+
+    /// U, and adds dU/dx to g (state vector).
+    template <class View, class G>
+    T energy_gradient(const View& v, G& g) {
+        refresh(v);
+        T u = 0;
+        for_each_overlap(v, [&](int i, int f, T d, T delta) {
+            const facet_data& fd = facets_[std::size_t(f)];
+            u += fd.weight * pot_.value(delta);
+            const T r = v.grains.radius[i];
+            const T ud = -fd.weight * pot_.d1(delta) / r;
+            g.template segment<D>(D * i) += ud * fd.n;
+            if (fd.any_free) { // the facet's vertices feel the reaction
+                local_vector q, lg;
+                T lu;
+                pack(v, i, f, q);
+                grain_facet_gradient<D>(pot_, q, r, fd.weight, lu, lg);
+                const auto dofs = dofs_of(v, i, f);
+                for (int k = 1; k < P; ++k)
+                    if (dofs[k] >= 0)
+                        g.template segment<D>(dofs[k]) += lg.template segment<D>(D * k);
+            }
+            (void)d;
+        });
+        return u;
+    }
+
+    template <class View>
+    T energy(const View& v) {
+        refresh(v);
+        T u = 0;
+        for_each_overlap(v, [&](int, int f, T, T delta) {
+            u += facets_[std::size_t(f)].weight * pot_.value(delta);
+        });
+        return u;
+    }
+
+    template <class View>
+    void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& t) {
+        refresh(v);
+        for_each_overlap(v, [&](int i, int f, T, T delta) {
+            const facet_data& fd = facets_[std::size_t(f)];
+            if (!fd.any_free) { // d is linear in x: U_dd n n^T on the grain alone
+                const T r = v.grains.radius[i];
+                const mat<D, T> K =
+                    (fd.weight * pot_.d2(delta) / (r * r)) * (fd.n * fd.n.transpose());
+                for (int a = 0; a < D; ++a)
+                    for (int c = 0; c < D; ++c)
+                        t.emplace_back(D * i + a, D * i + c, K(a, c));
+                return;
+            }
+            local_vector q, lg;
+            const local_matrix h = element(v, i, f, q, lg);
+            local::add_hessian<D, T>(dofs_of(v, i, f), h, t);
+        });
+    }
+
+    template <class View>
+    void add_strain_gradient(const View& v, mat<D, T>& out) {
+        refresh(v);
+        for_each_overlap(v, [&](int i, int f, T, T) {
+            local_vector q, lg;
+            T lu;
+            pack(v, i, f, q);
+            grain_facet_gradient<D>(pot_, q, v.grains.radius[i], facets_[std::size_t(f)].weight, lu,
+                                    lg);
+            local::add_strain_gradient<D>(points(q), lg, out);
+        });
+    }
+
+    template <class View, class M>
+    void add_strain_hessian(const View& v, M& out) {
+        refresh(v);
+        for_each_overlap(v, [&](int i, int f, T, T) {
+            local_vector q, lg;
+            const local_matrix h = element(v, i, f, q, lg);
+            local::add_strain_hessian<D>(points(q), h, out);
+        });
+    }
+
+    template <class View, class M>
+    void add_mixed_hessian(const View& v, M& xi) {
+        refresh(v);
+        for_each_overlap(v, [&](int i, int f, T, T) {
+            local_vector q, lg;
+            const local_matrix h = element(v, i, f, q, lg);
+            local::add_mixed_hessian<D>(dofs_of(v, i, f), points(q), lg, h, xi);
+        });
+    }
+
+    /// One contact per (grain, face) with an overlapping facet: partner j = -1, face set, r the
+    /// vector from the grain centre to its foot on the plane (-d n), overlap the largest of its
+    /// facets'.
+    template <class View>
+    void add_contacts(const View& v, std::vector<contact<D, T>>& out) {
+        refresh(v);
+        const std::size_t first = out.size();
+        for_each_overlap(v, [&](int i, int f, T d, T delta) {
+            const facet_data& fd = facets_[std::size_t(f)];
+            const int face = v.boundary.mesh().facets[std::size_t(f)].face;
+            for (std::size_t k = first; k < out.size(); ++k)
+                if (out[k].i == i && out[k].face == face) {
+                    if (delta > out[k].overlap) {
+                        out[k].overlap = delta;
+                        out[k].r = -d * fd.n;
+                    }
+                    return;
+                }
+            out.push_back(
+                {i, -1, Eigen::Matrix<int, D, 1>::Zero(), vec<D, T>(-d * fd.n), delta, face});
+        });
+    }
+
+    const Potential& potential() const { return pot_; }
+
+  private:
+    struct facet_data {
+        vec<D, T> p0, n;
+        T weight = 1;
+        bool any_free = false;
+    };
+
+    /// Unit normals, anchors and weights of every facet at the current vertex positions.
+    template <class View>
+    void refresh(const View& v) {
+        const auto& mesh = v.boundary.mesh();
+        facets_.resize(mesh.facets.size());
+        per_face_.assign(std::size_t(mesh.faces), 0);
+        for (const auto& f : mesh.facets)
+            ++per_face_[std::size_t(f.face)];
+        for (std::size_t k = 0; k < mesh.facets.size(); ++k) {
+            const auto& f = mesh.facets[k];
+            Eigen::Matrix<T, D, D> p;
+            bool any_free = false;
+            for (int c = 0; c < D; ++c) {
+                p.col(c) = v.vertices.col(f.v[std::size_t(c)]);
+                any_free |= v.vertex_dof[std::size_t(f.v[std::size_t(c)])] >= 0;
+            }
+            facet_data& fd = facets_[k];
+            fd.p0 = p.col(0);
+            fd.n = facet_normal<D, T>(p).normalized();
+            fd.weight = v.boundary.form() == wall_form::per_face
+                            ? T(1) / T(per_face_[std::size_t(f.face)])
+                            : T(1);
+            fd.any_free = any_free;
+        }
+    }
+
+    /// Calls f(i, facet, d, delta) for every grain i and facet of its cell with d < sigma_i.
+    template <class View, class F>
+    void for_each_overlap(const View& v, F&& fn) const {
+        const auto& mesh = v.boundary.mesh();
+        const int n = int(v.grains.x.cols());
+        for (const auto& cell : mesh.cells) {
+            const int end = cell.grain_end < 0 ? n : cell.grain_end;
+            for (int i = cell.grain_begin; i < end; ++i) {
+                const vec<D, T> x = v.grains.x.col(i);
+                const T r = v.grains.radius[i];
+                for (const int f : cell.facets) {
+                    const facet_data& fd = facets_[std::size_t(f)];
+                    const T d = (x - fd.p0).dot(fd.n);
+                    if (d < r)
+                        fn(i, f, d, T(1) - d / r);
+                }
+            }
+        }
+    }
+
+    template <class View>
+    void pack(const View& v, int i, int f, local_vector& q) const {
+        const auto& fc = v.boundary.mesh().facets[std::size_t(f)];
+        q.template segment<D>(0) = v.grains.x.col(i);
+        for (int k = 0; k < D; ++k)
+            q.template segment<D>(D + D * k) = v.vertices.col(fc.v[std::size_t(k)]);
+    }
+
+    template <class View>
+    std::array<int, P> dofs_of(const View& v, int i, int f) const {
+        const auto& fc = v.boundary.mesh().facets[std::size_t(f)];
+        std::array<int, P> d{};
+        d[0] = D * i;
+        for (int k = 0; k < D; ++k)
+            d[std::size_t(k) + 1] = v.vertex_dof[std::size_t(fc.v[std::size_t(k)])];
+        return d;
+    }
+
+    static Eigen::Matrix<T, D, P> points(const local_vector& q) {
+        return Eigen::Map<const Eigen::Matrix<T, D, P>>(q.data());
+    }
+
+    /// The element's coordinates q, gradient g and Hessian (forward mode on the gradient).
+    template <class View>
+    local_matrix element(const View& v, int i, int f, local_vector& q, local_vector& g) const {
+        pack(v, i, f, q);
+        const T r = v.grains.radius[i], w = facets_[std::size_t(f)].weight;
+        return local::jacobian<Q, T>(
+            q,
+            [&](const auto& qa, auto& ga) {
+                typename std::decay_t<decltype(qa)>::Scalar ua;
+                grain_facet_gradient<D>(pot_, qa, r, w, ua, ga);
+            },
+            &g);
+    }
+
+    Potential pot_;
+    std::vector<facet_data> facets_;
+    std::vector<int> per_face_;
+};
+
+} // namespace granvox

@@ -1,0 +1,429 @@
+/// @file walls.test.cpp  Walled scenes (boundary/walls.hpp, energy/wall_term.hpp,
+/// energy/shape_term.hpp) in 2D and 3D: the voxel mesh, every energy term through the generic
+/// checker (support/term_check.hpp) and an automatic-differentiation route, the zero modes of the
+/// empty flexible voxel, one grain squeezed in a cubic voxel against its closed-form C, and
+/// linear response against the paper's finite strain for fixed and flexible walls.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "granvox/elastic/finite_strain.hpp"
+#include "granvox/elastic/linear_response.hpp"
+#include "granvox/packing/jamming.hpp"
+#include "granvox/scene/walled_scene.hpp"
+#include "support/configs.hpp"
+#include "support/term_check.hpp"
+
+using namespace granvox;
+
+namespace {
+
+/// A voxel of edge matrix L * shape with n grains placed at random inside it (some overlapping
+/// the walls and each other at packing fraction phi), vertices optionally perturbed.
+template <class Scene>
+std::pair<Scene, typename Scene::dof_vector> random_walled(int n, double phi, std::uint64_t seed,
+                                                           const mat<Scene::dim, double>& shape) {
+    constexpr int D = Scene::dim;
+    const auto r = bidisperse_radii<double>(n);
+    const mat<D, double> h = cell_for_fraction<D, double>(r, phi, shape);
+    Scene s(Scene::boundary_type::voxel(h), r);
+    return {s, random_positions<D, double>(h, n, seed)};
+}
+
+template <int D>
+mat<D, double> triclinic() {
+    if constexpr (D == 2)
+        return voxel_cell<2, double>({70.0});
+    else
+        return voxel_cell<3, double>(voxel_angles<3>(voxel_shape::triclinic));
+}
+
+/// Moves every vertex by a random amount of size eps (bends faces, breaks flatness).
+template <class Scene>
+typename Scene::dof_vector perturb_vertices(Scene& s, const typename Scene::dof_vector& x,
+                                            double eps, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-eps, eps);
+    auto y = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+    for (Eigen::Index k = s.grain_dof(); k < y.size(); ++k)
+        y[k] += u(rng);
+    return y;
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("voxel mesh: counts, inward facets, volume and the angles of the shapes", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const mat<D, double> h = triclinic<D>();
+    const auto m = voxel_mesh<D, double>(h);
+    CHECK(m.vertices() == (D == 2 ? 4 : 8));
+    CHECK(m.facets.size() == (D == 2 ? 4u : 12u));
+    CHECK(m.edges.size() == (D == 2 ? 4u : 18u));
+    CHECK(m.hinges.size() == (D == 2 ? 4u : 6u));
+    CHECK(m.faces == 2 * D);
+    int diagonals = 0;
+    for (const auto& e : m.edges)
+        diagonals += e.diagonal_of >= 0;
+    CHECK(diagonals == (D == 2 ? 0 : 6));
+    const Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> p(m.vertex[0].data(), D,
+                                                                       m.vertices());
+    CHECK(enclosed_volume(m, p) == doctest::Approx(h.determinant()).epsilon(1e-14));
+    const vec<D, double> centre = p.rowwise().mean();
+    for (const auto& f : m.facets) {
+        Eigen::Matrix<double, D, D> q;
+        for (int k = 0; k < D; ++k)
+            q.col(k) = p.col(f.v[std::size_t(k)]);
+        const vec<D, double> n = facet_normal<D, double>(q).normalized();
+        // inward, at half the height of the voxel along that face's axis
+        const int axis = f.face / 2;
+        const double height = 1.0 / h.inverse().row(axis).norm();
+        CHECK((centre - q.col(0)).dot(n) == doctest::Approx(height / 2).epsilon(1e-13));
+    }
+    if constexpr (D == 3) {
+        const auto t = voxel_cell<3, double>(voxel_angles<3>(voxel_shape::triclinic));
+        auto angle = [&](int a, int b) {
+            return std::acos(t.col(a).dot(t.col(b)) / (t.col(a).norm() * t.col(b).norm())) * 180.0 /
+                   std::numbers::pi;
+        };
+        CHECK(angle(0, 1) == doctest::Approx(75.0));
+        CHECK(angle(0, 2) == doctest::Approx(60.0));
+        CHECK(angle(1, 2) == doctest::Approx(45.0));
+        const auto flat = [] { return voxel_cell<3, double>({90.0, 10.0, 120.0}); };
+        CHECK_THROWS_AS(flat(), std::invalid_argument);
+    }
+    const auto zero = [] {
+        return voxel_cell<D, double>(std::array < double, D == 2 ? 1 : 3 > {});
+    };
+    CHECK_THROWS_AS(zero(), std::invalid_argument);
+}
+
+TEST_CASE_TEMPLATE("every energy term passes the generic checker", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const double tol = 2e-6;
+    auto report = [&](const char* what, const test::term_errors& e) {
+        INFO(what << ": gradient " << e.gradient << ", Hessian " << e.hessian
+                  << ", strain gradient " << e.strain_gradient << ", strain Hessian "
+                  << e.strain_hessian << ", mixed " << e.mixed);
+        CHECK(e.all_nonzero());
+        CHECK(e.worst() < tol);
+    };
+    SUBCASE("fixed walls, triclinic voxel: pair and grain-wall terms") {
+        auto [s, x] = random_walled<fixed_scene<D>>(14, D == 2 ? 0.8 : 0.6, 3, triclinic<D>());
+        REQUIRE(s.dof() == D * 14);
+        report("pair", test::check_term<0>(s, x));
+        // Held vertices: the mixed term has grain rows only, and the strain derivatives still
+        // include the vertices' affine motion.
+        report("grain-wall", test::check_term<1>(s, x));
+    }
+    SUBCASE("flexible walls, free and bent: grain-wall (both forms) and every shape term") {
+        for (const wall_form form : {wall_form::per_triangle, wall_form::per_face}) {
+            const auto r = bidisperse_radii<double>(10);
+            const mat<D, double> h =
+                cell_for_fraction<D, double>(r, D == 2 ? 0.8 : 0.6, triclinic<D>());
+            flexible_scene<D> s(flexible_walls<D>::voxel(h, form), r);
+            auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+            shape.volume = 1.3;
+            shape.area = 0.7;
+            shape.bending = 0.9;
+            auto x = random_positions<D, double>(h, 10, 5);
+            x = perturb_vertices(s, x, 0.05, 7);
+            REQUIRE(s.free_vertices() == s.vertices());
+            report("grain-wall", test::check_term<1>(s, x));
+            report("shape", test::check_term<2>(s, x));
+        }
+    }
+    SUBCASE("flat hinges and a nearly degenerate facet") {
+        const auto r = bidisperse_radii<double>(4);
+        const mat<D, double> h = cell_for_fraction<D, double>(r, 0.3, mat<D, double>::Identity());
+        flexible_scene<D> s(flexible_walls<D>::voxel(h), r);
+        auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+        shape.area = 1;
+        shape.bending = 1;
+        auto x = random_positions<D, double>(h, 4, 2);
+        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+        // Flat: the bending term's gradient vanishes, its Hessian and strain Hessian do not.
+        {
+            Eigen::VectorXd g = Eigen::VectorXd::Zero(s.dof());
+            s.template visit_term<2>(x, [&](auto& t, const auto& v) { t.energy_gradient(v, g); });
+            CHECK(g.norm() < 1e-12);
+        }
+        // Squash one face almost flat onto a line: vertex 1 towards vertex 0 (3D: a triangle of
+        // near-zero area; 2D: a short segment).
+        Eigen::VectorXd y = x;
+        const int v1 = s.vertex_dof()[1], v0 = s.vertex_dof()[0];
+        y.segment<D>(v1) = y.segment<D>(v0) + 1e-3 * (y.segment<D>(v1) - y.segment<D>(v0));
+        y.segment<D>(v1)[D - 1] += 1e-4;
+        const auto e = test::check_term<2>(s, y, 1e-9);
+        INFO("degenerate: gradient " << e.gradient << ", Hessian " << e.hessian << ", strain "
+                                     << e.strain_gradient << " " << e.strain_hessian << ", mixed "
+                                     << e.mixed);
+        CHECK(e.worst() < 1e-4);
+    }
+}
+
+namespace {
+
+/// Gradient and Hessian of an element's energy by AutoDiff alone (nested forward mode), with no
+/// use of its hand-written gradient.
+template <int N, class Energy>
+std::pair<Eigen::Matrix<double, N, 1>, Eigen::Matrix<double, N, N>>
+autodiff_derivatives(const Eigen::Matrix<double, N, 1>& q, Energy&& energy) {
+    using inner = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+    using outer = Eigen::AutoDiffScalar<Eigen::Matrix<inner, N, 1>>;
+    Eigen::Matrix<outer, N, 1> qa;
+    for (int k = 0; k < N; ++k) {
+        qa[k].value() = inner(q[k], N, k);
+        qa[k].derivatives() = Eigen::Matrix<inner, N, 1>::Unit(N, k);
+        for (int l = 0; l < N; ++l)
+            qa[k].derivatives()[l].derivatives() = Eigen::Matrix<double, N, 1>::Zero();
+    }
+    const outer u = energy(qa);
+    Eigen::Matrix<double, N, 1> g;
+    Eigen::Matrix<double, N, N> h;
+    for (int k = 0; k < N; ++k) {
+        g[k] = u.derivatives()[k].value();
+        h.row(k) = u.derivatives()[k].derivatives().transpose();
+    }
+    return {g, h};
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("wall elements against nested automatic differentiation of their energy", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-0.2, 0.2);
+    auto compare = [](const char* what, const auto& q, auto&& grad) {
+        constexpr int N = std::decay_t<decltype(q)>::RowsAtCompileTime;
+        Eigen::Matrix<double, N, 1> g;
+        double e;
+        grad(q, e, g);
+        const auto h = local::jacobian<N, double>(q, [&](const auto& qa, auto& ga) {
+            typename std::decay_t<decltype(qa)>::Scalar ua;
+            grad(qa, ua, ga);
+        });
+        const auto [gad, had] = autodiff_derivatives<N>(q, [&](const auto& qa) {
+            using S = typename std::decay_t<decltype(qa)>::Scalar;
+            S ua;
+            Eigen::Matrix<S, N, 1> ga;
+            grad(qa, ua, ga);
+            return ua;
+        });
+        INFO(what << ": gradient " << (g - gad).norm() / gad.norm() << ", Hessian "
+                  << (h - had).norm() / had.norm());
+        REQUIRE(gad.norm() > 0);
+        REQUIRE(had.norm() > 0);
+        CHECK((g - gad).norm() <= 1e-13 * gad.norm());
+        CHECK((h - had).norm() <= 1e-12 * had.norm());
+    };
+    // Grain against a facet, overlapping it.
+    Eigen::Matrix<double, D*(D + 1), 1> qf;
+    const mat<D, double> I = mat<D, double>::Identity();
+    qf.template segment<D>(0) = vec<D, double>::Constant(0.3);
+    qf[D - 1] = 0.2; // 0.2 above the plane x_{D-1} = 0
+    for (int k = 0; k < D; ++k) {
+        vec<D, double> p = vec<D, double>::Zero();
+        if (k > 0)
+            p = I.col(k - 1);
+        qf.template segment<D>(D + D * k) = p;
+    }
+    for (int k = D; k < D * (D + 1); ++k)
+        qf[k] += u(rng);
+    compare("grain-facet", qf, [](const auto& q, auto& ue, auto& ge) {
+        grain_facet_gradient<D>(harmonic{}, q, 0.5, 1.0, ue, ge);
+    });
+    compare("grain-facet (Hertz)", qf, [](const auto& q, auto& ue, auto& ge) {
+        grain_facet_gradient<D>(hertzian{}, q, 0.5, 1.0, ue, ge);
+    });
+    Eigen::Matrix<double, 2 * D, 1> qe = Eigen::Matrix<double, 2 * D, 1>::Random();
+    compare("edge", qe, [](const auto& q, auto& ue, auto& ge) {
+        shape::edge_gradient<D>(q, 0.8, 1.0, ue, ge);
+    });
+    Eigen::Matrix<double, D * D, 1> qa = Eigen::Matrix<double, D * D, 1>::Random();
+    compare("area", qa, [](const auto& q, auto& ue, auto& ge) {
+        shape::area_gradient<D>(q, 0.4, 1.0, ue, ge);
+    });
+    Eigen::Matrix<double, D*(D + 1), 1> qh;
+    if constexpr (D == 3)
+        qh << 0, 0, 0, 1, 0, 0, 0.3, 1, 0.1, 0.6, -1, 0.3;
+    else
+        qh << 1, 0.1, 0, 0, 0.2, 1;
+    compare("hinge", qh, [](const auto& q, auto& ue, auto& ge) {
+        shape::hinge_gradient<D>(q, D == 3 ? 0.1 : 1.4, 1.0, ue, ge);
+    });
+}
+
+TEST_CASE_TEMPLATE("empty flexible voxel: rigid-body and shear zero modes", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // One grain far outside the voxel's reach would still be a grain; put a tiny one at the
+    // centre that touches nothing: only the shape term acts on the vertices.
+    for (const voxel_plane plane : {voxel_plane::xy, voxel_plane::xz, voxel_plane::yz}) {
+        if (D == 2 && plane != voxel_plane::xy)
+            continue;
+        const mat<D, double> h = mat<D, double>::Identity() * 4.0;
+        flexible_walls<D> w = flexible_walls<D>::voxel(h);
+        w.shape() = wall_shape<D, double>::flex(w.mesh(), plane);
+        flexible_scene<D> s(w, Eigen::VectorXd::Constant(1, 0.1));
+        Eigen::VectorXd x = vec<D, double>::Constant(2.0);
+        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+        Eigen::MatrixXd H(s.hessian(x));
+        const Eigen::MatrixXd Hv = H.bottomRightCorner(D << D, D << D);
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hv);
+        const auto ev = es.eigenvalues();
+        int zeros = 0;
+        for (Eigen::Index k = 0; k < ev.size(); ++k)
+            zeros += std::abs(ev[k]) < 1e-10 * ev.maxCoeff();
+        INFO("plane " << voxel_plane_names.name(plane) << ", eigenvalues " << ev.transpose());
+        CHECK(ev.size() == (D == 2 ? 8 : 24));
+        CHECK(zeros == (D == 2 ? 4 : 7));
+        CHECK(ev.minCoeff() > -1e-10 * ev.maxCoeff());
+        // The shear zero mode is a shear in the plane: the smallest non-rigid mode of the
+        // deformation gradient along (a, b), a and b the in-plane axes.
+        const int nz = normal_axis(plane);
+        const int a = D == 2 ? 0 : (nz + 1) % 3, b = D == 2 ? 1 : (nz + 2) % 3;
+        Eigen::VectorXd shear(D << D);
+        for (int v = 0; v < (1 << D); ++v) {
+            const vec<D, double> p = s.boundary().vertices().col(v);
+            vec<D, double> d = vec<D, double>::Zero();
+            d[a] = p[b]; // x_a += gamma x_b
+            shear.segment<D>(D * v) = d;
+        }
+        CHECK(shear.dot(Hv * shear) < 1e-10 * shear.squaredNorm() * ev.maxCoeff());
+    }
+}
+
+TEST_CASE_TEMPLATE("one grain squeezed in a cubic fixed voxel: C in closed form", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // Side L < 2 r: the grain overlaps every face by delta0 = 1 - L / (2 r); beta = L / (2 r).
+    // Each face stores kappa/2 delta^2 (kappa = 2 in 3D per_triangle: two triangles; 1 per_face
+    // and in 2D). Under x -> F x the grain stays at the centre (inversion symmetry) at distance
+    // h_a / 2 from the faces of axis a, h_a = L / |row a of F^-1|, so with the Green strain E,
+    // h_a / L = 1 + E_aa - 2 (E^2)_aa + 3/2 E_aa^2 + O(E^3) and
+    //   W = kappa sum_a delta_a^2 = W0 + A : E + kappa sum_a [(beta^2 - 3 delta0 beta) E_aa^2
+    //       + 4 delta0 beta (E^2)_aa],  A = -2 kappa delta0 beta I.
+    // Along F = I + t S (E = t sym S + t^2 S^T S / 2), d2W/dt2 = A : S^T S + 2 Q(sym S): for the
+    // paper's elementary strains (uniaxial S = e_a e_a^T, simple shear S = e_a e_b^T) this gives
+    // C^E_aa = 2 kappa beta^2 / V, C^E of each shear 2 kappa delta0 beta / V, all others 0, and
+    // pressure p = kappa delta0 / (r L^(D-1)).
+    const double r = 0.5, L = 0.96;
+    const double d0 = 1 - L / (2 * r), beta = L / (2 * r), V = std::pow(L, D);
+    for (const wall_form form : {wall_form::per_triangle, wall_form::per_face}) {
+        const double kappa = D == 3 && form == wall_form::per_triangle ? 2 : 1;
+        fixed_scene<D> s(fixed_walls<D>::voxel(mat<D, double>::Identity() * L, form),
+                         Eigen::VectorXd::Constant(1, r));
+        const Eigen::VectorXd x = vec<D, double>::Constant(L / 2);
+        CHECK(s.pressure(x) == doctest::Approx(kappa * d0 / (r * std::pow(L, D - 1))));
+        const auto lr = elastic::linear_response(s, x);
+        REQUIRE(lr.ok);
+        CHECK(lr.rattlers == 0);
+        CHECK(lr.contacts == 2 * D);
+        voigt_matrix<D, double> expected = voigt_matrix<D, double>::Zero();
+        for (int m = 0; m < voigt_size<D>; ++m)
+            expected(m, m) = m < D ? 2 * kappa * beta * beta / V : 2 * kappa * d0 * beta / V;
+        INFO(lr.C_energy);
+        CHECK((lr.C_energy - expected).norm() <= 1e-12 * expected.norm());
+    }
+}
+
+namespace {
+
+/// n grains jammed to pressure p in a voxel of the given shape (fast protocol, FIRE 2.0 to max
+/// force 1e-14); flexible walls relax with every vertex free, then are held (the paper's FLEX).
+template <class Scene>
+std::pair<Scene, Eigen::VectorXd> jammed_voxel(int n, double p, std::uint64_t seed,
+                                               const mat<Scene::dim, double>& shape) {
+    constexpr int D = Scene::dim;
+    jamming_params<double> prm;
+    prm.protocol = jamming_protocol::fast;
+    prm.target_pressure = p;
+    const auto r = bidisperse_radii<double>(n);
+    const mat<D, double> h = cell_for_fraction<D, double>(r, prm.fast_phi_start_3d, shape);
+    Scene s(Scene::boundary_type::voxel(h), r);
+    Eigen::VectorXd x = random_positions<D, double>(h, n, seed);
+    if constexpr (Scene::boundary_type::flexible)
+        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+    const auto res = jam(s, x, prm);
+    REQUIRE_MESSAGE(res.converged, res.diagnosis);
+    if constexpr (Scene::boundary_type::flexible)
+        x = s.hold_vertices(x);
+    return {s, x};
+}
+
+template <class Scene>
+void check_methods_agree(Scene& s, const Eigen::VectorXd& x, double tol) {
+    const auto lr = elastic::linear_response(s, x);
+    REQUIRE_MESSAGE(lr.ok, lr.diagnosis);
+    elastic::finite_strain_params<double> fp; // central at 1e-6: O(gamma^2) truncation, and
+    fp.gamma = 1e-6;                          // the 1e-14 force residual is 1e-8 of the response
+    fp.scheme = elastic::difference::central;
+    const auto fs = elastic::finite_strain(s, x, fp);
+    REQUIRE_MESSAGE(fs.ok, fs.diagnosis);
+    for (const auto def : {elastic::definition::energy, elastic::definition::stress}) {
+        const double err = (lr.C(def) - fs.C(def)).norm() / lr.C(def).norm();
+        INFO("definition " << int(def) << ": LR\n" << lr.C(def) << "\nFS\n" << fs.C(def));
+        CHECK(err < tol);
+    }
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear response equals "
+                   "finite strain",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    SUBCASE("fixed, triclinic") {
+        auto [s, x] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, triclinic<D>());
+        CHECK(s.pressure(x) == doctest::Approx(1e-3).epsilon(1e-3));
+        const auto net = contact_network_of(s, x);
+        CHECK(net.zero_modes == 0);
+        CHECK(net.n_wall_contacts > 0);
+        CHECK(net.isostatic_count() == D * net.n_active() + 1);
+        CHECK(net.excess() >= 0);
+        check_methods_agree(s, x, 1e-6);
+    }
+    SUBCASE("flexible, cubic: vertices relaxed to the target, then held") {
+        auto [s, x] = jammed_voxel<flexible_scene<D>>(12, 1e-3, 2, mat<D, double>::Identity());
+        CHECK(s.free_vertices() == 0);
+        // The walls carry the load: their springs are stretched (rest shape dilated with the
+        // packing), so the shape energy is positive.
+        const double uw =
+            s.template visit_term<2>(x, [](auto& t, const auto& v) { return t.energy(v); });
+        CHECK(uw > 0);
+        check_methods_agree(s, x, 1e-6);
+        // Half the vertices free (those off the face x = min): the shape energy enters the
+        // relaxation, and both methods still agree.
+        std::vector<bool> mask(std::size_t(s.vertices()));
+        for (int v = 0; v < s.vertices(); ++v)
+            mask[std::size_t(v)] = (v & 1) != 0;
+        Eigen::VectorXd y = s.set_free(x, mask);
+        const auto rel = minimize::run(s, y, minimize::choice<double>{});
+        REQUIRE(rel.converged());
+        check_methods_agree(s, y, 1e-6);
+    }
+}
+
+TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls and in PBC", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto [s, x] = random_walled<fixed_scene<D>>(80, 0.5, 9, mat<D, double>::Identity());
+    const auto r = bidisperse_radii<double>(80);
+    const auto box = cube_for_fraction<D, double>(r, 0.5);
+    periodic_scene<D> p(box, r);
+    Eigen::VectorXd y = random_positions<D, double>(box, 80, 9), g;
+    REQUIRE(std::isfinite(s.energy_gradient(x, g)));
+    REQUIRE(std::isfinite(p.energy_gradient(y, g)));
+    x[7] = std::numeric_limits<double>::quiet_NaN();
+    y[7] = std::numeric_limits<double>::quiet_NaN();
+    CHECK(std::isnan(s.energy_gradient(x, g))); // the grain does not silently drop out
+    CHECK(std::isnan(p.energy_gradient(y, g)));
+    const auto res = minimize::run(p, y, minimize::choice<double>{});
+    CHECK(res.stat == minimize::status::non_finite);
+    // Back to finite positions, the list is rebuilt and the energy is finite again.
+    x[7] = 0.5;
+    CHECK(std::isfinite(s.energy_gradient(x, g)));
+}
