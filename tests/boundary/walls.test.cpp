@@ -387,7 +387,10 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         check_methods_agree(s, x, 1e-6);
     }
     SUBCASE("flexible, cubic: vertices relaxed to the target, then held") {
-        auto [s, x] = jammed_voxel<flexible_scene<D>>(12, 1e-3, 2, mat<D, double>::Identity());
+        // (3D: 6 grains; FIRE needs ~10^6 iterations to bring a 12-grain FLEX voxel with its
+        // free vertices to 1e-14, docs/BENCHMARKS.md)
+        auto [s, x] =
+            jammed_voxel<flexible_scene<D>>(D == 3 ? 6 : 12, 1e-3, 2, mat<D, double>::Identity());
         CHECK(s.free_vertices() == 0);
         // The walls carry the load: their springs are stretched (rest shape dilated with the
         // packing), so the shape energy is positive.
