@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
 
@@ -149,14 +150,14 @@ void hinge_gradient(const Eigen::Matrix<S, D*(D + 1), 1>& q, R theta0, R k, S& u
     }
 }
 
-/// Volume term k/2 (v/v0 - 1)^2 of a cell: q holds the cell's vertices (local order), `facets` its
-/// facets in local vertex indices.
+/// Volume term k/2 (v/v0 - 1)^2 of a cell (a voxel: 2^D vertices): q holds the cell's vertices
+/// (local order), `facets` its facets in local vertex indices.
 template <int D, class S, class R>
-void volume_gradient(const Eigen::Matrix<S, Eigen::Dynamic, 1>& q,
+void volume_gradient(const Eigen::Matrix<S, D*(1 << D), 1>& q,
                      const std::vector<std::array<int, D>>& facets, R v0, R k, S& u,
-                     Eigen::Matrix<S, Eigen::Dynamic, 1>& g) {
+                     Eigen::Matrix<S, D*(1 << D), 1>& g) {
     using V = Eigen::Matrix<S, D, 1>;
-    g.setZero(q.size());
+    g.setZero();
     S v = S(0);
     const S sign = D == 2 ? S(0.5) : S(-1) / S(6);
     for (const auto& f : facets) {
@@ -360,7 +361,10 @@ class shape_term {
         if (s.volume != T(0))
             for (std::size_t c = 0; c < m.cells.size(); ++c) {
                 const auto& cell = m.cells[c];
-                const int n = int(cell.vertices.size());
+                constexpr int n = 1 << D;
+                if (cell.vertices.size() != std::size_t(n))
+                    throw std::logic_error(
+                        "shape_term: the volume term needs cells of 2^D vertices");
                 std::vector<std::array<int, D>> facets;
                 for (const int fi : cell.facets) {
                     std::array<int, D> lf;
@@ -372,16 +376,12 @@ class shape_term {
                     }
                     facets.push_back(lf);
                 }
-                Eigen::Matrix<T, Eigen::Dynamic, 1> q(D * n);
-                std::vector<int> dofs(static_cast<std::size_t>(n));
+                Eigen::Matrix<T, D * n, 1> q;
+                std::array<int, n> dofs;
                 gather(q, dofs, cell.vertices.data(), n);
                 const T v0 = s.rest_volume[c], eps = s.volume;
                 f(q, dofs, [v0, eps, facets](const auto& qa, auto& ua, auto& ga) {
-                    using S = typename std::decay_t<decltype(qa)>::Scalar;
-                    Eigen::Matrix<S, Eigen::Dynamic, 1> gd(qa.size());
-                    shape::volume_gradient<D>(Eigen::Matrix<S, Eigen::Dynamic, 1>(qa), facets, v0,
-                                              eps, ua, gd);
-                    ga = gd;
+                    shape::volume_gradient<D>(qa, facets, v0, eps, ua, ga);
                 });
             }
     }

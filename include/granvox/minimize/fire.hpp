@@ -144,7 +144,9 @@ T kick_mix_drift(dof_vector<T>& v, const dof_vector<T>& x, const dof_vector<T>& 
     const T* gp = g.data();
     T s[4] = {0, 0, 0, 0}; // four partial sums of |v|^2 (independent dependency chains)
     Eigen::Index i = 0;
-    auto one = [&](Eigen::Index k, T& acc) {
+    // Always inlined: left to the heuristics, GCC 12 kept it an out-of-line call in some
+    // translation units and not in others (8 % of a FIRE step, docs/BENCHMARKS.md).
+    auto one = [&](Eigen::Index k, T & acc) __attribute__((always_inline)) {
         const T vo = uphill ? T(0) : vp[k];
         const T vn = a * (vo - dt * gp[k]) - b * gp[k];
         const T base = uphill ? xp[k] - half * vp[k] : xp[k];

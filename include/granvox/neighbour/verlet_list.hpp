@@ -272,7 +272,11 @@ class verlet_list {
         bin_of_.resize(nn);
         start_.assign(std::size_t(total) + 1, 0);
         for (int p = 0; p < n; ++p) {
-            const vec<D, T> f = bin.inverse * (x.col(p) - bin.origin);
+            vec<D, T> f;
+            if constexpr (Geometry::has_images)
+                f = bin.inverse * x.col(p); // origin 0
+            else
+                f = bin.inverse * (x.col(p) - bin.origin);
             int flat = 0, stride = 1;
             for (int a = 0; a < D; ++a) {
                 const T fl = floor(f[a]);

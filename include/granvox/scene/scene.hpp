@@ -208,8 +208,13 @@ class scene {
     /// U(x); writes g = dU/dx (the objective of the minimisers).
     T energy_gradient(const dof_vector& x, dof_vector& g) {
         g.setZero(dof());
-        T u = 0;
-        for_each_term<false>(x, [&](auto& t, const auto& v) { u += t.energy_gradient(v, g); });
+        // The pair term called directly (the minimisers' hot loop: nothing between it and the
+        // caller that could stop the compiler from inlining its pair loop), then the others.
+        Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, size());
+        T u = std::get<0>(terms_).energy_gradient(view(x), gm);
+        if constexpr (term_count > 1)
+            for_each_term<false, 1>(x,
+                                    [&](auto& t, const auto& v) { u += t.energy_gradient(v, g); });
         return u;
     }
 
@@ -375,20 +380,19 @@ class scene {
                                         " coordinates; the scene has " + std::to_string(dof()));
     }
 
-    /// Calls f(term, view) for every term (material ones only if MaterialOnly).
-    template <bool MaterialOnly, class F>
+    /// Calls f(term, view) for every term from First on (material ones only if MaterialOnly).
+    template <bool MaterialOnly, std::size_t First = 0, class F>
     void for_each_term(const dof_vector& x, F&& f) {
         const scene_view<D, T, Boundary> sv = state_view(x);
-        std::apply(
-            [&](auto&... t) {
-                (
-                    [&](auto& term) {
-                        if constexpr (!MaterialOnly || std::decay_t<decltype(term)>::material)
-                            f(term, sv);
-                    }(t),
-                    ...);
-            },
-            terms_);
+        [&]<std::size_t... I>(std::index_sequence<I...>) {
+            (
+                [&](auto& term) {
+                    if constexpr (!MaterialOnly || std::decay_t<decltype(term)>::material)
+                        f(term, sv);
+                }(std::get<First + I>(terms_)),
+                ...);
+        }
+        (std::make_index_sequence<term_count - First>{});
     }
 
     Boundary boundary_;
