@@ -11,10 +11,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_header}")
 file(STRINGS "${_header}" _aliases REGEX "^using [a-z0-9_]+ = ")
 set(_scenes_double "")
 set(_scenes_long "")
+set(_scenes_walls "")
 foreach(_line IN LISTS _aliases)
     string(REGEX REPLACE "^using ([a-z0-9_]+) = .*" "\\1" _scene "${_line}")
     if(NOT _line MATCHES "periodic_scene")
-        continue()   # walled scenes: their own units below
+        # walled scenes: linear response with the periodic scenes of their scalar (Eigen's
+        # factorisations are instantiated once per scalar), the rest in units of their own below
+        list(APPEND _scenes_walls "${_scene}")
+        continue()
     endif()
     if(_line MATCHES "long double")
         list(APPEND _scenes_long "${_scene}")
@@ -39,7 +43,11 @@ endfunction()
 
 foreach(_scalar double long)
     set(_text "")
-    foreach(_scene IN LISTS _scenes_${_scalar})
+    set(_lr_scenes ${_scenes_${_scalar}})
+    if(_scalar STREQUAL "double")
+        list(APPEND _lr_scenes ${_scenes_walls})   # the walled scenes are all double
+    endif()
+    foreach(_scene IN LISTS _lr_scenes)
         string(APPEND _text "GRANVOX_LINEAR_RESPONSE_INSTANCES(::granvox::instances::${_scene})\n")
     endforeach()
     _granvox_instance_unit("linear_response_${_scalar}" "${_text}")
@@ -50,10 +58,10 @@ foreach(_dim 2D 3D)
         "GRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_MINIMIZE_INSTANCES)\nGRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_JAMMING_INSTANCES)\nGRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_FINITE_STRAIN_INSTANCES)\n")
     _granvox_instance_unit("measurement_${_d}"
         "GRANVOX_INSTANCE_PBC_SCENES_${_dim}(GRANVOX_MEASUREMENT_INSTANCES)\n")
-    # Walled scenes (fixed and flexible walls, harmonic, double): every heavy template, one unit
-    # per dimension.
+    # Walled scenes (fixed and flexible walls, harmonic, double): the other heavy templates, one
+    # unit per dimension.
     set(_walls "")
-    foreach(_group LINEAR_RESPONSE MINIMIZE JAMMING FINITE_STRAIN MEASUREMENT)
+    foreach(_group MINIMIZE JAMMING FINITE_STRAIN MEASUREMENT)
         string(APPEND _walls "GRANVOX_INSTANCE_WALL_SCENES_${_dim}(GRANVOX_${_group}_INSTANCES)\n")
     endforeach()
     _granvox_instance_unit("walls_${_d}" "${_walls}")
