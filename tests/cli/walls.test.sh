@@ -25,6 +25,11 @@ json_check "$tmp/f3.json" "j['boundary']=='fix' and abs(j['pressure']-1e-3)/1e-3
 json_check "$tmp/x2.json" "j['boundary']=='flex' and abs(j['pressure']-1e-3)/1e-3<1e-3"
 "$bin" jam --dim 3 --n 6 --pressure 1e-3 --boundary flex --flex-plane yz --protocol fast --seed 4 \
     --out "$tmp/x3.h5" > /dev/null && ok || bad "jam flex 3D"
+# the paper's protocol (growth by dphi/phi = 1e-3 from phi = 0.005) inside both kinds of walls
+for b in fix flex; do
+    "$bin" jam --dim 2 --n 6 --pressure 1e-3 --boundary $b --protocol paper --out "$tmp/pp$b.h5" --json > "$tmp/pp$b.json" && ok || bad "jam paper $b"
+    json_check "$tmp/pp$b.json" "j['protocol']=='paper' and j['boundary']=='$b' and abs(j['pressure']-1e-3)/1e-3<1e-3 and j['minimisations']>1000"
+done
 head -1 "$tmp/f3.xyz" | grep -qx 20 && ok || bad "xyz: 12 grains + 8 vertices"
 grep -q 'pbc="F F F"' "$tmp/f3.xyz" && ok || bad "xyz: no periodicity for walls"
 [ "$(grep -c '^V ' "$tmp/f3.xyz")" = 8 ] && ok || bad "xyz: 8 vertex particles"
