@@ -14,8 +14,7 @@
 
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
-#include "granvox/packing/jamming.hpp"
-#include "granvox/scene/walled_scene.hpp"
+#include "granvox/packing/voxel_start.hpp"
 
 namespace {
 
@@ -41,12 +40,8 @@ void run(const char* name, int n, int seeds, const granvox::mat<Scene::dim, doub
         jamming_params<double> prm;
         prm.protocol = jamming_protocol::fast;
         prm.target_pressure = 1.0 / (double(n) * n);
-        const auto r = bidisperse_radii<double>(n);
-        const mat<D, double> h = cell_for_fraction<D, double>(r, prm.fast_phi_start_3d, shape);
-        Scene s(Scene::boundary_type::voxel(h), r);
-        Eigen::VectorXd x = random_positions<D, double>(h, n, std::uint64_t(seed));
-        if constexpr (Scene::boundary_type::flexible)
-            x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+        auto [s, x] = voxel_start<Scene>(bidisperse_radii<double>(n), prm.fast_phi_start_3d, shape,
+                                         std::uint64_t(seed));
         auto t0 = clock_type::now();
         const auto res = jam(s, x, prm);
         t_jam.push_back(seconds_since(t0));

@@ -13,6 +13,7 @@
 #include "boundary_common.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/packing/jamming.hpp"
+#include "granvox/packing/voxel_start.hpp"
 #include "packing_common.hpp"
 
 namespace granvox::cli {
@@ -130,17 +131,13 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
         return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
     }
     if constexpr (std::is_same_v<Potential, harmonic>) {
-        const mat<D, double> h =
-            cell_for_fraction<D, double>(radius, phi0, voxel_shape_matrix<D>(o.b));
-        Eigen::VectorXd x = random_positions<D, double>(h, o.n, o.seed);
+        const mat<D, double> shape = voxel_shape_matrix<D>(o.b);
         if (o.b.kind == boundary_kind::fix) {
-            fixed_scene<D> s(fixed_walls<D>::voxel(h, o.b.form), radius);
+            auto [s, x] = voxel_start<fixed_scene<D>>(radius, phi0, shape, o.seed, o.b.form);
             return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
         }
-        flexible_walls<D> w = flexible_walls<D>::voxel(h, o.b.form);
-        w.shape() = wall_shape<D, double>::flex(w.mesh(), o.b.plane);
-        flexible_scene<D> s(w, radius);
-        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+        auto [s, x] =
+            voxel_start<flexible_scene<D>>(radius, phi0, shape, o.seed, o.b.form, o.b.plane);
         return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
     } else {
         throw usage_error("--boundary fix and flex are built for the harmonic potential only");

@@ -32,8 +32,7 @@
 
 #include "granvox/core/allocator.hpp"
 #include "granvox/elastic/linear_response.hpp"
-#include "granvox/packing/jamming.hpp"
-#include "granvox/scene/walled_scene.hpp"
+#include "granvox/packing/voxel_start.hpp"
 #include "granvox/tensor/anisotropy.hpp"
 
 namespace {
@@ -49,14 +48,11 @@ bool member(const char* kind, int n, int seed, const mat<Scene::dim, double>& sh
     const auto t0 = std::chrono::steady_clock::now();
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
-    const auto r = bidisperse_radii<double>(n);
-    // The voxel: unit edges with the chosen angles, scaled to the starting packing fraction.
-    const mat<D, double> h = cell_for_fraction<D, double>(r, prm.fast_phi_start_3d, shape);
-    Scene s(Scene::boundary_type::voxel(h), r);
-    Eigen::VectorXd x = random_positions<D, double>(h, n, std::uint64_t(seed));
-    // FLEX: every vertex free while the packing jams (the state grows by D coordinates a vertex).
-    if constexpr (Scene::boundary_type::flexible)
-        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+    // The voxel: unit edges with the chosen angles, scaled to the starting packing fraction,
+    // grains uniform inside; FLEX: every vertex free while the packing jams (the state grows by
+    // D coordinates a vertex).
+    auto [s, x] = voxel_start<Scene>(bidisperse_radii<double>(n), prm.fast_phi_start_3d, shape,
+                                     std::uint64_t(seed));
     for (int k = 0; k < np; ++k) {
         prm.target_pressure =
             pmin * std::pow(pmax / pmin, np > 1 ? double(k) / double(np - 1) : 0.0);

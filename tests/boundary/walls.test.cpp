@@ -12,7 +12,7 @@
 
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
-#include "granvox/packing/jamming.hpp"
+#include "granvox/packing/voxel_start.hpp"
 #include "granvox/scene/walled_scene.hpp"
 #include "support/configs.hpp"
 #include "support/term_check.hpp"
@@ -337,16 +337,11 @@ namespace {
 template <class Scene>
 std::pair<Scene, Eigen::VectorXd> jammed_voxel(int n, double p, std::uint64_t seed,
                                                const mat<Scene::dim, double>& shape) {
-    constexpr int D = Scene::dim;
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
     prm.target_pressure = p;
-    const auto r = bidisperse_radii<double>(n);
-    const mat<D, double> h = cell_for_fraction<D, double>(r, prm.fast_phi_start_3d, shape);
-    Scene s(Scene::boundary_type::voxel(h), r);
-    Eigen::VectorXd x = random_positions<D, double>(h, n, seed);
-    if constexpr (Scene::boundary_type::flexible)
-        x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+    auto [s, x] =
+        voxel_start<Scene>(bidisperse_radii<double>(n), prm.fast_phi_start_3d, shape, seed);
     const auto res = jam(s, x, prm);
     REQUIRE_MESSAGE(res.converged, res.diagnosis);
     if constexpr (Scene::boundary_type::flexible)
