@@ -78,7 +78,10 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
         mat<D, T> stress, dUdF;
     };
     auto measure = [&](Scene& sc, const typename Scene::dof_vector& y, const mat<D, T>& F) {
-        return response{sc.stress(y), mat<D, T>(sc.strain_gradient(y) * F.inverse().transpose())};
+        // Named inverse: GCC 12 at -O1 flags the nested Transpose<Inverse> expression as
+        // maybe-uninitialized (a false positive that -Werror turns into a failed CI build).
+        const mat<D, T> F_inv = F.inverse();
+        return response{sc.stress(y), mat<D, T>(sc.strain_gradient(y) * F_inv.transpose())};
     };
     Scene s0 = s;
     const response base = measure(s0, x, mat<D, T>::Identity());
