@@ -6,10 +6,11 @@
 ///  1. build the voxel: a parallelepiped whose edge vectors have the paper's angles (cubic
 ///     90/90/90, rhombohedral 75/75/75, triclinic 75/60/45 degrees), scaled so that the grains
 ///     fill a packing fraction of 0.005; the grains are placed uniformly inside it;
-///  2. jam it at the lowest pressure with the fast protocol (FIRE 2.0 to a max force of 1e-14 after
-///     every step). FLEX: the walls' vertices are free while jamming, so the voxel relaxes its
-///     shape against the grains and its edge springs and hinges (paper Eq. (3)); they are held
-///     from then on, as in the paper;
+///  2. jam it at the lowest pressure with the fast protocol (damped Newton, minimize/newton.hpp, to
+///     a max force of 1e-14 after every step; FIRE 2.0, the paper's minimiser, by option). FLEX:
+///     the walls' vertices are free while jamming, so the voxel relaxes its shape against the
+///     grains and its edge springs and hinges (paper Eq. (3)); they are held from then on, as in
+///     the paper;
 ///  3. compress through log-spaced pressures with the voxel's shape fixed (every change of the
 ///     packing fraction is a change of length unit, scene::dilate), and at each pressure measure
 ///     C by linear response (stress definition, the paper's) and its anisotropy A_G, A_C.
@@ -20,6 +21,7 @@
 /// curve, and fits G = G_0 + lambda_c p within each contact network).
 ///
 /// usage: voxel_ensemble DIM KIND NS SEEDS [PRESSURES=30] [PMIN=1e-7] [PMAX=1e-2] [FIRST_SEED=1]
+///                       [MINIMIZER=newton]
 ///   KIND: fix-cubic | fix-rhombohedral | fix-triclinic | flex-cubic (2D: fix-cubic, flex-cubic)
 ///   NS:   comma-separated grain numbers, e.g. 4,8,12,16
 #include <chrono>
@@ -43,11 +45,12 @@ using namespace granvox;
 /// same code runs for both, and for D = 2 and 3.
 template <class Scene>
 bool member(const char* kind, int n, int seed, const mat<Scene::dim, double>& shape, int np,
-            double pmin, double pmax) {
+            double pmin, double pmax, minimize::method m) {
     constexpr int D = Scene::dim;
     const auto t0 = std::chrono::steady_clock::now();
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
+    prm.minimiser.which = m;
     // The voxel: unit edges with the chosen angles, scaled to the starting packing fraction,
     // grains uniform inside; FLEX: every vertex free while the packing jams (the state grows by
     // D coordinates a vertex).
@@ -90,7 +93,7 @@ bool member(const char* kind, int n, int seed, const mat<Scene::dim, double>& sh
 
 template <int D>
 int run(const std::string& kind, const std::vector<int>& ns, int seeds, int np, double pmin,
-        double pmax, int first) {
+        double pmax, int first, minimize::method m) {
     const bool flex = kind.rfind("flex-", 0) == 0;
     const std::string shape_name = kind.substr(kind.find('-') + 1);
     mat<D, double> shape;
@@ -110,9 +113,9 @@ int run(const std::string& kind, const std::vector<int>& ns, int seeds, int np, 
     int failed = 0;
     for (const int n : ns)
         for (int seed = first; seed < first + seeds; ++seed)
-            failed += flex
-                          ? !member<flexible_scene<D>>(kind.c_str(), n, seed, shape, np, pmin, pmax)
-                          : !member<fixed_scene<D>>(kind.c_str(), n, seed, shape, np, pmin, pmax);
+            failed +=
+                flex ? !member<flexible_scene<D>>(kind.c_str(), n, seed, shape, np, pmin, pmax, m)
+                     : !member<fixed_scene<D>>(kind.c_str(), n, seed, shape, np, pmin, pmax, m);
     if (failed)
         std::fprintf(stderr, "voxel_ensemble: %d members failed (reported above)\n", failed);
     return failed ? 1 : 0;
@@ -124,7 +127,7 @@ int main(int argc, char** argv) {
     granvox::keep_freed_memory();
     if (argc < 5) {
         std::fprintf(stderr, "usage: voxel_ensemble DIM KIND NS SEEDS [PRESSURES=30] [PMIN=1e-7] "
-                             "[PMAX=1e-2] [FIRST_SEED=1]\n");
+                             "[PMAX=1e-2] [FIRST_SEED=1] [MINIMIZER=newton]\n");
         return 2;
     }
     const int dim = std::atoi(argv[1]);
@@ -138,6 +141,14 @@ int main(int argc, char** argv) {
     const double pmin = argc > 6 ? std::atof(argv[6]) : 1e-7;
     const double pmax = argc > 7 ? std::atof(argv[7]) : 1e-2;
     const int first = argc > 8 ? std::atoi(argv[8]) : 1;
+    minimize::method m = minimize::method::newton;
+    try {
+        if (argc > 9)
+            m = minimize::method_names.parse(argv[9]);
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "voxel_ensemble: %s\n", e.what());
+        return 2;
+    }
     bool bad = (dim != 2 && dim != 3) || seeds < 1 || np < 1 || !(pmin > 0) || !(pmax >= pmin) ||
                (kind.rfind("fix-", 0) != 0 && kind.rfind("flex-", 0) != 0);
     for (const int n : ns)
@@ -147,6 +158,6 @@ int main(int argc, char** argv) {
                              "N >= 2, SEEDS >= 1, 0 < PMIN <= PMAX\n");
         return 2;
     }
-    return dim == 2 ? run<2>(kind, ns, seeds, np, pmin, pmax, first)
-                    : run<3>(kind, ns, seeds, np, pmin, pmax, first);
+    return dim == 2 ? run<2>(kind, ns, seeds, np, pmin, pmax, first, m)
+                    : run<3>(kind, ns, seeds, np, pmin, pmax, first, m);
 }

@@ -2,7 +2,8 @@
 /// energy/shape_term.hpp) in 2D and 3D: the voxel mesh, every energy term through the generic
 /// checker (support/term_check.hpp) and an automatic-differentiation route, the zero modes of the
 /// empty flexible voxel, one grain squeezed in a cubic voxel against its closed-form C, and
-/// linear response against the paper's finite strain for fixed and flexible walls.
+/// linear response against the paper's finite strain for fixed and flexible walls, and damped
+/// Newton against FIRE 2.0 on walled packings.
 #include <doctest/doctest.h>
 
 #include <random>
@@ -332,14 +333,17 @@ TEST_CASE_TEMPLATE("one grain squeezed in a cubic fixed voxel: C in closed form"
 
 namespace {
 
-/// n grains jammed to pressure p in a voxel of the given shape (fast protocol, FIRE 2.0 to max
-/// force 1e-14); flexible walls relax with every vertex free, then are held (the paper's FLEX).
+/// n grains jammed to pressure p in a voxel of the given shape (fast protocol, FIRE 2.0 or the
+/// chosen minimiser to max force 1e-14); flexible walls relax with every vertex free, then are
+/// held (the paper's FLEX).
 template <class Scene>
 std::pair<Scene, Eigen::VectorXd> jammed_voxel(int n, double p, std::uint64_t seed,
-                                               const mat<Scene::dim, double>& shape) {
+                                               const mat<Scene::dim, double>& shape,
+                                               minimize::method m = minimize::method::fire2) {
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
     prm.target_pressure = p;
+    prm.minimiser.which = m;
     auto [s, x] =
         voxel_start<Scene>(bidisperse_radii<double>(n), prm.fast_phi_start_3d, shape, seed);
     const auto res = jam(s, x, prm);
@@ -402,6 +406,48 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         const auto rel = minimize::run(s, y, minimize::choice<double>{});
         REQUIRE(rel.converged());
         check_methods_agree(s, y, 1e-6);
+    }
+}
+
+TEST_CASE_TEMPLATE("damped Newton jams a flexible voxel to a minimum and finds FIRE's minimum", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    SUBCASE("flexible, 12 grains, every vertex free while jamming (FIRE's slow case)") {
+        auto [s, x] = jammed_voxel<flexible_scene<D>>(12, 1e-4, 3, mat<D, double>::Identity(),
+                                                      minimize::method::newton);
+        CHECK(s.pressure(x) == doctest::Approx(1e-4).epsilon(1e-3));
+        Eigen::VectorXd g(x.size());
+        s.energy_gradient(x, g);
+        CHECK(g.lpNorm<Eigen::Infinity>() <= 1e-14);
+        // A minimum, not a saddle: no eigenvalue of the Hessian below round-off (rattlers give
+        // exact zeros).
+        const Eigen::MatrixXd H = s.hessian(x).toDense();
+        const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H).eigenvalues();
+        CHECK(ev.minCoeff() >= -1e-9 * ev.maxCoeff());
+        CHECK(ev.maxCoeff() > 0.1);
+    }
+    SUBCASE("fixed, triclinic: from a perturbed jammed packing both reach the same minimum") {
+        auto [s, x0] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, triclinic<D>());
+        const auto net = contact_network_of(s, x0);
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<double> u(-1e-5, 1e-5);
+        Eigen::VectorXd start = x0;
+        for (Eigen::Index k = 0; k < start.size(); ++k)
+            start[k] += u(rng);
+        Eigen::VectorXd xf = start, xn = start;
+        minimize::choice<double> c;
+        const auto rf = minimize::run(s, xf, c);
+        c.which = minimize::method::newton;
+        const auto rn = minimize::run(s, xn, c);
+        REQUIRE(rf.converged());
+        REQUIRE(rn.converged());
+        double worst = 0; // over the grains that carry load (rattlers have no force to follow)
+        for (int i = 0; i < int(s.size()); ++i)
+            if (!net.rattler[std::size_t(i)])
+                worst = std::max(
+                    worst, Eigen::VectorXd((xf - xn).segment(D * i, D)).lpNorm<Eigen::Infinity>());
+        CHECK(worst < 1e-10);
+        CHECK(rn.iterations * 20 < rf.iterations);
     }
 }
 

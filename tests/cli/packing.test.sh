@@ -47,6 +47,8 @@ PY
 json_check "$tmp/m.json" "j['status']=='converged' and j['max_force']<=1e-14 and j['dimension']==2 and j['N']==64 and j['evaluations']>0"
 "$bin" minimize --init "$tmp/conf.txt" --box 7 --minimizer lbfgs --tol 1e-12 --json > "$tmp/l.json" && ok || bad "lbfgs"
 json_check "$tmp/l.json" "j['status']=='converged' and j['max_force']<=1e-12"
+"$bin" minimize --init "$tmp/conf.txt" --box 7 --minimizer newton --json > "$tmp/n.json" && ok || bad "newton"
+json_check "$tmp/n.json" "j['status']=='converged' and j['max_force']<=1e-14 and j['iterations']<1000"
 
 # --- bad input: exit 2, clear message
 expect 2 "even" "$bin" jam --dim 3 --n 15 --pressure 1e-4 --out "$tmp/x.h5"
@@ -67,7 +69,7 @@ expect 2 ":2:.*does not fit" "$bin" minimize --init "$tmp/big.txt" --box 5
 printf '0 0 0.5\n1 1 -0.5\n' > "$tmp/neg.txt"
 expect 2 ":2:.*positive" "$bin" minimize --init "$tmp/neg.txt" --box 5
 expect 2 "box" "$bin" minimize --init "$tmp/conf.txt" --box -1
-expect 2 "minimizer" "$bin" minimize --init "$tmp/conf.txt" --box 7 --minimizer newton
+expect 2 "minimizer" "$bin" minimize --init "$tmp/conf.txt" --box 7 --minimizer bfgs
 
 echo "cli packing: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,6 +1,6 @@
 /// @file contract.test.cpp  The minimisers' contract, written once and run over every policy of
 /// minimize::policies (in double and long double, each minimiser with its own budgets), the
-/// run-time choice of a minimiser, then what is specific to FIRE and to L-BFGS.
+/// run-time choice of a minimiser, then what is specific to FIRE, to L-BFGS and to damped Newton.
 ///
 /// Sections:
 ///   1. concepts and names
@@ -10,6 +10,7 @@
 ///   3. minimize::choice, minimize::run and minimize::method_names
 ///   4. FIRE 2.0 and the original FIRE only
 ///   5. L-BFGS only
+///   6. damped Newton only (and the test problems' Hessians)
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -29,6 +30,7 @@
 #include "granvox/minimize/choice.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/minimize/lbfgs.hpp"
+#include "granvox/minimize/newton.hpp"
 #include "support/configs.hpp"
 #include "support/minimize_problems.hpp"
 
@@ -121,6 +123,10 @@ struct lying_gradient {
             g = -g;
         return u;
     }
+    /// The true Hessian.
+    Eigen::SparseMatrix<scalar> hessian(const dof_vector<scalar>& x) const {
+        return inner.hessian(x);
+    }
 };
 
 /// Throws on evaluation `throw_at`.
@@ -134,6 +140,9 @@ struct throwing {
         if (++calls == throw_at)
             throw std::runtime_error("objective failed");
         return inner.energy_gradient(x, g);
+    }
+    Eigen::SparseMatrix<double> hessian(const dof_vector<double>& x) const {
+        return inner.hessian(x);
     }
 };
 
@@ -174,6 +183,17 @@ struct fire_traits {
     /// The diagnosis at the cap: "max force F after N iterations (dt D, alpha A, last uphill step
     /// at iteration K)" (or ", no uphill step)"); the first entry follows "after N iterations ".
     static constexpr std::string_view cap_diagnosis[] = {"(dt ", ", alpha ", "uphill step"};
+    /// An iteration cap far from enough on the 50-dimensional quadratic, and evaluations that
+    /// stay finite before the poisoned one: neither is met before convergence.
+    static constexpr long cap = 100;
+    static constexpr long finite_evaluations = 8;
+    /// They reach the global minimum of Rosenbrock from the standard start, and move along the
+    /// ring's translation only by the forces, which have none along it.
+    static constexpr bool rosenbrock_10_global = true;
+    template <class T>
+    static T centre_drift() {
+        return T(1e-12);
+    }
 
     /// In double one ulp of x_i near 1 moves dU/dx_i of Rosenbrock by 4.4e-14, so 1e-14 is met
     /// only on exact lattice points; FIRE cannot aim at them and oscillates at ~4e-14: double asks
@@ -246,6 +266,15 @@ struct contract_traits<lbfgs_policy> {
     static constexpr bool uses_dt0 = false;
     /// "max force F after N iterations (energy U, K pairs in the history)".
     static constexpr std::string_view cap_diagnosis[] = {"(energy ", " pairs in the history)"};
+    static constexpr long cap = 100;
+    static constexpr long finite_evaluations = 8;
+    /// They reach the global minimum of Rosenbrock from the standard start, and move along the
+    /// ring's translation only by the forces, which have none along it.
+    static constexpr bool rosenbrock_10_global = true;
+    template <class T>
+    static T centre_drift() {
+        return T(1e-12);
+    }
 
     /// L-BFGS aims at the Rosenbrock minimum and lands on the double lattice in 2 dimensions, not
     /// in 10 (see fire_traits::rosenbrock_tol): 1e-13 there, 1e-14 otherwise.
@@ -284,6 +313,67 @@ struct contract_traits<lbfgs_policy> {
         add("energy_noise = -1", [](P& prm) { prm.energy_noise = -1; });
         add("max_line_search = 0", [](P& prm) { prm.max_line_search = 0; });
         add("first_step = 0", [](P& prm) { prm.first_step = 0; });
+        return out;
+    }
+};
+
+template <>
+struct contract_traits<newton_policy> {
+    static constexpr method which = method::newton;
+    /// One evaluation per trial step, a rejected trial included.
+    static constexpr bool one_evaluation_per_step = false;
+    static constexpr bool uses_dt0 = false;
+    /// "max force F after N iterations (energy U, damping M)".
+    static constexpr std::string_view cap_diagnosis[] = {"(energy ", ", damping "};
+    /// Newton walks to the quadratic's minimum in steps of max_step (0.2) and then lands on it:
+    /// from a start in [-1, 1)^50 that is at most 11 steps, so the cap is 4, and the energy is
+    /// poisoned from the second evaluation on.
+    static constexpr long cap = 4;
+    static constexpr long finite_evaluations = 1;
+
+    /// Newton aims at the lattice point like L-BFGS; 1e-13 in 10 dimensions in double.
+    template <class T>
+    static T rosenbrock_tol(Eigen::Index n) {
+        return contract_traits<lbfgs_policy>::rosenbrock_tol<T>(n);
+    }
+
+    /// max_step is a length.
+    template <class T>
+    static void scale_lengths(newton_params<T>& prm, T s) {
+        prm.max_step *= s;
+    }
+
+    /// From the standard start of the 10-dimensional Rosenbrock function Newton descends into
+    /// the local minimum near x_0 = -1 (problems::rosenbrock), the first-order minimisers into
+    /// the global one.
+    static constexpr bool rosenbrock_10_global = false;
+    /// The ring's translation is an exact zero mode of H: the damping mu = 1e-10 max H_ii turns
+    /// the round-off of sum_i g_i into a translation of ~eps |g| / mu (measured 2.2e-7 in double,
+    /// 2.9e-10 in long double).
+    template <class T>
+    static T centre_drift() {
+        return T(1e-6);
+    }
+
+    // Measured (double; long double the same counts): the quadratic 10 iterations, 11
+    // evaluations (capped steps, then the landing), Rosenbrock 2: 24, 10: 31, the ring 4.
+    static constexpr budget quadratic{15, 20};
+    static constexpr budget rosenbrock_2{40, 80};
+    static constexpr budget rosenbrock_10{50, 100};
+    static constexpr budget ring{10, 20};
+
+    template <class T>
+    static std::vector<std::pair<const char*, newton_params<T>>> invalid_params() {
+        using P = newton_params<T>;
+        std::vector<std::pair<const char*, P>> out;
+        auto add = invalid_adder(out);
+        add("max_step = 0", [](P& prm) { prm.max_step = 0; });
+        add("max_step = inf", [](P& prm) { prm.max_step = std::numeric_limits<T>::infinity(); });
+        add("min_damping = 0", [](P& prm) { prm.min_damping = 0; });
+        add("min_damping = 1", [](P& prm) { prm.min_damping = 1; });
+        add("energy_noise = NaN",
+            [](P& prm) { prm.energy_noise = std::numeric_limits<T>::quiet_NaN(); });
+        add("max_retries = 0", [](P& prm) { prm.max_retries = 0; });
         return out;
     }
 };
@@ -381,6 +471,9 @@ static_assert(!objective<int>);
 static_assert(minimizer<fire2_policy, problems::quadratic<double>>);
 static_assert(minimizer<fire_original_policy, problems::quadratic<long double>>);
 static_assert(minimizer<lbfgs_policy, by_ref>);
+static_assert(minimizer<newton_policy, problems::quadratic<double>>);
+static_assert(hessian_objective<problems::poisoned<problems::contact_ring<long double>>>);
+static_assert(!minimizer<newton_policy, by_ref>); // no Hessian
 static_assert(!minimizer<int, problems::quadratic<double>>);
 static_assert(!minimizer<fire2_policy, no_scalar>);
 
@@ -396,10 +489,11 @@ requires minimizer<M, P> result<typename P::scalar> relax(P& p, dof_vector<typen
 // Every minimiser, at every scalar type the contract runs in.
 #define GRANVOX_MINIMIZER_CASES                                                                    \
     case_<fire2_policy, double>, case_<fire_original_policy, double>, case_<lbfgs_policy, double>, \
-        case_<fire2_policy, long double>, case_<fire_original_policy, long double>,                \
-        case_<lbfgs_policy, long double>
+        case_<newton_policy, double>, case_<fire2_policy, long double>,                            \
+        case_<fire_original_policy, long double>, case_<lbfgs_policy, long double>,                \
+        case_<newton_policy, long double>
 // Every minimiser, once (properties that do not depend on the scalar type).
-#define GRANVOX_MINIMIZERS fire2_policy, fire_original_policy, lbfgs_policy
+#define GRANVOX_MINIMIZERS fire2_policy, fire_original_policy, lbfgs_policy, newton_policy
 
 TEST_CASE("status names") {
     CHECK(to_string(status::converged) == "converged");
@@ -458,7 +552,10 @@ TEST_CASE_TEMPLATE("contract: convergence on the Rosenbrock function in 2 and 10
         CHECK(r.max_force <= tol);
         check_budget<typename C::traits>(r, n == 2 ? C::traits::rosenbrock_2
                                                    : C::traits::rosenbrock_10);
-        CHECK((x.array() - T(1)).abs().maxCoeff() <= T(1e-12));
+        if (n == 2 || C::traits::rosenbrock_10_global)
+            CHECK((x.array() - T(1)).abs().maxCoeff() <= T(1e-12));
+        else // the local minimum near x_0 = -1
+            CHECK((x[0] > T(-1) && x[0] < T(-0.99)));
     }
 }
 
@@ -487,8 +584,9 @@ TEST_CASE_TEMPLATE("contract: convergence on a ring of one-sided harmonic contac
         worst_gap = std::max(worst_gap, std::abs(ring.gap(x, i) - T(0.75)));
     CHECK(worst_gap <= T(1e-13));
     CHECK(close<T>(r.energy, ring.min_energy(), T(1e-14)));
-    // The zero mode (a rigid translation) carries no force: the centre stays put.
-    CHECK(std::abs(x.sum() - x0.sum()) <= T(1e-12));
+    // The zero mode (a rigid translation) carries no force: the centre stays put (up to the
+    // round-off that a damped Newton step amplifies, see the traits).
+    CHECK(std::abs(x.sum() - x0.sum()) <= C::traits::template centre_drift<T>());
 }
 
 TEST_CASE_TEMPLATE("contract: no absolute floor: exact scale invariance", C,
@@ -531,7 +629,8 @@ TEST_CASE_TEMPLATE("contract: a non-finite energy or gradient stops with status:
     const std::string label = C::label();
     CAPTURE(label);
     problems::quadratic<T> q(10, T(100), 1);
-    constexpr long finite = 8; // evaluations 1..8 are finite, the 9th is not
+    // Evaluations 1..finite are finite, the next is not (8 for the first-order minimisers).
+    constexpr long finite = C::traits::finite_evaluations;
     for (const Eigen::Index component : {Eigen::Index(-1), Eigen::Index(3)}) {
         CAPTURE(component);
         problems::poisoned<problems::quadratic<T>> p{q, finite, component, 0, {}};
@@ -578,9 +677,9 @@ TEST_CASE_TEMPLATE("contract: the iteration cap stops with status::max_iteration
     using T = typename C::scalar;
     const std::string label = C::label();
     CAPTURE(label);
-    // 100 steps are far from enough on this problem for every minimiser (see the budgets).
+    // The cap is far from enough on this problem for every minimiser (see the budgets).
     problems::quadratic<T> q(50, T(1e4), 7);
-    constexpr long cap = 100;
+    constexpr long cap = C::traits::cap;
     dof_vector<T> x = random_start<T>(50, 3);
     const auto r = M::minimize(q, x, settings<M, T>(T(1e-14), cap));
     CHECK(r.stat == status::max_iterations);
@@ -591,8 +690,8 @@ TEST_CASE_TEMPLATE("contract: the iteration cap stops with status::max_iteration
     CHECK(r.max_force > T(1e-14));
     CAPTURE(r.diagnosis);
     CHECK(r.diagnosis.find("max force ") == 0);
-    CHECK(r.diagnosis.find("after 100 iterations " + std::string(C::traits::cap_diagnosis[0])) !=
-          std::string::npos);
+    CHECK(r.diagnosis.find("after " + std::to_string(cap) + " iterations " +
+                           std::string(C::traits::cap_diagnosis[0])) != std::string::npos);
     for (const std::string_view part : C::traits::cap_diagnosis) {
         CAPTURE(part);
         CHECK(r.diagnosis.find(part) != std::string::npos);
@@ -650,7 +749,8 @@ TEST_CASE_TEMPLATE("contract: x keeps its storage whatever the number of steps",
     // The minimizers swap buffers internally; the caller's vector must get its own back.
     problems::quadratic<double> q(20, 100, 4);
     for (const long cap : {1L, 2L, 3L, 10L, 11L}) {
-        dof_vector<double> x = dof_vector<double>::Ones(20);
+        // Far from x* (entries in [-1, 1)): no minimiser converges within 11 steps.
+        dof_vector<double> x = dof_vector<double>::Constant(20, 10);
         const double* data = x.data();
         typename M::template params<double> prm;
         prm.max_iterations = cap;
@@ -710,7 +810,7 @@ TEST_CASE_TEMPLATE("minimize::run with a choice runs the chosen policy", C,
     choice<T> c;
     c.which = C::traits::which;
     c.force_tol = T(1e-14);
-    c.max_iterations = 50;
+    c.max_iterations = C::traits::cap / 2; // none converges
     c.dt0 = T(1) / 10;
 
     // The settings reach the policy's parameters.
@@ -776,12 +876,13 @@ TEST_CASE_TEMPLATE("method_names parses each policy's name", M, GRANVOX_MINIMIZE
 }
 
 TEST_CASE("method_names refuses other names; run refuses an unknown method") {
-    static_assert(std::tuple_size_v<policies> == 3);
-    CHECK(method_names.choices() == "fire2 | fire | lbfgs");
-    CHECK(method_names.expected() == "fire2, fire or lbfgs");
+    static_assert(std::tuple_size_v<policies> == 4);
+    CHECK(method_names.choices() == "fire2 | fire | lbfgs | newton");
+    CHECK(method_names.expected() == "fire2, fire, lbfgs or newton");
     // The original FIRE was named fire_original before choice.hpp: that name is gone.
     CHECK_THROWS_WITH_AS(method_names.parse("fire_original"),
-                         "unknown minimiser 'fire_original' (expected fire2, fire or lbfgs)",
+                         "unknown minimiser 'fire_original' (expected fire2, fire, lbfgs or "
+                         "newton)",
                          std::invalid_argument);
     for (const char* bad : {"", "FIRE", "fire1", "bfgs", "l-bfgs", "lbfgs2"}) {
         CAPTURE(bad);
@@ -1026,4 +1127,164 @@ TEST_CASE("L-BFGS stalls at the round-off limit (double)") {
     CAPTURE(r.diagnosis);
     CHECK(r.max_force < 1e-12);
     CHECK(r.iterations < 5000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Damped Newton only, and the test problems' Hessians
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+/// H e_k against the central difference of the gradient along e_k, every column: the largest
+/// deviation relative to the largest entry of H.
+template <class T, class P>
+T hessian_error(P& p, const dof_vector<T>& x, T h) {
+    const Eigen::Index n = x.size();
+    const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> H = p.hessian(x).toDense();
+    dof_vector<T> gp(n), gm(n);
+    T err = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+        dof_vector<T> xp = x, xm = x;
+        xp[k] += h;
+        xm[k] -= h;
+        p.energy_gradient(xp, gp);
+        p.energy_gradient(xm, gm);
+        err = std::max(err, ((gp - gm) / (T(2) * h) - H.col(k)).template lpNorm<Eigen::Infinity>());
+    }
+    return err / H.template lpNorm<Eigen::Infinity>();
+}
+
+/// U = sum_i (x_i^2 - 1)^2: minima at x_i = +-1, negative curvature 12 x_i^2 - 4 < 0 for
+/// |x_i| < 1/sqrt(3).
+struct double_well {
+    using scalar = double;
+    Eigen::Index n;
+    Eigen::Index dof() const { return n; }
+    double energy_gradient(const dof_vector<double>& x, dof_vector<double>& g) const {
+        double u = 0;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const double b = x[i] * x[i] - 1;
+            u += b * b;
+            g[i] = 4 * x[i] * b;
+        }
+        return u;
+    }
+    Eigen::SparseMatrix<double> hessian(const dof_vector<double>& x) const {
+        Eigen::SparseMatrix<double> h(n, n);
+        for (Eigen::Index i = 0; i < n; ++i)
+            h.insert(i, i) = 12 * x[i] * x[i] - 4;
+        return h;
+    }
+};
+
+} // namespace
+
+TEST_CASE("the test problems' Hessians agree with finite differences of their gradients") {
+    problems::quadratic<double> q(12, 1e3, 3);
+    CHECK(hessian_error<double>(q, random_start<double>(12, 1), 1e-5) < 1e-9);
+    problems::rosenbrock<double> rb(6);
+    CHECK(hessian_error<double>(rb, random_start<double>(6, 2), 1e-5) < 1e-8);
+    problems::contact_ring<double> ring(10, 8);
+    const dof_vector<double> x = ring.start(0.05, 4); // every bond closed, no gap near 1
+    CHECK(hessian_error<double>(ring, x, 1e-6) < 1e-8);
+    double_well w{5};
+    CHECK(hessian_error<double>(w, random_start<double>(5, 3), 1e-5) < 1e-8);
+}
+
+TEST_CASE_TEMPLATE("Newton: a full step lands on the minimum of a quadratic", T, double,
+                   long double) {
+    problems::quadratic<T> q(50, T(1e4), 7);
+    dof_vector<T> x = random_start<T>(50, 3);
+    newton_params<T> prm;
+    prm.max_step = 100; // no cap: the first step is the exact Newton step
+    const auto r = newton(q, x, prm);
+    CHECK(r.stat == status::converged);
+    CHECK(r.iterations <= 2); // the step, and at most one more for the solve's round-off
+    CHECK(r.evaluations == r.iterations + 1);
+    CHECK((x - q.x_star).template lpNorm<Eigen::Infinity>() <= T(1e-12));
+}
+
+TEST_CASE("Newton: an indefinite Hessian raises the damping; the run ends in a minimum") {
+    // From x_i = 0.1 every direction has negative curvature: H + mu I must be shifted past 3.88
+    // before it factorises, and the steps go downhill to x_i = 1 (the sign of the start).
+    double_well w{4};
+    dof_vector<double> x = dof_vector<double>::Constant(4, 0.1);
+    x[2] = -0.3;
+    const auto r = newton(w, x);
+    CHECK(r.stat == status::converged);
+    CHECK(r.max_force <= 1e-14);
+    CHECK(std::abs(x[0] - 1) < 1e-14);
+    CHECK(std::abs(x[2] + 1) < 1e-14);
+    CHECK(r.iterations < 30);
+}
+
+TEST_CASE("Newton: a wrong gradient stalls with a diagnosis, x untouched") {
+    problems::quadratic<double> q(10, 100, 1);
+    lying_gradient<problems::quadratic<double>> p{q, 0}; // uphill from the start
+    dof_vector<double> x = random_start<double>(10, 2);
+    const dof_vector<double> x0 = x;
+    newton_params<double> prm;
+    prm.polish = false; // FIRE on a wrong gradient would climb
+    const auto r = newton(p, x, prm);
+    CHECK(r.stat == status::stalled);
+    CHECK(r.iterations == 0);
+    CAPTURE(r.diagnosis);
+    CHECK(r.diagnosis.find("no acceptable step after 60 damping increases at iteration 1") == 0);
+    CHECK(bitwise_equal<double>(x, x0));
+}
+
+/// The quadratic with a useless Hessian (NaN everywhere): no damping makes it factorisable.
+struct nan_hessian {
+    using scalar = double;
+    problems::quadratic<double>& inner;
+    Eigen::Index dof() const { return inner.dof(); }
+    double energy_gradient(const dof_vector<double>& x, dof_vector<double>& g) {
+        return inner.energy_gradient(x, g);
+    }
+    Eigen::SparseMatrix<double> hessian(const dof_vector<double>& x) const {
+        Eigen::SparseMatrix<double> h = inner.hessian(x);
+        for (Eigen::Index k = 0; k < h.nonZeros(); ++k)
+            h.valuePtr()[k] = std::numeric_limits<double>::quiet_NaN();
+        return h;
+    }
+};
+
+TEST_CASE("Newton: when its steps stall, FIRE 2.0 finishes (polish), unless asked not to") {
+    problems::quadratic<double> q(10, 100, 1);
+    nan_hessian p{q};
+    const dof_vector<double> x0 = random_start<double>(10, 2);
+    newton_params<double> prm;
+    prm.polish = false;
+    dof_vector<double> x = x0;
+    const auto stalled = newton(p, x, prm);
+    CHECK(stalled.stat == status::stalled);
+    CHECK(stalled.iterations == 0);
+    CHECK(stalled.evaluations == 1); // no step got as far as an evaluation
+    CHECK(bitwise_equal<double>(x, x0));
+
+    prm.polish = true;
+    const auto r = newton(p, x, prm);
+    CHECK(r.stat == status::converged);
+    CHECK(r.max_force <= 1e-14);
+    CHECK(r.diagnosis.empty());
+    // The result counts FIRE's steps: those of FIRE 2.0 alone from the same start, with the
+    // one evaluation of the stalled Newton start on top.
+    dof_vector<double> y = x0;
+    fire2_params<double> f;
+    const auto alone = fire2(q, y, f);
+    CHECK(r.iterations == alone.iterations);
+    CHECK(r.evaluations == alone.evaluations + 1);
+    CHECK(bitwise_equal<double>(x, y));
+}
+
+TEST_CASE("minimize::run refuses newton on an objective without a Hessian") {
+    by_ref p;
+    dof_vector<long double> x = dof_vector<long double>::Ones(2);
+    choice<long double> c;
+    c.which = method::newton;
+    CHECK_THROWS_WITH_AS(run(p, x, c),
+                         doctest::Contains("newton needs an objective with a Hessian"),
+                         std::invalid_argument);
+    c.which = method::lbfgs;
+    CHECK(run(p, x, c).converged());
 }

@@ -1,14 +1,17 @@
 /// @file minimize_problems.hpp  Objectives with known minima for testing and benchmarking the
 /// minimizers: an ill-conditioned quadratic, the Rosenbrock function, a ring of one-sided harmonic
-/// contacts, and a wrapper that turns an objective non-finite after k evaluations.
+/// contacts, and a wrapper that turns an objective non-finite after k evaluations. Each gives its
+/// Hessian too (hessian(x), both triangles), for the second-order minimiser.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 #include "granvox/minimize/objective.hpp"
 
@@ -65,6 +68,13 @@ struct quadratic {
         g.noalias() = Q * z;
         return u / T(2);
     }
+
+    /// A = Q diag(lambda) Q^T.
+    Eigen::SparseMatrix<T> hessian(const dof_vector<T>&) const {
+        const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> A =
+            Q * lambda.asDiagonal() * Q.transpose();
+        return A.sparseView();
+    }
 };
 
 /// The Rosenbrock function, chained over n >= 2 coordinates:
@@ -100,6 +110,21 @@ struct rosenbrock {
             g[i + 1] += T(200) * b;
         }
         return u;
+    }
+
+    /// Tridiagonal: d2/dx_i^2 = 1200 x_i^2 - 400 x_{i+1} + 2 (+ 200 from the previous term),
+    /// d2/dx_i dx_{i+1} = -400 x_i.
+    Eigen::SparseMatrix<T> hessian(const dof_vector<T>& x) const {
+        std::vector<Eigen::Triplet<T>> t;
+        for (Eigen::Index i = 0; i + 1 < n; ++i) {
+            t.emplace_back(i, i, T(1200) * x[i] * x[i] - T(400) * x[i + 1] + T(2));
+            t.emplace_back(i + 1, i + 1, T(200));
+            t.emplace_back(i, i + 1, T(-400) * x[i]);
+            t.emplace_back(i + 1, i, T(-400) * x[i]);
+        }
+        Eigen::SparseMatrix<T> h(n, n);
+        h.setFromTriplets(t.begin(), t.end());
+        return h;
     }
 };
 
@@ -146,6 +171,22 @@ struct contact_ring {
         }
         return u;
     }
+
+    /// Each closed bond adds [[1, -1], [-1, 1]] on its two grains (singular: the translation).
+    Eigen::SparseMatrix<T> hessian(const dof_vector<T>& x) const {
+        std::vector<Eigen::Triplet<T>> t;
+        for (Eigen::Index i = 0; i < N; ++i)
+            if (T(1) - gap(x, i) > T(0)) {
+                const Eigen::Index j = i + 1 < N ? i + 1 : 0;
+                t.emplace_back(i, i, T(1));
+                t.emplace_back(j, j, T(1));
+                t.emplace_back(i, j, T(-1));
+                t.emplace_back(j, i, T(-1));
+            }
+        Eigen::SparseMatrix<T> h(N, N);
+        h.setFromTriplets(t.begin(), t.end());
+        return h;
+    }
 };
 
 /// Wraps an objective and makes every evaluation after the first `finite_evaluations` return a
@@ -173,6 +214,13 @@ struct poisoned {
         g[component] = nan;
         return u;
     }
+
+    /// The inner Hessian (never poisoned: the energy and gradient decide).
+    Eigen::SparseMatrix<scalar> hessian(const dof_vector<scalar>& x) const requires
+        requires(const P& q, const dof_vector<scalar>& y) {
+        q.hessian(y);
+    }
+    { return inner.hessian(x); }
 };
 
 } // namespace granvox::minimize::problems

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <tuple>
 #include <utility>
 
@@ -14,15 +15,16 @@
 #include "granvox/core/instances.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/minimize/lbfgs.hpp"
+#include "granvox/minimize/newton.hpp"
 #include "granvox/minimize/objective.hpp"
 
 namespace granvox::minimize {
 
 /// The minimisers granvox ships, as policies; `method` names them in this order.
-using policies = std::tuple<fire2_policy, fire_original_policy, lbfgs_policy>;
+using policies = std::tuple<fire2_policy, fire_original_policy, lbfgs_policy, newton_policy>;
 
 /// Which of `policies`: method(k) is the k-th.
-enum class method { fire2, fire, lbfgs };
+enum class method { fire2, fire, lbfgs, newton };
 
 namespace detail {
 
@@ -34,13 +36,14 @@ constexpr auto make_method_names(std::index_sequence<K...>) {
 
 } // namespace detail
 
-/// The names of the minimisers: each policy's own `name` ("fire2", "fire", "lbfgs").
+/// The names of the minimisers: each policy's own `name` ("fire2", "fire", "lbfgs", "newton").
 inline constexpr auto method_names =
     detail::make_method_names(std::make_index_sequence<std::tuple_size_v<policies>>{});
 
 static_assert(method_names.name(method::fire2) == "fire2" &&
                   method_names.name(method::fire) == "fire" &&
-                  method_names.name(method::lbfgs) == "lbfgs",
+                  method_names.name(method::lbfgs) == "lbfgs" &&
+                  method_names.name(method::newton) == "newton",
               "method must list the policies in their order");
 
 /// A minimiser and the settings every minimiser shares; the rest of its parameters keep their
@@ -68,13 +71,22 @@ struct choice {
 template <objective P>
 result<typename P::scalar> run(P& p, dof_vector<typename P::scalar>& x,
                                const choice<typename P::scalar>& c) {
+    // One policy; a minimiser that needs more than the objective offers (newton: a Hessian)
+    // is refused at run time, so that run() compiles for every objective.
+    auto one = [&]<class M>(M*) {
+        if constexpr (requires { M::minimize(p, x, c.template params<M>()); })
+            return M::minimize(p, x, c.template params<M>());
+        else {
+            detail::require(false, "minimize::run",
+                            std::string(M::name) + " needs an objective with a Hessian");
+            return result<typename P::scalar>{};
+        }
+    };
     return [&]<std::size_t... K>(std::index_sequence<K...>) {
         result<typename P::scalar> r;
         const bool found =
             ((std::size_t(c.which) == K
-                  ? (r = std::tuple_element_t<K, policies>::minimize(
-                         p, x, c.template params<std::tuple_element_t<K, policies>>()),
-                     true)
+                  ? (r = one(static_cast<std::tuple_element_t<K, policies>*>(nullptr)), true)
                   : false) ||
              ...);
         detail::require(found, "minimize::run", "unknown minimiser");
@@ -102,6 +114,9 @@ auto relaxer(const choice<T>& c) {
     GRANVOX_INSTANTIATE granvox::minimize::result<S::scalar> granvox::minimize::lbfgs<S>(          \
         S&, ::granvox::minimize::dof_vector<S::scalar>&,                                           \
         const ::granvox::minimize::lbfgs_params<S::scalar>&);                                      \
+    GRANVOX_INSTANTIATE granvox::minimize::result<S::scalar> granvox::minimize::newton<S>(         \
+        S&, ::granvox::minimize::dof_vector<S::scalar>&,                                           \
+        const ::granvox::minimize::newton_params<S::scalar>&);                                     \
     GRANVOX_INSTANTIATE granvox::minimize::result<S::scalar> granvox::minimize::run<S>(            \
         S&, ::granvox::minimize::dof_vector<S::scalar>&,                                           \
         const ::granvox::minimize::choice<S::scalar>&);
