@@ -374,6 +374,7 @@ struct contract_traits<newton_policy> {
         add("energy_noise = NaN",
             [](P& prm) { prm.energy_noise = std::numeric_limits<T>::quiet_NaN(); });
         add("max_retries = 0", [](P& prm) { prm.max_retries = 0; });
+        add("polish_iterations = -1", [](P& prm) { prm.polish_iterations = -1; });
         return out;
     }
 };
@@ -1275,6 +1276,16 @@ TEST_CASE("Newton: when its steps stall, FIRE 2.0 finishes (polish), unless aske
     CHECK(r.iterations == alone.iterations);
     CHECK(r.evaluations == alone.evaluations + 1);
     CHECK(bitwise_equal<double>(x, y));
+
+    // The polish has its own cap: the stalled start, then at most polish_iterations FIRE steps.
+    prm.polish_iterations = 3;
+    dof_vector<double> z = x0;
+    const auto capped = newton(p, z, prm);
+    CHECK(capped.stat == status::max_iterations);
+    CHECK(capped.iterations == 3);
+    CAPTURE(capped.diagnosis);
+    CHECK(capped.diagnosis.find("Newton: no acceptable step after 60 damping increases") == 0);
+    CHECK(capped.diagnosis.find("; then FIRE 2.0: max force ") != std::string::npos);
 }
 
 TEST_CASE("minimize::run refuses newton on an objective without a Hessian") {

@@ -57,10 +57,15 @@ struct newton_params {
     long max_iterations = 10'000'000; ///< cap on accepted steps
     T force_tol = T(1e-14);           ///< converged when max_i |dU/dx_i| <= force_tol
     /// When the Newton steps stall, finish with FIRE 2.0 (its default parameters, the same
-    /// force_tol and the iterations left) from where they stopped. They stall where the quadratic
-    /// model fails at the resolution of x: a contact whose overlap is a few ulps of the
+    /// force_tol, at most polish_iterations steps) from where they stopped. They stall where the
+    /// quadratic model fails at the resolution of x: a contact whose overlap is a few ulps of the
     /// coordinates, whose force no step of Newton's can lower; FIRE's dynamics need no model.
     bool polish = true;
+    /// Cap on the FIRE steps of the polish. Where FIRE succeeds after a stall it needs a few
+    /// thousand; where it does not, it would spend the whole budget at a floor of 1e-11 to 1e-9
+    /// (seen in ~1 % of 3D voxel jammings at p = 1e-7, docs/BENCHMARKS.md), so the failure is
+    /// reported after this many.
+    long polish_iterations = 100'000;
 };
 
 namespace detail {
@@ -77,6 +82,7 @@ void validate(const newton_params<T>& q) {
     require(q.max_iterations >= 0 && q.max_stagnation >= 0, who,
             "max_iterations and max_stagnation must be >= 0");
     require(q.force_tol >= 0, who, "force_tol must be >= 0");
+    require(q.polish_iterations >= 0, who, "polish_iterations must be >= 0");
 }
 
 } // namespace detail
@@ -221,7 +227,7 @@ result<typename P::scalar> newton(P& p, dof_vector<typename P::scalar>& x,
         return r;
     fire2_params<typename P::scalar> f;
     f.force_tol = prm.force_tol;
-    f.max_iterations = prm.max_iterations - r.iterations;
+    f.max_iterations = std::min(prm.max_iterations - r.iterations, prm.polish_iterations);
     const auto polished = fire2(p, x, f);
     auto out = polished;
     out.iterations += r.iterations;
