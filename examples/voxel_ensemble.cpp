@@ -51,6 +51,10 @@ bool member(const char* kind, int n, int seed, const mat<Scene::dim, double>& sh
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
     prm.minimiser.which = m;
+    // A jamming run takes ~450-700 protocol steps; a few FLEX members, whose free vertices let the
+    // voxel's volume follow the relaxation, wander around p_t for thousands: give up on them
+    // after 5000 (reported on stderr) rather than after the default 200000.
+    prm.max_steps = 5000;
     // The voxel: unit edges with the chosen angles, scaled to the starting packing fraction,
     // grains uniform inside; FLEX: every vertex free while the packing jams (the state grows by
     // D coordinates a vertex).
