@@ -173,16 +173,8 @@ auto invalid_adder(std::vector<std::pair<const char*, P>>& out) {
 template <class M>
 struct contract_traits;
 
-/// What the two FIRE variants share.
-struct fire_traits {
-    /// One evaluation per MD step: evaluations == iterations + 1, and a non-finite evaluation is
-    /// the step that produced it.
-    static constexpr bool one_evaluation_per_step = true;
-    /// choice::dt0 is their initial time step.
-    static constexpr bool uses_dt0 = true;
-    /// The diagnosis at the cap: "max force F after N iterations (dt D, alpha A, last uphill step
-    /// at iteration K)" (or ", no uphill step)"); the first entry follows "after N iterations ".
-    static constexpr std::string_view cap_diagnosis[] = {"(dt ", ", alpha ", "uphill step"};
+/// What the first-order minimisers (FIRE 2.0, FIRE, L-BFGS) share.
+struct first_order_traits {
     /// An iteration cap far from enough on the 50-dimensional quadratic, and evaluations that
     /// stay finite before the poisoned one: neither is met before convergence.
     static constexpr long cap = 100;
@@ -194,6 +186,18 @@ struct fire_traits {
     static T centre_drift() {
         return T(1e-12);
     }
+};
+
+/// What the two FIRE variants share.
+struct fire_traits : first_order_traits {
+    /// One evaluation per MD step: evaluations == iterations + 1, and a non-finite evaluation is
+    /// the step that produced it.
+    static constexpr bool one_evaluation_per_step = true;
+    /// choice::dt0 is their initial time step.
+    static constexpr bool uses_dt0 = true;
+    /// The diagnosis at the cap: "max force F after N iterations (dt D, alpha A, last uphill step
+    /// at iteration K)" (or ", no uphill step)"); the first entry follows "after N iterations ".
+    static constexpr std::string_view cap_diagnosis[] = {"(dt ", ", alpha ", "uphill step"};
 
     /// In double one ulp of x_i near 1 moves dU/dx_i of Rosenbrock by 4.4e-14, so 1e-14 is met
     /// only on exact lattice points; FIRE cannot aim at them and oscillates at ~4e-14: double asks
@@ -258,7 +262,7 @@ struct contract_traits<fire_original_policy> : fire_traits {
 };
 
 template <>
-struct contract_traits<lbfgs_policy> {
+struct contract_traits<lbfgs_policy> : first_order_traits {
     static constexpr method which = method::lbfgs;
     /// Line searches: one evaluation or more per iteration.
     static constexpr bool one_evaluation_per_step = false;
@@ -266,15 +270,6 @@ struct contract_traits<lbfgs_policy> {
     static constexpr bool uses_dt0 = false;
     /// "max force F after N iterations (energy U, K pairs in the history)".
     static constexpr std::string_view cap_diagnosis[] = {"(energy ", " pairs in the history)"};
-    static constexpr long cap = 100;
-    static constexpr long finite_evaluations = 8;
-    /// They reach the global minimum of Rosenbrock from the standard start, and move along the
-    /// ring's translation only by the forces, which have none along it.
-    static constexpr bool rosenbrock_10_global = true;
-    template <class T>
-    static T centre_drift() {
-        return T(1e-12);
-    }
 
     /// L-BFGS aims at the Rosenbrock minimum and lands on the double lattice in 2 dimensions, not
     /// in 10 (see fire_traits::rosenbrock_tol): 1e-13 there, 1e-14 otherwise.
