@@ -50,7 +50,7 @@ start=$(date +%s)
 export out
 # shellcheck disable=SC2016
 xargs -P "$jobs" -L 1 bash -c 'name=$0; "$@" > "$out/parts/$name.csv" 2> "$out/parts/$name.err" \
-    || echo "voxel_figures.sh: $name failed (see $out/parts/$name.err)" >&2' < "$out/jobs.txt"
+    || echo "voxel_figures.sh: $name exited non-zero: failed members or a refused run, see $out/parts/$name.err" >&2' < "$out/jobs.txt"
 
 # One CSV per (D, kind): the header once.
 join() { # join OUT PART...
