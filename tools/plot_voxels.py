@@ -10,7 +10,9 @@ the PBC curve (right). Packings with G_DC B_DC <= 0 are left out of the A_C deno
 It also prints, per kind (and for PBC), the fit G = G_0 + lambda_c p of each packing within each
 stretch of at least --min-points pressures with one contact network (the `network` column), and
 how many stretches have lambda_c > 0 and < 0 (Zhang et al., PRE 108, 034901, 2023: either sign for
-walled cells with N <= 16, lambda_c < 0 for every PBC packing with N >= 6).
+walled cells with N <= 16, lambda_c < 0 for every PBC packing with N >= 6), separately for stretches
+with G_DC > 0 at every pressure and for those where G_DC <= 0 somewhere (a network close to an
+instability, where G passes through a pole and no line fits).
 
 usage: /usr/bin/python3 tools/plot_voxels.py OUT.png VOXELS.csv [VOXELS.csv ...] [--pbc PBC.csv]
        [--min-points 3]
@@ -56,11 +58,18 @@ def means(rows):
 
 
 def slopes(rows, min_points):
-    """lambda_c of every stretch of one contact network: least squares of G_DC against p."""
+    """lambda_c of every stretch of one contact network: least squares of G_DC against p.
+
+    Returns (kind, D, N >= 6, stable) -> [positive, negative, stretches], where `stable` says
+    G_DC > 0 at every pressure of the stretch. A stretch with G_DC <= 0 somewhere is a network
+    that approaches a mechanical instability within the stretch: the non-affine part of G, a sum
+    over Hessian modes of 1/lambda, passes through a pole (G falls ever more negative, then jumps
+    to large positive values at the next pressure), and a straight line through it means nothing.
+    """
     by_member = collections.defaultdict(list)
     for r in rows:
         by_member[(r["kind"], int(r["D"]), int(r["N"]), int(r["seed"]))].append(r)
-    result = collections.defaultdict(lambda: [0, 0, 0])  # kind, D -> [positive, negative, stretches]
+    result = collections.defaultdict(lambda: [0, 0, 0])
     for (kind, d, n, _), rs in by_member.items():
         rs.sort(key=lambda r: int(r["k"]))
         stretch = []
@@ -75,7 +84,7 @@ def slopes(rows, min_points):
                 var = sum((a - pm) ** 2 for a in p)
                 if var > 0:
                     lam = sum((a - pm) * (b - gm) for a, b in zip(p, g)) / var
-                    res = result[(kind, d, n >= 6)]
+                    res = result[(kind, d, n >= 6, min(g) > 0)]
                     res[0 if lam > 0 else 1] += 1
                     res[2] += 1
             stretch = [r] if r is not None else []
@@ -132,9 +141,10 @@ def main():
     for key, pn2, ag, ac, count, left in table:
         print(*key, f"{pn2:.4e} {ag:.4f} {ac:.4f} {count} {left}")
     print(f"lambda_c within one contact network (stretches of >= {a.min_points} pressures):")
-    for (kind, d, big), (pos, neg, total) in sorted(slopes(vox + pbc, a.min_points).items()):
-        print(f"  {kind} {d}D N{'>=' if big else '<'}6: {total} stretches, lambda_c > 0: {pos}, "
-              f"< 0: {neg}")
+    for (kind, d, big, stable), (pos, neg, total) in sorted(slopes(vox + pbc, a.min_points).items()):
+        where = "G_DC > 0 throughout" if stable else "G_DC <= 0 somewhere (near an instability)"
+        print(f"  {kind} {d}D N{'>=' if big else '<'}6, {where}: {total} stretches, "
+              f"lambda_c > 0: {pos}, < 0: {neg}")
     print(f"wrote {a.out}")
 
 
