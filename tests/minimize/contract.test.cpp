@@ -1195,7 +1195,8 @@ TEST_CASE_TEMPLATE("Newton: a full step lands on the minimum of a quadratic", T,
     prm.max_step = 100; // no cap: the first step is the exact Newton step
     const auto r = newton(q, x, prm);
     CHECK(r.stat == status::converged);
-    CHECK(r.iterations <= 2); // the step, and at most one more for the solve's round-off
+    CHECK(r.iterations <= 2); // the step, and at most one more: the damping 1e-10 max H_ii
+                              // leaves mu / lambda_min ~ 1e-6 of the softest mode's error
     CHECK(r.evaluations == r.iterations + 1);
     CHECK((x - q.x_star).template lpNorm<Eigen::Infinity>() <= T(1e-12));
 }
@@ -1225,11 +1226,11 @@ TEST_CASE("Newton: a wrong gradient stalls with a diagnosis, x untouched") {
     CHECK(r.stat == status::stalled);
     CHECK(r.iterations == 0);
     CAPTURE(r.diagnosis);
-    CHECK(r.diagnosis.find("no acceptable step after 60 damping increases at iteration 1") == 0);
+    CHECK(r.diagnosis.find("no acceptable step after 60 tries at iteration 1") == 0);
     CHECK(bitwise_equal<double>(x, x0));
 }
 
-/// The quadratic with a useless Hessian (NaN everywhere): no damping makes it factorisable.
+/// The quadratic with a useless Hessian (NaN everywhere): the Newton steps stop at once.
 struct nan_hessian {
     using scalar = double;
     problems::quadratic<double>& inner;
@@ -1256,6 +1257,7 @@ TEST_CASE("Newton: when its steps stall, FIRE 2.0 finishes (polish), unless aske
     CHECK(stalled.stat == status::stalled);
     CHECK(stalled.iterations == 0);
     CHECK(stalled.evaluations == 1); // no step got as far as an evaluation
+    CHECK(stalled.diagnosis.find("non-finite Hessian at iteration 1") == 0);
     CHECK(bitwise_equal<double>(x, x0));
 
     prm.polish = true;
@@ -1279,8 +1281,47 @@ TEST_CASE("Newton: when its steps stall, FIRE 2.0 finishes (polish), unless aske
     CHECK(capped.stat == status::max_iterations);
     CHECK(capped.iterations == 3);
     CAPTURE(capped.diagnosis);
-    CHECK(capped.diagnosis.find("Newton: no acceptable step after 60 damping increases") == 0);
+    CHECK(capped.diagnosis.find("Newton: non-finite Hessian at iteration 1") == 0);
     CHECK(capped.diagnosis.find("; then FIRE 2.0: max force ") != std::string::npos);
+}
+
+/// U = k x^2 / 2 with k = 1e4 and a NaN Hessian: FIRE 2.0's first steps (dt = 0.1) overshoot,
+/// dt^2 k = 100, and raise the force.
+struct stiff_spring {
+    using scalar = double;
+    static constexpr double k = 1e4;
+    Eigen::Index dof() const { return 1; }
+    double energy_gradient(const dof_vector<double>& x, dof_vector<double>& g) const {
+        g = k * x;
+        return k * x.squaredNorm() / 2;
+    }
+    Eigen::SparseMatrix<double> hessian(const dof_vector<double>&) const {
+        Eigen::SparseMatrix<double> h(1, 1);
+        h.insert(0, 0) = std::numeric_limits<double>::quiet_NaN();
+        return h;
+    }
+};
+
+TEST_CASE("Newton: a polish that ends with larger forces leaves x where the Newton steps stopped") {
+    stiff_spring p;
+    dof_vector<double> x = dof_vector<double>::Constant(1, 1e-3);
+    const dof_vector<double> x0 = x;
+    newton_params<double> prm;
+    prm.polish_iterations = 2;
+    const auto r = newton(p, x, prm);
+    CAPTURE(r.diagnosis);
+    CHECK(r.stat == status::max_iterations);
+    CHECK(r.iterations == 2);
+    CHECK(r.diagnosis.find("; x is back where the Newton steps stopped") != std::string::npos);
+    CHECK(bitwise_equal<double>(x, x0));
+    dof_vector<double> g(1);
+    CHECK(r.energy == p.energy_gradient(x0, g)); // the energy and force at the returned x
+    CHECK(r.max_force == std::abs(g[0]));
+    // FIRE 2.0 alone from there does end higher after 2 steps: the restore was needed.
+    dof_vector<double> y = x0;
+    fire2_params<double> f;
+    f.max_iterations = 2;
+    CHECK(fire2(p, y, f).max_force > 10);
 }
 
 TEST_CASE("minimize::run refuses newton on an objective without a Hessian") {

@@ -52,8 +52,10 @@ struct newton_params {
     /// Round-off allowance of the energy comparisons, relative to |U| (as in L-BFGS): below it a
     /// predicted decrease carries no information and a step is accepted when it lowers max |g_i|.
     T energy_noise = T(1024) * std::numeric_limits<T>::epsilon();
-    int max_retries = 60;      ///< damping increases per iteration before the minimiser stalls
-    long max_stagnation = 100; ///< accepted steps in a row without progress before it stalls
+    int max_retries = 60; ///< factorisations (tries) per iteration before the minimiser stalls
+    /// Stop (stalled) after more than this many accepted steps in a row without a new lowest
+    /// max |g_i| or lower energy; 0: never.
+    long max_stagnation = 100;
     long max_iterations = 10'000'000; ///< cap on accepted steps
     T force_tol = T(1e-14);           ///< converged when max_i |dU/dx_i| <= force_tol
     /// When the Newton steps stall, finish with FIRE 2.0 (its default parameters, the same
@@ -92,11 +94,15 @@ void validate(const newton_params<T>& q) {
 /// max_step, and accept x + d when the energy decrease is at least 1e-4 of the decrease the
 /// quadratic model predicts (or, when both are below the round-off allowance, when max |g_i|
 /// decreases; for steps below 1e-6 max_step, the decrease may also be measured by the trapezoid
-/// rule on the gradients, when max |g_i| decreases). mu follows the gain ratio rho (Nielsen: mu *=
-/// max(1/3, 1 - (2 rho - 1)^3) on acceptance, mu *= nu, nu *= 2 up to 1024 on rejection). An
+/// rule on the gradients, when max |g_i| decreases). The trust-region damping mu_tr follows the
+/// gain ratio rho (Nielsen: mu_tr *= max(1/3, 1 - (2 rho - 1)^3) on acceptance; on rejection
+/// mu_tr = max(nu mu, 1e-8 max_i |H_ii|) from the damping mu actually used, nu *= 2 up to 1024);
+/// the positive-definiteness shift raises mu above mu_tr for the current iteration only. An
 /// iteration is an accepted step; the Hessian is evaluated once per iteration, the energy and
-/// gradient once per trial step. If the steps stall, FIRE 2.0 finishes (newton_params::polish) and
-/// the result sums both.
+/// gradient once per trial step, and a non-finite Hessian stops the steps at once. If the steps
+/// stall, FIRE 2.0 finishes (newton_params::polish, at most min(polish_iterations, the
+/// iterations left) steps) and the result sums both; if FIRE does not converge and ends with a
+/// larger max force than the Newton steps, x goes back to where they stopped.
 template <hessian_objective P>
 result<typename P::scalar> newton(P& p, dof_vector<typename P::scalar>& x,
                                   const newton_params<typename P::scalar>& prm = {});
@@ -122,8 +128,18 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
     T nu = 2;
     detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
     for (long it = 1; it <= prm.max_iterations; ++it) {
-        const Eigen::SparseMatrix<T> H = p.hessian(st.x);
-        const T largest = H.diagonal().cwiseAbs().maxCoeff();
+        Eigen::SparseMatrix<T> H = p.hessian(st.x);
+        H.makeCompressed(); // coeffs() below: the stored entries and nothing else
+        if (!H.coeffs().allFinite())
+            return st.finish(status::stalled, it - 1,
+                             "non-finite Hessian at iteration " + std::to_string(it) +
+                                 ": max force " + detail::fmt(st.current.grad.max_abs) +
+                                 ", energy " + detail::fmt(st.current.energy));
+        // The scale of H: its largest diagonal entry, else its largest entry; 1 only for H = 0
+        // (then the damping is the absolute min_damping and the steps are capped gradient steps).
+        T largest = H.nonZeros() > 0 ? T(H.diagonal().cwiseAbs().maxCoeff()) : T(0);
+        if (!(largest > T(0)) && H.nonZeros() > 0)
+            largest = H.coeffs().cwiseAbs().maxCoeff();
         const T scale = largest > T(0) ? largest : T(1);
         const T mu_min = prm.min_damping * scale;
         const Eigen::SparseMatrix<T> lower = H.template triangularView<Eigen::Lower>();
@@ -131,19 +147,21 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
         // H + mu I positive definite (an indefinite H raises it for this iteration only).
         T mu_tr = max(mu_trust * scale, mu_min);
         int tries = 0;
+        bool reset = false; // the damping went back to mu_min once after a step below resolution
         auto stalled = [&](T mu, const std::string& why) {
             return st.finish(status::stalled, it - 1,
                              why + " at iteration " + std::to_string(it) + ": max force " +
                                  detail::fmt(st.current.grad.max_abs) + ", energy " +
-                                 detail::fmt(st.current.energy) + ", damping " +
+                                 detail::fmt(st.current.energy) + ", last damping tried " +
                                  detail::fmt(mu / scale));
         };
         for (bool accepted = false; !accepted;) {
-            T mu = mu_tr;
+            T mu = mu_tr, tried = mu_tr;
             for (;;) { // positive definite H + mu I: every pivot of its LDL^T positive
                 if (++tries > prm.max_retries)
-                    return stalled(mu, "no acceptable step after " +
-                                           std::to_string(prm.max_retries) + " damping increases");
+                    return stalled(tried, "no acceptable step after " +
+                                              std::to_string(prm.max_retries) + " tries");
+                tried = mu;
                 const Eigen::SparseMatrix<T> A = lower + mu * I;
                 if (factor.compute(A) && (factor.pivots().array() > T(0)).all()) {
                     d = -factor.solve(st.g);
@@ -157,12 +175,13 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
                 d *= prm.max_step / longest;
                 longest = prm.max_step;
             }
-            hd.noalias() = H * d;
+            hd.noalias() = H.template selfadjointView<Eigen::Lower>() * d; // the matrix factorised
             const T predicted = -(st.g.dot(d) + d.dot(hd) / T(2));
             st.xt = st.x + d;
-            if (st.xt == st.x) { // below the resolution of x: a smaller damping, or nothing left
-                if (mu_tr <= mu_min)
+            if (st.xt == st.x) { // below the resolution of x: once the smallest damping, then stop
+                if (reset || mu_tr <= mu_min)
                     return stalled(mu, "the step is below the resolution of x");
+                reset = true;
                 mu_tr = mu_min;
                 nu = 2;
                 continue;
@@ -184,7 +203,8 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
                 // difference of O(1) coordinates, so its round-off (~eps sum_c f_c r_c) can be
                 // far above energy_noise |U|. The trapezoid rule on the (accurate) gradients,
                 // -(g + g_t).d / 2, is exact for a quadratic and decides instead.
-                if (!accepted && longest <= prm.max_step * T(1e-6) && lower_force) {
+                if (!accepted && longest <= prm.max_step * T(1e-6) && lower_force &&
+                    predicted > T(0)) {
                     const T trapezoid = -(st.g + st.gt).dot(d) / T(2);
                     rho = trapezoid / predicted;
                     accepted = rho > T(1e-4);
@@ -223,17 +243,28 @@ result<typename P::scalar> newton(P& p, dof_vector<typename P::scalar>& x,
     detail::validate(prm);
     detail::check_size(p, x, "newton");
     auto r = detail::newton_steps(p, x, prm);
-    if (r.stat != status::stalled || !prm.polish)
+    const long budget = std::min(prm.max_iterations - r.iterations, prm.polish_iterations);
+    if (r.stat != status::stalled || !prm.polish || budget <= 0)
         return r;
     fire2_params<typename P::scalar> f;
     f.force_tol = prm.force_tol;
-    f.max_iterations = std::min(prm.max_iterations - r.iterations, prm.polish_iterations);
+    f.max_iterations = budget;
+    const dof_vector<typename P::scalar> x_newton = x;
     const auto polished = fire2(p, x, f);
     auto out = polished;
     out.iterations += r.iterations;
     out.evaluations += r.evaluations;
-    if (!polished.converged())
+    if (!polished.converged()) {
         out.diagnosis = "Newton: " + r.diagnosis + "; then FIRE 2.0: " + polished.diagnosis;
+        // FIRE's inertia can leave a nearly flat landscape with larger forces than it found:
+        // then x is where the Newton steps stopped.
+        if (!(polished.max_force <= r.max_force)) {
+            x = x_newton;
+            out.energy = r.energy;
+            out.max_force = r.max_force;
+            out.diagnosis += "; x is back where the Newton steps stopped (lower max force)";
+        }
+    }
     return out;
 }
 
