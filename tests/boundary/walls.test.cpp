@@ -208,13 +208,17 @@ TEST_CASE_TEMPLATE("wall elements against nested automatic differentiation of th
             typename std::decay_t<decltype(qa)>::Scalar ua;
             grad(qa, ua, ga);
         });
-        const auto [gad, had] = autodiff_derivatives<N>(q, [&](const auto& qa) {
+        const auto ad = autodiff_derivatives<N>(q, [&](const auto& qa) {
             using S = typename std::decay_t<decltype(qa)>::Scalar;
             S ua;
             Eigen::Matrix<S, N, 1> ga;
             grad(qa, ua, ga);
             return ua;
         });
+        // Named references, not a structured binding: doctest's INFO captures them in a lambda,
+        // which Clang accepts for structured bindings only from version 16.
+        const auto& gad = ad.first;
+        const auto& had = ad.second;
         INFO(what << ": gradient " << (g - gad).norm() / gad.norm() << ", Hessian "
                   << (h - had).norm() / had.norm());
         REQUIRE(gad.norm() > 0);

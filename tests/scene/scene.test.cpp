@@ -29,7 +29,7 @@ random_scene(int n, double phi, std::uint64_t seed, mat<D, T> shape = mat<D, T>:
         vol += ball_volume<D, T>(r[k]);
     }
     using std::pow;
-    const T scale = pow(T(vol / phi) / shape.determinant(), T(1) / T(D));
+    const T scale = pow(vol / T(phi) / shape.determinant(), T(1) / T(D));
     periodic<D, T> box(mat<D, T>(scale * shape));
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -208,8 +208,8 @@ TEST_CASE_TEMPLATE("long double agrees with double", C, GRANVOX_DIMS) {
     constexpr int D = C::D;
     auto [sd, xd] = random_scene<D, double>(80, D == 2 ? 0.9 : 0.7, 8);
     auto [sl, xl] = random_scene<D, long double>(80, D == 2 ? 0.9 : 0.7, 8);
-    CHECK(close<long double>(sl.energy(xl), sd.energy(xd), 1e-13L));
-    CHECK(close<long double>(sl.pressure(xl), sd.pressure(xd), 1e-13L));
+    CHECK(close<long double>(sl.energy(xl), static_cast<long double>(sd.energy(xd)), 1e-13L));
+    CHECK(close<long double>(sl.pressure(xl), static_cast<long double>(sd.pressure(xd)), 1e-13L));
 }
 
 TEST_CASE_TEMPLATE("state layout, radii, packing fraction and affine deformation", C,

@@ -31,6 +31,11 @@ concept h5_element =
     std::is_same_v<T, std::int32_t> || std::is_same_v<T, std::int64_t> ||
     std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::uint64_t>;
 
+/// An Eigen dense matrix or expression (a class first, so that no Eigen::DenseBase<T> of a
+/// non-class T is ever instantiated).
+template <class T>
+concept eigen_dense = std::is_class_v<T> && std::derived_from<T, Eigen::DenseBase<T>>;
+
 /// How h5_file opens its file.
 enum class file_mode {
     create,     ///< create, truncating an existing file
@@ -109,6 +114,23 @@ class error_scope {
 
     H5E_auto2_t func_ = nullptr;
     void* data_ = nullptr;
+};
+
+/// Keeps HDF5's current error stack across the calls made while it lives: takes a copy (which
+/// clears the current stack) and puts it back on destruction.
+class error_stack_kept {
+  public:
+    error_stack_kept() noexcept : stack_(H5Eget_current_stack()) {}
+    error_stack_kept(const error_stack_kept&) = delete;
+    error_stack_kept& operator=(const error_stack_kept&) = delete;
+    ~error_stack_kept() {
+        if (stack_ >= 0) {
+            H5Eset_current_stack(stack_); // also closes the copy
+        }
+    }
+
+  private:
+    hid_t stack_;
 };
 
 /// Owner of one HDF5 identifier and the function that closes it; move-only.
@@ -242,6 +264,10 @@ inline std::string format_shape(const std::vector<std::size_t>& shape) {
 /// A name string read through HDF5's "call with no buffer for the length" convention.
 template <class Get>
 std::string read_name(Get&& get) {
+    // Names go into error messages, often as an argument beside error_scope::suffix(), whose
+    // order of evaluation is unspecified: keep HDF5's error stack (which every API call clears
+    // on entry) for the suffix, whichever runs first.
+    const error_stack_kept kept;
     const ssize_t length = get(nullptr, 0);
     if (length <= 0) {
         return {};
@@ -270,6 +296,7 @@ inline std::string object_path_of(hid_t id) {
 
 /// "dataset 'x'", "group 'a/b'" or "root group" for messages.
 inline std::string describe_object(hid_t id) {
+    const error_stack_kept kept; // as in read_name
     const H5I_type_t kind = H5Iget_type(id);
     const std::string path = object_path_of(id);
     if (kind == H5I_FILE || path == "/") {
@@ -931,10 +958,11 @@ class h5_group : public h5_object {
 
     /// Writes an Eigen matrix as a 2D dataset [rows, cols] in row-major order; a compile-time
     /// vector (one dimension fixed at 1) is written 1D as [size]. Errors as the pointer overload.
+    /// (Derived is constrained, not deduced from an Eigen::DenseBase<Derived> parameter, so that
+    /// `write_dataset<double>(path, pointer, shape)` never names Eigen::DenseBase<double>.)
     template <class Derived>
-    requires h5_element<typename Derived::Scalar>
-        h5_dataset write_dataset(std::string_view path, const Eigen::DenseBase<Derived>& matrix,
-                                 const write_options& options = {}) {
+    requires eigen_dense<Derived> && h5_element<typename Derived::Scalar> h5_dataset
+    write_dataset(std::string_view path, const Derived& matrix, const write_options& options = {}) {
         using scalar = typename Derived::Scalar;
         const Eigen::Matrix<scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major =
             matrix;
