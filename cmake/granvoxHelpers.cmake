@@ -68,8 +68,10 @@ endfunction()
 #   granvox::io and doctest::doctest, with tests/ on the include path. The executable is
 #   test_<ctest-name with / -> _>, e.g. NAME tensor/voigt -> test_tensor_voigt. The test runs
 #   in the source tree root with GRANVOX_SOURCE_DIR (and GRANVOX_BIN when the CLI is built) set. Default TIMEOUT 600 s; every test gets the label "unit".
+#   QUICK: the test's own code runs in seconds unoptimised (its heavy calls go to the compiled
+#   instances), so with GRANVOX_QUICK_TESTS it is compiled at -O0, about 3x faster to build.
 function(granvox_add_test)
-    cmake_parse_arguments(PARSE_ARGV 0 ARG "NO_INSTANCES" "NAME;TIMEOUT" "SOURCES;LIBRARIES;LABELS")
+    cmake_parse_arguments(PARSE_ARGV 0 ARG "NO_INSTANCES;QUICK" "NAME;TIMEOUT" "SOURCES;LIBRARIES;LABELS")
     if(NOT ARG_NAME OR NOT ARG_SOURCES)
         message(FATAL_ERROR "granvox_add_test: NAME and SOURCES are required")
     endif()
@@ -91,6 +93,9 @@ function(granvox_add_test)
         granvox_target_setup(${_exe} NO_INSTANCES)
     else()
         granvox_target_setup(${_exe})
+    endif()
+    if(ARG_QUICK AND GRANVOX_QUICK_TESTS)
+        target_compile_options(${_exe} PRIVATE -O0) # after the build type's flags: it wins
     endif()
 
     add_test(NAME "${ARG_NAME}" COMMAND ${_exe} WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")

@@ -11,6 +11,13 @@ file(GLOB_RECURSE _granvox_cpp_tests CONFIGURE_DEPENDS
      RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*.test.cpp")
 list(SORT _granvox_cpp_tests)
 set(_granvox_test_names "")
+# Tests that run in seconds when their own code is unoptimised (measured: each under 8 s with
+# ASan/UBSan at -O0, docs/BENCHMARKS.md "Compile time and CI"); the check tree (GRANVOX_QUICK_TESTS)
+# compiles them at -O0. The others spend their time in code they instantiate themselves.
+set(_granvox_quick_tests
+    boundary/periodic core/enum_names elastic/crystal elastic/factorisation
+    elastic/strain_derivatives energy/pair_term io/crystal_db io/hdf5 io/matrix_lines io/packing
+    minimize/allocation minimize/contract packing/contacts potential/pair_potential tensor/voigt)
 foreach(_src IN LISTS _granvox_cpp_tests)
     if(_src MATCHES "^consumer/")
         continue()   # the downstream project is built by install/consumer, not here
@@ -18,12 +25,20 @@ foreach(_src IN LISTS _granvox_cpp_tests)
     string(REGEX REPLACE "\\.test\\.cpp$" "" _name "${_src}")
     # These two compile their own variant of the library (CHOLMOD undefined; Eigen's allocation
     # check armed), so they must not link the compiled instances.
+    set(_options "")
     if(_name STREQUAL "elastic/without_cholmod" OR _name STREQUAL "minimize/allocation")
-        granvox_add_test(NAME "${_name}" SOURCES "${_src}" NO_INSTANCES)
-    else()
-        granvox_add_test(NAME "${_name}" SOURCES "${_src}")
+        list(APPEND _options NO_INSTANCES)
     endif()
+    if(_name IN_LIST _granvox_quick_tests)
+        list(APPEND _options QUICK)
+    endif()
+    granvox_add_test(NAME "${_name}" SOURCES "${_src}" ${_options})
     list(APPEND _granvox_test_names "${_name}")
+endforeach()
+foreach(_name IN LISTS _granvox_quick_tests)
+    if(NOT _name IN_LIST _granvox_test_names)
+        message(FATAL_ERROR "tests/CMakeLists.txt: QUICK test ${_name} does not exist")
+    endif()
 endforeach()
 
 # --- Shell tests: tests/<dir>/<name>.test.sh -> ctest "<dir>/<name>" ("<dir>/<name>.sh" if a
