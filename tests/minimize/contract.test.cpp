@@ -1226,7 +1226,16 @@ TEST_CASE("Newton: a wrong gradient stalls with a diagnosis, x untouched") {
     CHECK(r.stat == status::stalled);
     CHECK(r.iterations == 0);
     CAPTURE(r.diagnosis);
-    CHECK(r.diagnosis.find("no acceptable step after 60 tries at iteration 1") == 0);
+    // Every step is uphill: the damping grows until the step vanishes below the resolution of
+    // x, once more from the smallest damping, and the steps stop there...
+    CHECK(r.diagnosis.find("the step is below the resolution of x at iteration 1") == 0);
+    CHECK(bitwise_equal<double>(x, x0));
+    // ...or, with fewer tries allowed, when they run out.
+    prm.max_retries = 5;
+    const auto few = newton(p, x, prm);
+    CAPTURE(few.diagnosis);
+    CHECK(few.stat == status::stalled);
+    CHECK(few.diagnosis.find("no acceptable step after 5 tries at iteration 1") == 0);
     CHECK(bitwise_equal<double>(x, x0));
 }
 
