@@ -2,8 +2,10 @@
 # Install granvox's build/test dependencies from Debian packages (idempotent; fast when all present).
 set -euo pipefail
 
+# libclang-rt-14-dev holds Clang's sanitizer runtimes (scripts/test.sh builds with Clang, ASan and
+# UBSan); clang only recommends it, and apt-get below installs no recommendations.
 packages=(
-    cmake ninja-build g++ clang clang-format
+    cmake ninja-build g++ clang libclang-rt-14-dev clang-format
     libeigen3-dev libspectra-dev
     libsuitesparse-dev libopenblas0-serial
     libboost-dev libboost-iostreams-dev libboost-program-options-dev
