@@ -176,8 +176,6 @@ Walls walls_of(const io::packing_record<Walls::dim, double>& rec, const std::str
         throw io::input_error(file, "a voxel has " + std::to_string(w.mesh().vertices()) +
                                         " vertices; the packing stores " +
                                         std::to_string(rec.vertices.cols()));
-    if (!rec.vertices.allFinite())
-        throw io::input_error(file, "non-finite vertex coordinate");
     w.vertices() = rec.vertices;
     io::packing_record<D, double> mesh;
     mesh_fields(mesh, w);

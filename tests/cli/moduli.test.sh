@@ -122,6 +122,15 @@ with h5py.File(sys.argv[2], 'a') as f:
     f['packing'].attrs['dimension'] = np.int64(4)
 PY
 expect 2 "dimension 4" "$bin" moduli --in "$tmp/dim4.h5"
+# one NaN grain coordinate: refused, naming the dataset and the entry (it used to drop the grain
+# silently and report "ok": true)
+$py - "$tmp/j3.h5" "$tmp/nan.h5" <<'PY'
+import sys, shutil, h5py, numpy as np
+shutil.copy(sys.argv[1], sys.argv[2])
+with h5py.File(sys.argv[2], 'a') as f:
+    f['packing/positions'][7, 2] = np.nan
+PY
+expect 2 "dataset 'positions' has a non-finite value \(nan\) at \[7, 2\]" "$bin" moduli --in "$tmp/nan.h5"
 
 # --- sweep: 3 pressures, every packing stored with both definitions
 "$bin" sweep --dim 2 --n 16 --seed 2 --pressures 3 --protocol fast --out "$tmp/s.h5" --json > "$tmp/s.json" && ok || bad "sweep"

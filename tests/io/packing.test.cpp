@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -69,6 +70,46 @@ TEST_CASE_TEMPLATE("packings round-trip through HDF5 bit for bit", C, GRANVOX_DI
     }
     CHECK_THROWS_AS((io::read_packing < D == 2 ? 3 : 2, T > (f, "packing")), io::input_error);
     CHECK_THROWS_AS((io::read_packing<D, T>(f, "missing")), io::input_error);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE_TEMPLATE("a packing with a non-finite or non-positive entry is refused, naming it", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto path = temp_path("granvox_packing_bad");
+    const auto good = random_record<D, double>(8);
+    auto nan_grain = good;
+    nan_grain.positions(1, 3) = std::numeric_limits<double>::quiet_NaN();
+    auto inf_cell = good;
+    inf_cell.cell(0, D - 1) = std::numeric_limits<double>::infinity();
+    auto zero_radius = good;
+    zero_radius.radius[5] = 0;
+    {
+        io::h5_file f(path, io::file_mode::create);
+        io::write_packing(f, "good", good);
+        io::write_packing(f, "nan_grain", nan_grain);
+        io::write_packing(f, "inf_cell", inf_cell);
+        io::write_packing(f, "zero_radius", zero_radius);
+    }
+    const io::h5_file f(path, io::file_mode::read_only);
+    auto message = [&](const char* group) {
+        try {
+            (void)io::read_packing<D, double>(f, group);
+        } catch (const io::input_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    CHECK(io::read_packing<D, double>(f, "good").positions == good.positions);
+    // The file's own indexing: positions are stored [grain, coordinate].
+    CHECK(message("nan_grain")
+              .find("packing 'nan_grain': dataset 'positions' has a non-finite "
+                    "value (nan) at [3, 1]") != std::string::npos);
+    CHECK(message("inf_cell")
+              .find("dataset 'cell' has a non-finite value (inf) at [0, " + std::to_string(D - 1) +
+                    "]") != std::string::npos);
+    CHECK(message("zero_radius").find("dataset 'radius' has a non-positive value (0) at [5]") !=
+          std::string::npos);
     std::filesystem::remove(path);
 }
 

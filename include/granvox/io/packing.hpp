@@ -2,11 +2,13 @@
 /// bit) and export to extended XYZ for OVITO.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -86,7 +88,37 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
         res.set_attribute(k, v);
 }
 
-/// Reads the packing stored in group `path`; throws input_error naming what is missing or wrong.
+namespace detail {
+
+/// Throws input_error unless every entry of dataset `name` (read as `m`, the dataset's [row,
+/// column] layout transposed when `transposed`) is finite, and, when `positive`, above zero; the
+/// message names the dataset and the first bad entry in the file's own indexing.
+template <class Matrix>
+void require_finite(const h5_file& file, const std::string& path, const std::string& name,
+                    const Matrix& m, bool transposed, bool positive = false) {
+    using std::isfinite;
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+        for (Eigen::Index r = 0; r < m.rows(); ++r) {
+            const auto v = m(r, c);
+            if (isfinite(v) && (!positive || v > 0))
+                continue;
+            const Eigen::Index row = transposed ? c : r, col = transposed ? r : c;
+            std::ostringstream what;
+            what << "packing '" << path << "': dataset '" << name << "' has "
+                 << (isfinite(v) ? "a non-positive" : "a non-finite") << " value (" << double(v)
+                 << ") at [" << row;
+            if (m.cols() > 1 && m.rows() > 1)
+                what << ", " << col;
+            what << "]";
+            throw input_error(file.file_name(), what.str());
+        }
+}
+
+} // namespace detail
+
+/// Reads the packing stored in group `path`; throws input_error naming what is missing or wrong
+/// (a non-finite coordinate, radius, cell or vertex entry, or a radius <= 0, named by dataset and
+/// index).
 template <int D, class T>
 packing_record<D, T> read_packing(const h5_file& file, const std::string& path) {
     const h5_group g = file.open_group(path);
@@ -103,12 +135,16 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
                           "packing '" + path + "': " + std::to_string(p.radius.size()) +
                               " radii for " + std::to_string(p.positions.cols()) + " grains");
     p.cell = g.read_matrix<T, D, D>("cell");
+    detail::require_finite(file, path, "positions", p.positions, true);
+    detail::require_finite(file, path, "radius", p.radius, false, true);
+    detail::require_finite(file, path, "cell", p.cell, false);
     p.boundary = g.attribute_string("boundary");
     if (p.boundary != "pbc") {
         if (!g.is_dataset("vertices"))
             throw input_error(file.file_name(), "packing '" + path + "' has boundary '" +
                                                     p.boundary + "' but no dataset 'vertices'");
         p.vertices = g.read_matrix<T, Eigen::Dynamic, D>("vertices").transpose();
+        detail::require_finite(file, path, "vertices", p.vertices, true);
         p.free_vertices = g.read_vector<std::int64_t>("free_vertices");
         if (p.free_vertices.size() != std::size_t(p.vertices.cols()))
             throw input_error(file.file_name(),
