@@ -11,7 +11,7 @@ file(GLOB_RECURSE _granvox_cpp_tests CONFIGURE_DEPENDS
      RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*.test.cpp")
 list(SORT _granvox_cpp_tests)
 set(_granvox_test_names "")
-# Tests that run in seconds when their own code is unoptimised (measured: each under 8 s with
+# Tests that run in seconds when their own code is unoptimised (measured: each under 10 s with
 # ASan/UBSan at -O0, docs/BENCHMARKS.md "Compile time and CI"); the check tree (GRANVOX_QUICK_TESTS)
 # compiles them at -O0. The others spend their time in code they instantiate themselves.
 set(_granvox_quick_tests
