@@ -110,6 +110,24 @@ TEST_CASE_TEMPLATE("a packing with a non-finite or non-positive entry is refused
                     "]") != std::string::npos);
     CHECK(message("zero_radius").find("dataset 'radius' has a non-positive value (0) at [5]") !=
           std::string::npos);
+    // One grain: positions is still a 2D dataset [1, D], and the message says so.
+    auto one = random_record<D, double>(1);
+    one.positions(D - 1, 0) = -std::numeric_limits<double>::infinity();
+    {
+        io::h5_file g(path.string() + "1", io::file_mode::create);
+        io::write_packing(g, "one", one);
+    }
+    {
+        const io::h5_file g(path.string() + "1", io::file_mode::read_only);
+        try {
+            (void)io::read_packing<D, double>(g, "one");
+            FAIL("a packing with an infinite coordinate was read");
+        } catch (const io::input_error& e) {
+            CHECK(std::string(e.what()).find("non-finite value (-inf) at [0, " +
+                                             std::to_string(D - 1) + "]") != std::string::npos);
+        }
+    }
+    std::filesystem::remove(path.string() + "1");
     std::filesystem::remove(path);
 }
 

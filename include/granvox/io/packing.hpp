@@ -107,7 +107,7 @@ void require_finite(const h5_file& file, const std::string& path, const std::str
             what << "packing '" << path << "': dataset '" << name << "' has "
                  << (isfinite(v) ? "a non-positive" : "a non-finite") << " value (" << double(v)
                  << ") at [" << row;
-            if (m.cols() > 1 && m.rows() > 1)
+            if constexpr (Matrix::ColsAtCompileTime != 1) // a 2D dataset, even of one row
                 what << ", " << col;
             what << "]";
             throw input_error(file.file_name(), what.str());
