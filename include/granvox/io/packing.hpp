@@ -90,25 +90,24 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
 
 namespace detail {
 
-/// Throws input_error unless every entry of dataset `name` (read as `m`, the dataset's [row,
-/// column] layout transposed when `transposed`) is finite, and, when `positive`, above zero; the
-/// message names the dataset and the first bad entry in the file's own indexing.
+/// Throws input_error unless every entry of dataset `name`, read as `m` in the file's [row,
+/// column] layout, is finite and, when `positive`, above zero; the message names the dataset and
+/// the first bad entry.
 template <class Matrix>
 void require_finite(const h5_file& file, const std::string& path, const std::string& name,
-                    const Matrix& m, bool transposed, bool positive = false) {
+                    const Matrix& m, bool positive = false) {
     using std::isfinite;
-    for (Eigen::Index c = 0; c < m.cols(); ++c)
-        for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r) // the file's order: row-major
+        for (Eigen::Index c = 0; c < m.cols(); ++c) {
             const auto v = m(r, c);
             if (isfinite(v) && (!positive || v > 0))
                 continue;
-            const Eigen::Index row = transposed ? c : r, col = transposed ? r : c;
             std::ostringstream what;
             what << "packing '" << path << "': dataset '" << name << "' has "
                  << (isfinite(v) ? "a non-positive" : "a non-finite") << " value (" << double(v)
-                 << ") at [" << row;
+                 << ") at [" << r;
             if constexpr (Matrix::ColsAtCompileTime != 1) // a 2D dataset, even of one row
-                what << ", " << col;
+                what << ", " << c;
             what << "]";
             throw input_error(file.file_name(), what.str());
         }
@@ -128,6 +127,7 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
                                                 ", expected " + std::to_string(D));
     packing_record<D, T> p;
     const auto pos = g.read_matrix<T, Eigen::Dynamic, D>("positions");
+    detail::require_finite(file, path, "positions", pos);
     p.positions = pos.transpose();
     p.radius = g.read_matrix<T, Eigen::Dynamic, 1>("radius");
     if (p.radius.size() != p.positions.cols())
@@ -135,16 +135,16 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
                           "packing '" + path + "': " + std::to_string(p.radius.size()) +
                               " radii for " + std::to_string(p.positions.cols()) + " grains");
     p.cell = g.read_matrix<T, D, D>("cell");
-    detail::require_finite(file, path, "positions", p.positions, true);
-    detail::require_finite(file, path, "radius", p.radius, false, true);
-    detail::require_finite(file, path, "cell", p.cell, false);
+    detail::require_finite(file, path, "radius", p.radius, true);
+    detail::require_finite(file, path, "cell", p.cell);
     p.boundary = g.attribute_string("boundary");
     if (p.boundary != "pbc") {
         if (!g.is_dataset("vertices"))
             throw input_error(file.file_name(), "packing '" + path + "' has boundary '" +
                                                     p.boundary + "' but no dataset 'vertices'");
-        p.vertices = g.read_matrix<T, Eigen::Dynamic, D>("vertices").transpose();
-        detail::require_finite(file, path, "vertices", p.vertices, true);
+        const auto vertices = g.read_matrix<T, Eigen::Dynamic, D>("vertices");
+        detail::require_finite(file, path, "vertices", vertices);
+        p.vertices = vertices.transpose();
         p.free_vertices = g.read_vector<std::int64_t>("free_vertices");
         if (p.free_vertices.size() != std::size_t(p.vertices.cols()))
             throw input_error(file.file_name(),
