@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -209,24 +210,43 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     const auto t0 = std::chrono::steady_clock::now();
     linear_response_result<D, T> out;
     const T V = s.volume(x);
+    const int n = int(s.size());
+    const auto net = contact_network_of(s, x);
 
-    out.stress = s.stress(x);
-    out.G1 = s.strain_gradient(x);
-    out.G2_affine = s.strain_hessian(x);
-    const auto xi = s.mixed_hessian(x);
+    // Rattlers are taken out of the packing, not held: removing only their coordinates would
+    // hold them at their affine positions, and a contact of a rattler (however small its
+    // overlap: a harmonic contact has its full stiffness at any overlap) would then tie its
+    // partner, grain or wall vertex, to a point that in truth gives way (a rattler has no
+    // stiffness of its own; the finite-strain protocol, which relaxes it, agrees: test
+    // "rattlers that touch", boundary/walls). Their radii are
+    // shrunk by 1e-9, so that they touch nothing and H, Xi, A and the stress are those of the
+    // packing without them.
+    std::optional<Scene> without;
+    if (prm.remove_rattlers && net.n_rattlers > 0) {
+        without.emplace(s);
+        typename Scene::radius_vector r = s.radius();
+        for (int k = 0; k < n; ++k)
+            if (net.rattler[std::size_t(k)])
+                r[k] *= T(1e-9);
+        without->set_radius(r);
+    }
+    Scene& m = without ? *without : s;
+
+    out.stress = m.stress(x);
+    out.G1 = m.strain_gradient(x);
+    out.G2_affine = m.strain_hessian(x);
+    const auto xi = m.mixed_hessian(x);
     // The relaxation responds to every term: with free vertices the shape energy of flexible
     // walls adds to the right-hand side, d x / d F = -H^+ (Xi + Xi_structure), while dU/dF is
     // of the material terms (scene.hpp). Then G2 = A - Xi^T H^+ (Xi + Xi_structure).
     const bool structure = Scene::has_structure_terms && s.free_vertices() > 0;
     typename Scene::mixed_matrix xi_structure;
     if (structure)
-        xi_structure = xi + s.structure_mixed_hessian(x);
+        xi_structure = xi + m.structure_mixed_hessian(x);
     const auto& xi_rhs = structure ? xi_structure : xi;
-    const Eigen::SparseMatrix<T> H = s.hessian(x);
+    const Eigen::SparseMatrix<T> H = m.hessian(x);
 
     // Free coordinates: non-rattler grains, then free boundary vertices.
-    const int n = int(s.size());
-    const auto net = contact_network_of(s, x);
     out.rattlers = prm.remove_rattlers ? net.n_rattlers : 0;
     out.contacts = net.n_contacts;
     std::vector<int> active_of(std::size_t(s.dof()), -1); // dof -> active index
