@@ -2,17 +2,21 @@
 /// energy/shape_term.hpp) in 2D and 3D: the voxel mesh, every energy term through the generic
 /// checker (support/term_check.hpp) and an automatic-differentiation route, the zero modes of the
 /// empty flexible voxel, one grain squeezed in a cubic voxel against its closed-form C, and
-/// linear response against the paper's finite strain for fixed and flexible walls, and damped
-/// Newton against FIRE 2.0 on walled packings.
+/// linear response against the paper's finite strain for fixed and flexible walls, damped
+/// Newton against FIRE 2.0 on walled packings, and tessellations of voxels: the shared mesh, the
+/// voxels' grains kept apart, a homogeneous tessellation against its voxel.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <random>
+#include <set>
 
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
+#include "granvox/packing/tessellate.hpp"
 #include "granvox/packing/voxel_start.hpp"
 #include "granvox/scene/walled_scene.hpp"
 #include "support/configs.hpp"
@@ -65,7 +69,7 @@ TEST_CASE_TEMPLATE("voxel mesh: counts, inward facets, volume and the angles of 
     CHECK(m.facets.size() == (D == 2 ? 4u : 12u));
     CHECK(m.edges.size() == (D == 2 ? 4u : 18u));
     CHECK(m.hinges.size() == (D == 2 ? 4u : 6u));
-    CHECK(m.faces == 2 * D);
+    CHECK(m.faces() == 2 * D);
     int diagonals = 0;
     for (const auto& e : m.edges)
         diagonals += e.diagonal_of >= 0;
@@ -80,7 +84,7 @@ TEST_CASE_TEMPLATE("voxel mesh: counts, inward facets, volume and the angles of 
             q.col(k) = p.col(f.v[std::size_t(k)]);
         const vec<D, double> n = facet_normal<D, double>(q).normalized();
         // inward, at half the height of the voxel along that face's axis
-        const int axis = f.face / 2;
+        const int axis = m.face_axis[std::size_t(f.face)];
         const double height = 1.0 / h.inverse().row(axis).norm();
         CHECK((centre - q.col(0)).dot(n) == doctest::Approx(height / 2).epsilon(1e-13));
     }
@@ -474,4 +478,351 @@ TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls 
     // Back to finite positions, the list is rebuilt and the energy is finite again.
     x[7] = 0.5;
     CHECK(std::isfinite(s.energy_gradient(x, g)));
+}
+
+namespace {
+
+constexpr int ipow(int b, int e) {
+    return e == 0 ? 1 : b * ipow(b, e - 1);
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("tessellation mesh: counts, shared elements once, facets oriented into each "
+                   "voxel",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const mat<D, double> h = triclinic<D>();
+    for (const int n : {1, 2, 3}) {
+        CAPTURE(n);
+        const auto m = tessellation_mesh<D, double>(h, n);
+        const int n1 = n + 1;
+        CHECK(m.lattice == n);
+        CHECK(m.vertices() == ipow(n1, D));
+        CHECK(int(m.cells.size()) == ipow(n, D));
+        CHECK(m.faces() == D * ipow(n, D - 1) * n1);
+        CHECK(int(m.facets.size()) == (D - 1) * m.faces());
+        CHECK(int(m.edges.size()) == (D == 3 ? 3 * n * n1 * (2 * n + 1) : 2 * n * n1));
+        CHECK(int(m.hinges.size()) == (D == 3 ? 3 * n * n * n1 : 4 * n * n));
+        const auto ext = exterior_vertices(m);
+        CHECK(int(std::count(ext.begin(), ext.end(), false)) == ipow(n - 1, D));
+        // Every edge and facet once (as a set of vertices).
+        std::set<std::vector<int>> edges, facets;
+        for (const auto& e : m.edges)
+            edges.insert({std::min(e.a, e.b), std::max(e.a, e.b)});
+        for (const auto& f : m.facets) {
+            std::vector<int> v(f.v.begin(), f.v.end());
+            std::sort(v.begin(), v.end());
+            facets.insert(v);
+        }
+        CHECK(edges.size() == m.edges.size());
+        CHECK(facets.size() == m.facets.size());
+        // A facet belongs to one voxel (the outside) or two, flipped in exactly one; each voxel
+        // sees its facets' normals pointing to its centre; the voxels fill n^D det h.
+        const Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> p(m.vertex[0].data(), D,
+                                                                           m.vertices());
+        std::vector<int> uses(m.facets.size()), flips(m.facets.size());
+        for (const auto& c : m.cells) {
+            REQUIRE(c.vertices.size() == std::size_t(1 << D));
+            REQUIRE(c.faces.size() == std::size_t(2 * D));
+            REQUIRE(c.facets.size() == std::size_t(2 * D * (D - 1)));
+            vec<D, double> centre = vec<D, double>::Zero();
+            for (const int v : c.vertices)
+                centre += p.col(v) / double(1 << D);
+            for (std::size_t k = 0; k < c.facets.size(); ++k) {
+                ++uses[std::size_t(c.facets[k])];
+                flips[std::size_t(c.facets[k])] += c.flipped[k];
+                const auto v = m.inward(c, k);
+                Eigen::Matrix<double, D, D> q;
+                for (int j = 0; j < D; ++j)
+                    q.col(j) = p.col(v[std::size_t(j)]);
+                CHECK(facet_normal<D, double>(q).dot(centre - q.col(0)) > 0.1);
+            }
+            CHECK(cell_volume(m, c, p) == doctest::Approx(h.determinant()).epsilon(1e-13));
+        }
+        for (std::size_t f = 0; f < m.facets.size(); ++f) {
+            CHECK((uses[f] == 1 || uses[f] == 2));
+            CHECK(flips[f] == uses[f] - 1);
+        }
+        CHECK(enclosed_volume(m, p) ==
+              doctest::Approx(ipow(n, D) * h.determinant()).epsilon(1e-13));
+    }
+    // n = 1 is the single voxel in the numbering it had before tessellations (commit e9caeb9,
+    // unit cube): facets (vertices, face), edges (a, b, diagonal_of), hinges, as stored in files.
+    {
+        const auto one = voxel_mesh<D, double>(mat<D, double>::Identity());
+        std::vector<int> facets, edges, hinges;
+        for (const auto& f : one.facets) {
+            facets.insert(facets.end(), f.v.begin(), f.v.end());
+            facets.push_back(f.face);
+        }
+        for (const auto& e : one.edges)
+            edges.insert(edges.end(), {e.a, e.b, e.diagonal_of});
+        for (const auto& g : one.hinges)
+            hinges.insert(hinges.end(), {g.a, g.b, g.c, g.d});
+        if constexpr (D == 2) {
+            CHECK(facets == std::vector<int>{2, 0, 0, 1, 3, 1, 0, 1, 2, 3, 2, 3});
+            CHECK(edges == std::vector<int>{2, 0, -1, 1, 3, -1, 0, 1, -1, 3, 2, -1});
+            CHECK(hinges == std::vector<int>{2, 0, 1, -1, 0, 1, 3, -1, 1, 3, 2, -1, 3, 2, 0, -1});
+        } else {
+            CHECK(facets == std::vector<int>{0, 2, 6, 0, 0, 6, 4, 0, 1, 5, 7, 1, 1, 7, 3, 1,
+                                             0, 4, 5, 2, 0, 5, 1, 2, 2, 3, 7, 3, 2, 7, 6, 3,
+                                             0, 1, 3, 4, 0, 3, 2, 4, 4, 6, 7, 5, 4, 7, 5, 5});
+            CHECK(edges == std::vector<int>{0, 6,  0,  1, 7,  1,  0,  5,  2,  2,  7,  3, 0,  3,
+                                            4, 4,  7,  5, 0,  1,  -1, 0,  2,  -1, 0,  4, -1, 1,
+                                            3, -1, 1,  5, -1, 2,  3,  -1, 2,  6,  -1, 3, 7,  -1,
+                                            4, 5,  -1, 4, 6,  -1, 5,  7,  -1, 6,  7,  -1});
+            CHECK(hinges == std::vector<int>{6, 0, 2, 4, 7, 1, 5, 3, 5, 0, 4, 1,
+                                             7, 2, 3, 6, 3, 0, 1, 2, 7, 4, 6, 5});
+        }
+    }
+    if constexpr (D == 3) {
+        // The paper's counts (Sec. III B), the diagonals of the xy faces without springs.
+        struct row {
+            int n, vertices, edges, removed, triangles, interior;
+        };
+        for (const row r : {row{2, 27, 90, 12, 72, 1}, row{3, 64, 252, 36, 216, 8}}) {
+            CAPTURE(r.n);
+            const auto m = tessellation_mesh<3, double>(mat<3, double>::Identity(), r.n);
+            const auto shape = wall_shape<3, double>::flex(m);
+            const auto ext = exterior_vertices(m);
+            CHECK(m.vertices() == r.vertices);
+            CHECK(int(m.edges.size()) == r.edges);
+            CHECK(int(std::count(shape.spring.begin(), shape.spring.end(), false)) == r.removed);
+            CHECK(int(m.facets.size()) == r.triangles);
+            CHECK(int(std::count(ext.begin(), ext.end(), false)) == r.interior);
+        }
+    }
+    // Free vertices: the interior, and k exterior ones drawn by the seed.
+    const auto m = tessellation_mesh<D, double>(h, 3);
+    const auto ext = exterior_vertices(m);
+    const auto mask = tessellation_free_mask(m, 6, 4);
+    int free_ext = 0, free_int = 0;
+    for (std::size_t v = 0; v < mask.size(); ++v)
+        (ext[v] ? free_ext : free_int) += mask[v];
+    CHECK(free_ext == 6);
+    CHECK(free_int == ipow(2, D));
+    CHECK(mask == tessellation_free_mask(m, 6, 4));
+    CHECK(mask != tessellation_free_mask(m, 6, 5));
+    CHECK_THROWS_AS(tessellation_free_mask(m, ipow(4, D), 1), std::invalid_argument);
+    const auto empty = [&] { return tessellation_mesh<D, double>(h, 0); };
+    CHECK_THROWS_AS(empty(), std::invalid_argument);
+}
+
+TEST_CASE_TEMPLATE("tessellation: a voxel's grains feel its own facets only, not the grains next "
+                   "door",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // Two unit voxels side by side along x, one grain each, both overlapping the shared face
+    // (x = 1) and each other: no pair energy; each is pushed back into its own voxel.
+    std::vector<int> grains(std::size_t(ipow(2, D)), 0);
+    grains[0] = grains[1] = 1;
+    const auto w = fixed_walls<D>::tessellation(mat<D, double>::Identity(), 2, grains);
+    fixed_scene<D> s(w, Eigen::VectorXd::Constant(2, 0.2));
+    Eigen::VectorXd x(2 * D);
+    x.setConstant(0.5);
+    x[0] = 0.9;
+    x[D] = 1.1;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+    const double upair =
+        s.template visit_term<0>(x, [&](auto& t, const auto& v) { return t.energy(v); });
+    CHECK(upair == 0.0);
+    const double e = s.energy_gradient(x, g);
+    const double facets = D - 1; // the face's triangles (per_triangle), one segment in 2D
+    CHECK(e == doctest::Approx(2 * facets * harmonic{}.value(0.5)).epsilon(1e-14));
+    CHECK(g[0] > 0); // dU/dx > 0: pushed towards -x, back into voxel 0
+    CHECK(g[D] < 0);
+    CHECK(std::abs(g[1]) < 1e-15);
+    CHECK_THROWS_AS(fixed_scene<D>(w, Eigen::VectorXd::Constant(3, 0.2)), std::invalid_argument);
+    std::vector<int> negative = grains;
+    negative[1] = -1;
+    CHECK_THROWS_AS(fixed_walls<D>::tessellation(mat<D, double>::Identity(), 2, negative),
+                    std::invalid_argument);
+}
+
+TEST_CASE_TEMPLATE("assignments of packings to the voxels of a tessellation", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto homogeneous = tessellation_assignment<D>(tessellation_pattern::homogeneous, 2, 3, 5);
+    CHECK(homogeneous == std::vector<int>(std::size_t(ipow(2, D)), 3));
+    // Layers along the last axis: the lower half first (n = 3: layers 0 and 1).
+    for (const int n : {2, 3}) {
+        const auto layers = tessellation_assignment<D>(tessellation_pattern::layers, n, 0, 1);
+        REQUIRE(int(layers.size()) == ipow(n, D));
+        for (int c = 0; c < ipow(n, D); ++c)
+            CHECK(layers[std::size_t(c)] == (c / ipow(n, D - 1) >= n - n / 2 ? 1 : 0));
+    }
+}
+
+TEST_CASE_TEMPLATE("homogeneous tessellation of a jammed voxel: its energy, forces and C; the "
+                   "interior vertices free, linear response equals finite strain",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto [vox, xv] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, triclinic<D>());
+    const std::vector<voxel_packing<D>> library{voxel_packing_of(vox, xv)};
+    const mat<D, double> h = library[0].h;
+    Eigen::VectorXd gv(xv.size());
+    const double uv = vox.energy_gradient(xv, gv);
+    const auto lv = elastic::linear_response(vox, xv);
+    REQUIRE(lv.ok);
+    const int n = 2, cells = ipow(n, D);
+    const auto assign = tessellation_assignment<D>(tessellation_pattern::homogeneous, n, 0, 0);
+    SUBCASE("fixed walls: n^D copies of the voxel") {
+        auto [s, x] = tessellate<fixed_scene<D>>(library, assign, n);
+        Eigen::VectorXd g(x.size());
+        CHECK(s.energy_gradient(x, g) == doctest::Approx(cells * uv).epsilon(1e-12));
+        // (the copies' positions are rounded after the shift h c: forces agree to ~1e-14)
+        CHECK((g - gv.replicate(cells, 1)).lpNorm<Eigen::Infinity>() < 1e-12);
+        CHECK(s.boundary().volume() == doctest::Approx(cells * h.determinant()).epsilon(1e-13));
+        CHECK(s.pressure(x) == doctest::Approx(vox.pressure(xv)).epsilon(1e-12));
+        const auto lt = elastic::linear_response(s, x);
+        REQUIRE(lt.ok);
+        CHECK((lt.C_energy - lv.C_energy).norm() <= 1e-10 * lv.C_energy.norm());
+        CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
+        // One voxel: the voxel itself, its grains bit for bit.
+        auto [one, x1] = tessellate<fixed_scene<D>>(library, {0}, 1);
+        CHECK(x1 == xv);
+        // (the same terms; the Verlet lists, built at other states, sum them in another order)
+        CHECK(one.energy(x1) == doctest::Approx(vox.energy(xv)).epsilon(1e-14));
+    }
+    SUBCASE("flexible walls, interior vertices free: they stay at their sites, and C is the "
+            "voxel's") {
+        // An interior vertex is corner k of one voxel for every k, and every voxel holds the
+        // same packing: the force on it is the sum of the forces of one voxel's grains on all
+        // of that voxel's corners, zero at the voxel's force balance. Under an affine strain
+        // every voxel strains alike and the springs and hinges about the vertex stay symmetric,
+        // so it stays put and C_tess = C_vox exactly (not so for layers: next test).
+        for (const int side : {2, 3}) {
+            CAPTURE(side);
+            const auto every =
+                tessellation_assignment<D>(tessellation_pattern::homogeneous, side, 0, 0);
+            auto [s, x] = tessellate<flexible_scene<D>>(library, every, side);
+            const auto mask = tessellation_free_mask(s.boundary().mesh());
+            Eigen::VectorXd y = s.set_free(x, mask);
+            REQUIRE(s.free_vertices() == ipow(side - 1, D));
+            Eigen::VectorXd g(y.size());
+            s.energy_gradient(y, g);
+            // (the voxel's residual forces, <= 1e-14 a grain)
+            CHECK(g.tail(s.dof() - s.grain_dof()).template lpNorm<Eigen::Infinity>() < 1e-12);
+            const Eigen::MatrixXd before = s.vertex_positions(y);
+            REQUIRE(minimize::run(s, y, minimize::choice<double>{}).converged());
+            CHECK((s.vertex_positions(y) - before).template lpNorm<Eigen::Infinity>() < 1e-12);
+            const auto lt = elastic::linear_response(s, y);
+            REQUIRE(lt.ok);
+            CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
+            if (side == 2)
+                check_methods_agree(s, y, 1e-6);
+        }
+    }
+}
+
+TEST_CASE_TEMPLATE("layered tessellation of two voxels: held, C is their mean; the second scaled "
+                   "onto the first's voxel keeps its overlaps, its C and p scale by f^-D",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto [v1, x1] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, mat<D, double>::Identity());
+    auto [v2, x2] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 2, mat<D, double>::Identity());
+    const std::vector<voxel_packing<D>> library{voxel_packing_of(v1, x1), voxel_packing_of(v2, x2)};
+    const double f = library[0].h(0, 0) / library[1].h(0, 0);
+    REQUIRE(std::abs(f - 1) > 1e-4); // two voxel sizes: the scaling is exercised
+    const auto l1 = elastic::linear_response(v1, x1), l2 = elastic::linear_response(v2, x2);
+    auto [s2, y2] = tessellate<fixed_scene<D>>({scaled_to(library[1], library[0].h)}, {0}, 1);
+    const auto l2s = elastic::linear_response(s2, y2);
+    REQUIRE((l1.ok && l2.ok && l2s.ok));
+    const double fd = std::pow(f, -D);
+    CHECK(s2.pressure(y2) == doctest::Approx(fd * v2.pressure(x2)).epsilon(1e-10));
+    CHECK((l2s.C_energy - fd * l2.C_energy).norm() <= 1e-9 * l2s.C_energy.norm());
+    CHECK(l2s.contacts == l2.contacts);
+    const int n = 2;
+    const auto assign = tessellation_assignment<D>(tessellation_pattern::layers, n, 0, 1);
+    auto [s, x] = tessellate<fixed_scene<D>>(library, assign, n);
+    const auto lt = elastic::linear_response(s, x);
+    REQUIRE(lt.ok);
+    for (const auto def : {elastic::definition::energy, elastic::definition::stress}) {
+        const voigt_matrix<D, double> mean = (l1.C(def) + l2s.C(def)) / 2;
+        CHECK((lt.C(def) - mean).norm() <= 1e-10 * mean.norm());
+        elastic::measure_params<double> prm;
+        prm.def = def;
+        CHECK((tessellation_reference(library, assign, prm) - mean).norm() <= 1e-12 * mean.norm());
+    }
+    CHECK_THROWS_AS(tessellate<fixed_scene<D>>(library, {0, 1}, n), std::invalid_argument);
+    CHECK_THROWS_AS(tessellate<fixed_scene<D>>(library, std::vector<int>(assign.size(), 2), n),
+                    std::invalid_argument);
+    auto [sheared, xs] = jammed_voxel<fixed_scene<D>>(6, 1e-3, 3, triclinic<D>());
+    const std::vector<voxel_packing<D>> mixed{library[0], voxel_packing_of(sheared, xs)};
+    CHECK_THROWS_AS(tessellate<fixed_scene<D>>(mixed, assign, n), std::invalid_argument);
+    // The interior vertex free: two packings push it off its site, C leaves the mean (the
+    // paper's fluctuations about A((C1 + C2) / 2)), and both methods agree.
+    auto [fs, fx] = tessellate<flexible_scene<D>>(library, assign, n);
+    Eigen::VectorXd y = fs.set_free(fx, tessellation_free_mask(fs.boundary().mesh()));
+    REQUIRE(minimize::run(fs, y, minimize::choice<double>{}).converged());
+    const vec<D, double> site = library[0].h * vec<D, double>::Ones();
+    CHECK((fs.vertex_positions(y).col(ipow(3, D) / 2) - site).norm() > 1e-9);
+    const auto lf = elastic::linear_response(fs, y);
+    const voigt_matrix<D, double> mean = (l1.C_stress + l2s.C_stress) / 2;
+    CHECK((lf.C_stress - mean).norm() > 1e-6 * mean.norm());
+    check_methods_agree(fs, y, 1e-6);
+}
+
+TEST_CASE_TEMPLATE("unjammed tessellations are detected: floppy walls, and empty voxels", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto [vox, xv] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, mat<D, double>::Identity());
+    const std::vector<voxel_packing<D>> library{voxel_packing_of(vox, xv)};
+    const int n = 2;
+    const auto assign = tessellation_assignment<D>(tessellation_pattern::homogeneous, n, 0, 0);
+    elastic::measure_params<double> prm;
+    auto measured = [&](flexible_scene<D>& s, Eigen::VectorXd& y) {
+        REQUIRE(minimize::run(s, y, minimize::choice<double>{}).converged());
+        return elastic::measure(s, y, prm);
+    };
+    auto [s, x] = tessellate<flexible_scene<D>>(library, assign, n);
+    // Interior free: jammed.
+    Eigen::VectorXd y = s.set_free(x, tessellation_free_mask(s.boundary().mesh()));
+    const auto jammed = measured(s, y);
+    CHECK_FALSE(unjammed(jammed).has_value());
+    // Every vertex free: nothing holds the tessellation in place; it translates freely (D zero
+    // modes beyond the rattlers'; the rotations are not zero modes here, as the freed exterior
+    // vertices are not at force balance).
+    y = s.set_free(y, std::vector<bool>(std::size_t(s.vertices()), true));
+    const auto loose = elastic::measure(s, y, prm);
+    const auto why = unjammed(loose);
+    REQUIRE(why.has_value());
+    CHECK(why->find("zero") != std::string::npos);
+    CHECK(loose.linear.zero_pivots >= D);
+    // Voxels with one small grain each, touching nothing: the walls alone carry no stress of the
+    // grains, and C vanishes.
+    voxel_packing<D> empty = library[0];
+    empty.x = empty.h * Eigen::Matrix<double, D, 1>::Constant(0.5);
+    empty.radius = Eigen::VectorXd::Constant(1, 0.01);
+    auto [e, ex] = tessellate<flexible_scene<D>>({empty}, assign, n);
+    Eigen::VectorXd ey = e.set_free(ex, tessellation_free_mask(e.boundary().mesh()));
+    const auto hollow = measured(e, ey);
+    const auto why_hollow = unjammed(hollow);
+    REQUIRE(why_hollow.has_value());
+    CHECK(why_hollow->find("C has an eigenvalue") != std::string::npos);
+}
+
+TEST_CASE_TEMPLATE("rattlers that touch: linear response takes them out of the packing, as finite "
+                   "strain does, in a voxel and next to a free vertex",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // Seed 12: rattlers in both dimensions; in 3D one touches a grain (overlap 1e-15). Holding
+    // it at its affine position, as linear response did before, tied that grain to it with a
+    // full harmonic stiffness: C of the voxel was 17 % off finite strain, and in the
+    // tessellation the interior vertex was stiffened too.
+    auto [vox, xv] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 12, mat<D, double>::Identity());
+    const auto lv = elastic::linear_response(vox, xv);
+    REQUIRE(lv.ok);
+    REQUIRE(lv.rattlers > 0);
+    check_methods_agree(vox, xv, 1e-6);
+    const std::vector<voxel_packing<D>> library{voxel_packing_of(vox, xv)};
+    auto [s, x] = tessellate<flexible_scene<D>>(
+        library, tessellation_assignment<D>(tessellation_pattern::homogeneous, 2, 0, 0), 2);
+    Eigen::VectorXd y = s.set_free(x, tessellation_free_mask(s.boundary().mesh()));
+    const auto lt = elastic::linear_response(s, y);
+    REQUIRE(lt.ok);
+    CHECK(lt.rattlers == ipow(2, D) * lv.rattlers);
+    CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
+    CHECK((lt.C_energy - lv.C_energy).norm() <= 1e-10 * lv.C_energy.norm());
+    check_methods_agree(s, y, 1e-6);
 }

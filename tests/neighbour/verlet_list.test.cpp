@@ -1,7 +1,8 @@
 /// @file verlet_list.test.cpp  The Verlet list itself: the cell-list build (half stencil, bins
 /// sorted by counting) lists exactly the pairs of the brute-force build, each once, for cubic
 /// and triclinic cells, exactly 3 bins on an axis and grains far outside the cell; the layout
-/// (pairs with image 0 first) and the shifts; rebuilds are deterministic.
+/// (pairs with image 0 first) and the shifts; rebuilds are deterministic; grains in groups (a
+/// tessellation's voxels) pair only within their group, in both builds.
 #include <doctest/doctest.h>
 
 #include <limits>
@@ -10,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "granvox/boundary/open_space.hpp"
 #include "granvox/neighbour/verlet_list.hpp"
 #include "support/configs.hpp"
 
@@ -148,4 +150,44 @@ TEST_CASE_TEMPLATE("rebuilds are deterministic and reuse the list object", C, GR
     CHECK_FALSE(l1.needs_rebuild(moved, a.box, a.r));
     moved(0, 7) = std::numeric_limits<T>::quiet_NaN();
     CHECK(l1.needs_rebuild(moved, a.box, a.r));
+}
+
+TEST_CASE_TEMPLATE("grains in groups (a tessellation's voxels): both builds list exactly the pairs "
+                   "within a group",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    using T = typename C::T;
+    // Open space, grains spread over a box of side 12 in four groups by position along x (as
+    // voxels side by side): pairs across a group boundary are within reach but never listed.
+    const int n = D == 2 ? 300 : 400;
+    const auto s = random_setup<D, T>(n, T(12), mat<D, T>::Identity(), 5, 0.0, 1.0);
+    open_space<D, T> space(s.box.cell());
+    std::vector<int> group(s.r.size());
+    for (int k = 0; k < n; ++k)
+        group[std::size_t(k)] = std::min(3, int(s.x(0, k) / T(3)));
+    open_space<D, T> grouped = space;
+    grouped.set_groups(group);
+    verlet_list<D, T, open_space<D, T>> all(T(0.3), neighbour_method::brute_force);
+    all.build(s.x, space, s.r);
+    std::set<std::tuple<int, int, std::vector<int>>> expected;
+    int across = 0;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+        const int i = all.i[k], j = all.j[k];
+        if (group[std::size_t(i)] == group[std::size_t(j)])
+            expected.emplace(i, j, std::vector<int>(D, 0));
+        else
+            ++across;
+    }
+    CHECK(across > 10); // the groups do cut pairs
+    for (const auto method : {neighbour_method::brute_force, neighbour_method::cell_list}) {
+        verlet_list<D, T, open_space<D, T>> l(T(0.3), method);
+        l.build(s.x, grouped, s.r);
+        CHECK(l.used_cells() == (method == neighbour_method::cell_list));
+        std::set<std::tuple<int, int, std::vector<int>>> got;
+        for (std::size_t k = 0; k < l.size(); ++k)
+            got.emplace(std::min(l.i[k], l.j[k]), std::max(l.i[k], l.j[k]),
+                        std::vector<int>(l.image[k].data(), l.image[k].data() + D));
+        CHECK(got.size() == l.size());
+        CHECK(got == expected);
+    }
 }

@@ -5,9 +5,12 @@
 /// deformation of the scene (H -> F H). The frame gives no boundary. It only tells the Verlet list
 /// how far the scene has been deformed since the list was built (verlet_list::needs_rebuild),
 /// exactly as a periodic cell does. For a voxel it is the matrix of the voxel's edge vectors.
+/// Grains may be split into groups that do not see each other (the voxels of a tessellation).
 #pragma once
 
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -40,6 +43,16 @@ class open_space {
     /// H -> F H.
     void deform(const mat<D, T>& F) { set_cell(F * h_); }
 
+    /// Groups of grains that interact only among themselves (a tessellation's voxels): group[i]
+    /// of grain i. Empty (the default): every pair of grains may interact.
+    void set_groups(std::vector<int> group) { group_ = std::move(group); }
+    const std::vector<int>& groups() const { return group_; }
+
+    /// Whether grains a and b may interact (the Verlet list skips the pairs that may not).
+    bool interacts(int a, int b) const {
+        return group_.empty() || group_[std::size_t(a)] == group_[std::size_t(b)];
+    }
+
     /// Calls f(0, dr) if |dr| < cutoff: the only image of a separation in open space.
     template <class F>
     void for_each_image(const vec<D, T>& dr, T cutoff, F&& f) const {
@@ -49,6 +62,7 @@ class open_space {
 
   private:
     mat<D, T> h_;
+    std::vector<int> group_;
 };
 
 } // namespace granvox

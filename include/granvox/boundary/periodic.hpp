@@ -71,6 +71,9 @@ class periodic {
         return h_ * s;
     }
 
+    /// Every pair of grains may interact (neighbour/verlet_list.hpp).
+    static constexpr bool interacts(int, int) { return true; }
+
     /// Calls f(n, dr + H n) for every image shift n with |dr + H n| < cutoff (n in Z^D). The
     /// scan covers |s_a + n_a| <= cutoff / height(a), which contains every such image.
     template <class F>

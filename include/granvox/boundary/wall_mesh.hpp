@@ -8,7 +8,8 @@
 /// vertices, 4 faces of one segment each, 4 edges and 4 hinges (the angle at each vertex).
 /// Vertex k sits at H c_k with c_k the unit-cube corner whose coordinate a is bit a of k; H is the
 /// matrix of the voxel's edge vectors. Facets are ordered so that their normal (facet_normal)
-/// points into the voxel. The same structure will hold the shared mesh of a tessellation.
+/// points into the voxel. The same structure holds the shared mesh of a tessellation of n^D
+/// voxels (tessellation_mesh), whose voxels are its cells.
 #pragma once
 
 #include <algorithm>
@@ -40,39 +41,53 @@ Eigen::Matrix<S, D, 1> facet_normal(const Eigen::Matrix<S, D, D>& p) {
     }
 }
 
-/// The walls of one voxel (and, later, of a tessellation).
+/// The walls of one voxel or of a tessellation of voxels (tessellation_mesh).
 template <int D, class T>
 struct wall_mesh {
     using point = vec<D, T>;
     struct facet {
-        std::array<int, D> v; ///< vertices, ordered so that facet_normal points inwards
+        std::array<int, D> v; ///< vertices, ordered so that facet_normal points into a cell
         int face;             ///< the flat face it belongs to
     };
     struct edge {
         int a, b;
-        int diagonal_of = -1; ///< the face it splits (3D), -1 for an edge of the voxel
+        int diagonal_of = -1; ///< the face it splits (3D), -1 for an edge of the voxels
     };
     /// 3D: triangles (a, b, c) and (b, a, d) sharing edge (a, b). 2D: the angle at vertex b
     /// between the segments to a and to c (d unused).
     struct hinge {
         int a, b, c, d;
     };
+    /// A voxel: its vertices (2^D, corner k's bit a its coordinate a), its faces and facets, each
+    /// facet with whether its normal points out of this voxel (a facet shared by two voxels is
+    /// oriented into one of them), and the grains it holds, [grain_begin, grain_end)
+    /// (grain_end -1: every grain from grain_begin on).
+    struct cell {
+        std::vector<int> vertices, faces, facets;
+        std::vector<bool> flipped; ///< per entry of facets
+        int grain_begin = 0, grain_end = -1;
+    };
 
-    std::vector<point> vertex; ///< positions of the voxel as generated
+    std::vector<point> vertex; ///< positions as generated
     std::vector<facet> facets;
     std::vector<edge> edges;
     std::vector<hinge> hinges;
-    int faces = 0;
-    /// Voxels: each with its vertices, faces and facets, and the grains it holds,
-    /// [grain_begin, grain_end) (grain_end -1: every grain from grain_begin on). One voxel here,
-    /// many in a tessellation.
-    struct cell {
-        std::vector<int> vertices, faces, facets;
-        int grain_begin = 0, grain_end = -1;
-    };
+    std::vector<int> face_axis; ///< per face: the lattice axis normal to it
     std::vector<cell> cells;
+    int lattice = 1; ///< voxels per side
 
     int vertices() const { return int(vertex.size()); }
+    int faces() const { return int(face_axis.size()); }
+
+    /// The vertices of entry k of cell c's facets, ordered so that facet_normal points into c
+    /// (a flipped facet with its last two vertices swapped: the same plane; in 3D the same first
+    /// vertex, in 2D the segment reversed).
+    std::array<int, D> inward(const cell& c, std::size_t k) const {
+        std::array<int, D> v = facets[std::size_t(c.facets[k])].v;
+        if (c.flipped[k])
+            std::swap(v[D - 2], v[D - 1]);
+        return v;
+    }
 };
 
 /// The planes of a voxel whose faces are split without a spring on the diagonal (FLEX).
@@ -151,93 +166,191 @@ mat<D, T> voxel_cell(const std::array<double, D == 2 ? 1 : 3>& angles_deg) {
     return h;
 }
 
-/// The mesh of one voxel with edge matrix h. In 3D each face is split along the diagonal from
-/// its lowest-numbered vertex; `plane` names the faces whose diagonals the FLEX construction
-/// leaves without a spring (edge::diagonal_of tells which face a diagonal splits).
+/// The mesh of an n^D lattice of voxels with edge matrix h (a tessellation; n = 1: one voxel),
+/// shared vertices, faces, facets, edges and hinges counted once.
+///
+/// Lattice vertex i in [0, n]^D sits at H i and has index sum_a i_a (n+1)^a; cell c in
+/// [0, n)^D (index sum_a c_a n^a) holds vertices c + corner k, k's bit a its coordinate a. Faces
+/// are numbered by normal axis a, then layer s in [0, n] along a, then position on the layer
+/// (the lower remaining axis first); face_axis[f] = a. 3D: each face is split along the diagonal
+/// from its lowest vertex into two triangles, the diagonal is an edge (diagonal_of = the face, so
+/// that wall_shape::flex leaves the diagonals of one plane without a spring) and the two triangles
+/// one hinge; then the lattice edges, by vertex and axis. 2D: a face is one segment and one edge;
+/// the hinges are the angles at the four corners of each cell. A facet's normal points along +a
+/// (into the cell above it), on the top layer s = n along -a; a cell lists the facets of its
+/// faces (by axis, lower face first) with `flipped` set where the normal points out of it.
+/// Counts, 3D: (n+1)^3 vertices, 3n^2(n+1) faces, 6n^2(n+1) triangles and hinges 3n^2(n+1),
+/// edges 3n(n+1)^2 + 3n^2(n+1); 2D: (n+1)^2 vertices, 2n(n+1) segments = faces = edges, 4n^2
+/// hinges. n = 1 is the single voxel (voxel_mesh) in the same numbering.
 template <int D, class T>
-wall_mesh<D, T> voxel_mesh(const mat<D, T>& h) {
+wall_mesh<D, T> tessellation_mesh(const mat<D, T>& h, int n) {
     if (!(h.determinant() > T(0)))
         throw std::invalid_argument("voxel edge matrix must have a positive determinant");
+    if (n < 1 || n > 256)
+        throw std::invalid_argument("a tessellation has 1 to 256 voxels per side, not " +
+                                    std::to_string(n));
+    using index = Eigen::Matrix<int, D, 1>;
     wall_mesh<D, T> m;
-    constexpr int nv = 1 << D;
-    auto corner = [](int k) {
-        Eigen::Matrix<T, D, 1> c;
-        for (int a = 0; a < D; ++a)
-            c[a] = T((k >> a) & 1);
-        return c;
+    m.lattice = n;
+    index stride, cstride; // vertex and cell strides
+    stride[0] = cstride[0] = 1;
+    for (int a = 1; a < D; ++a) {
+        stride[a] = stride[a - 1] * (n + 1);
+        cstride[a] = cstride[a - 1] * n;
+    }
+    const int nv = lattice_cells<D>(n + 1), nc = lattice_cells<D>(n);
+    auto coords = [&](int k, int side) {
+        index i;
+        for (int a = 0; a < D; ++a, k /= side)
+            i[a] = k % side;
+        return i;
     };
     for (int k = 0; k < nv; ++k)
-        m.vertex.push_back(h * corner(k));
-    const vec<D, T> centre = vec<D, T>::Constant(T(0.5));
-    typename wall_mesh<D, T>::cell cell;
-    for (int k = 0; k < nv; ++k)
-        cell.vertices.push_back(k);
-    // Faces: axis a, side s (coordinate a of every vertex equal to s), face id 2 a + s. Their
-    // vertices in cyclic order around the face, orientation fixed on the unit cube.
-    for (int a = 0; a < D; ++a)
-        for (int s = 0; s < 2; ++s) {
-            const int f = 2 * a + s;
-            cell.faces.push_back(f);
-            std::vector<int> cyc;
-            if constexpr (D == 2) {
-                const int b = 1 - a;
-                cyc = {s << a, (s << a) | (1 << b)};
-            } else {
-                const int b = (a + 1) % 3, c = (a + 2) % 3;
-                const int base = s << a;
-                cyc = {base, base | (1 << b), base | (1 << b) | (1 << c), base | (1 << c)};
-            }
-            auto inward = [&](const std::vector<int>& v) {
+        m.vertex.push_back(h * coords(k, n + 1).template cast<T>());
+    m.cells.resize(std::size_t(nc));
+    for (int c = 0; c < nc; ++c) {
+        auto& cell = m.cells[std::size_t(c)];
+        const int origin = coords(c, n).dot(stride);
+        for (int k = 0; k < (1 << D); ++k)
+            cell.vertices.push_back(origin + coords(k, 2).dot(stride));
+        if (nc > 1)
+            cell.grain_end = 0; // no grains until they are assigned
+    }
+    for (int a = 0; a < D; ++a) {
+        const int b = (a + 1) % D, c = (a + 2) % D; // 2D: c == a, unused
+        for (int s = 0; s <= n; ++s) {
+            const int positions = D == 2 ? n : n * n;
+            for (int q = 0; q < positions; ++q) {
+                const int f = int(m.face_axis.size());
+                m.face_axis.push_back(a);
+                // The face's corners in cyclic order, in lattice coordinates.
+                index base = index::Zero();
+                base[a] = s;
+                if constexpr (D == 2) {
+                    base[b] = q;
+                } else {
+                    base[std::min(b, c)] = q % n;
+                    base[std::max(b, c)] = q / n;
+                }
+                constexpr std::size_t corners = 2 * (D - 1);
+                std::array<index, corners> corner;
+                corner[0] = base;
+                corner[1] = base + index::Unit(b);
+                if constexpr (D == 3) {
+                    corner[2] = base + index::Unit(b) + index::Unit(c);
+                    corner[3] = base + index::Unit(c);
+                }
                 Eigen::Matrix<T, D, D> p;
-                for (int q = 0; q < D; ++q)
-                    p.col(q) = corner(v[std::size_t(q)]);
-                return facet_normal<D, T>(p).dot(centre - p.col(0)) > T(0);
-            };
-            if (!inward(cyc)) // reverse the orientation, keeping the first vertex in 3D
-                std::reverse(cyc.begin() + (D == 2 ? 0 : 1), cyc.end());
-            cell.facets.push_back(int(m.facets.size()));
-            if constexpr (D == 2) {
-                m.facets.push_back({{cyc[0], cyc[1]}, f});
-                m.edges.push_back({cyc[0], cyc[1], -1});
-            } else {
-                // Split along the diagonal cyc[0] - cyc[2]; both triangles keep the orientation.
-                m.facets.push_back({{cyc[0], cyc[1], cyc[2]}, f});
-                cell.facets.push_back(int(m.facets.size()));
-                m.facets.push_back({{cyc[0], cyc[2], cyc[3]}, f});
-                m.edges.push_back({cyc[0], cyc[2], f});
-                // Hinge about (cyc[2], cyc[0]): triangle (cyc[2], cyc[0], cyc[1]) is the first
-                // facet, (cyc[0], cyc[2], cyc[3]) the second, as wall_mesh::hinge orders them.
-                m.hinges.push_back({cyc[2], cyc[0], cyc[1], cyc[3]});
+                for (int k = 0; k < D; ++k)
+                    p.col(k) = corner[std::size_t(k)].template cast<T>();
+                const T up = s < n ? T(1) : T(-1);           // the normal's direction along a
+                if (!(facet_normal<D, T>(p)[a] * up > T(0))) // reverse, keeping the first in 3D
+                    std::reverse(corner.begin() + (D == 2 ? 0 : 1), corner.end());
+                std::array<int, corners> cyc;
+                for (std::size_t k = 0; k < corners; ++k)
+                    cyc[k] = corner[k].dot(stride);
+                const int first = int(m.facets.size());
+                if constexpr (D == 2) {
+                    m.facets.push_back({{cyc[0], cyc[1]}, f});
+                    m.edges.push_back({cyc[0], cyc[1], -1});
+                } else {
+                    // Split along cyc[0] - cyc[2]; both triangles keep the orientation. Hinge
+                    // about (cyc[2], cyc[0]): triangle (cyc[2], cyc[0], cyc[1]) first, as
+                    // wall_mesh::hinge orders them.
+                    m.facets.push_back({{cyc[0], cyc[1], cyc[2]}, f});
+                    m.facets.push_back({{cyc[0], cyc[2], cyc[3]}, f});
+                    m.edges.push_back({cyc[0], cyc[2], f});
+                    m.hinges.push_back({cyc[2], cyc[0], cyc[1], cyc[3]});
+                }
+                // The cells on either side: layer s (the normal points into it) and s - 1
+                // (out of it), or on the top layer only s - 1, pointed into.
+                for (const int layer : {s, s - 1}) {
+                    if (layer < 0 || layer >= n)
+                        continue;
+                    index ci = base;
+                    ci[a] = layer;
+                    auto& cell = m.cells[std::size_t(ci.dot(cstride))];
+                    const bool flipped = layer == s - 1 && s < n;
+                    cell.faces.push_back(f);
+                    for (int t = first; t < int(m.facets.size()); ++t) {
+                        cell.facets.push_back(t);
+                        cell.flipped.push_back(flipped);
+                    }
+                }
             }
         }
-    m.faces = 2 * D;
-    if constexpr (D == 3) {
-        for (int k = 0; k < nv; ++k)
-            for (int a = 0; a < 3; ++a)
-                if (!((k >> a) & 1))
-                    m.edges.push_back({k, k | (1 << a), -1});
-    } else {
-        // Hinges at the vertices: (previous, vertex, next) counterclockwise.
-        const int ccw[4] = {0, 1, 3, 2};
-        for (int q = 0; q < 4; ++q)
-            m.hinges.push_back({ccw[(q + 3) % 4], ccw[q], ccw[(q + 1) % 4], -1});
     }
-    m.cells.push_back(std::move(cell));
+    if constexpr (D == 3) {
+        for (int k = 0; k < nv; ++k) {
+            const index i = coords(k, n + 1);
+            for (int a = 0; a < 3; ++a)
+                if (i[a] < n)
+                    m.edges.push_back({k, k + stride[a], -1});
+        }
+    } else {
+        // Hinges at each cell's corners: (previous, corner, next) counterclockwise.
+        const int ccw[4] = {0, 1, 3, 2};
+        for (const auto& cell : m.cells)
+            for (int q = 0; q < 4; ++q)
+                m.hinges.push_back({cell.vertices[std::size_t(ccw[(q + 3) % 4])],
+                                    cell.vertices[std::size_t(ccw[q])],
+                                    cell.vertices[std::size_t(ccw[(q + 1) % 4])], -1});
+    }
     return m;
 }
 
-/// Volume (2D: area) enclosed by the facets at the vertex positions p:
-/// V = sum_facets det(p_0, .., p_{D-1}) / D!, with the sign of the inward orientation.
+/// The mesh of one voxel with edge matrix h: 3D, 8 vertices, 6 faces of 2 triangles, 18 edges
+/// (12 of the parallelepiped, 6 face diagonals), 6 hinges; 2D, 4 vertices, segments, edges and
+/// hinges.
+template <int D, class T>
+wall_mesh<D, T> voxel_mesh(const mat<D, T>& h) {
+    return tessellation_mesh<D, T>(h, 1);
+}
+
+/// How many cells list each facet: 1 on the outside of the mesh, 2 between two voxels.
+template <int D, class T>
+std::vector<int> facet_uses(const wall_mesh<D, T>& m) {
+    std::vector<int> uses(m.facets.size(), 0);
+    for (const auto& c : m.cells)
+        for (const int f : c.facets)
+            ++uses[std::size_t(f)];
+    return uses;
+}
+
+/// Whether each vertex lies on the outside of the mesh: on a facet that belongs to one cell only.
+template <int D, class T>
+std::vector<bool> exterior_vertices(const wall_mesh<D, T>& m) {
+    const std::vector<int> uses = facet_uses(m);
+    std::vector<bool> out(std::size_t(m.vertices()), false);
+    for (std::size_t f = 0; f < m.facets.size(); ++f)
+        if (uses[f] == 1)
+            for (const int v : m.facets[f].v)
+                out[std::size_t(v)] = true;
+    return out;
+}
+
+/// Volume (2D: area) of cell c at the vertex positions p: sum over its facets, oriented into it,
+/// of det(p_0, .., p_{D-1}) / D! with the sign of the inward orientation.
 template <int D, class T, class Points>
-T enclosed_volume(const wall_mesh<D, T>& m, const Points& p) {
+T cell_volume(const wall_mesh<D, T>& m, const typename wall_mesh<D, T>::cell& c, const Points& p) {
     T v = 0;
-    for (const auto& f : m.facets) {
+    for (std::size_t k = 0; k < c.facets.size(); ++k) {
+        const auto f = m.inward(c, k);
         Eigen::Matrix<T, D, D> q;
-        for (int k = 0; k < D; ++k)
-            q.col(k) = p.col(f.v[std::size_t(k)]);
+        for (int j = 0; j < D; ++j)
+            q.col(j) = p.col(f[std::size_t(j)]);
         v += q.determinant();
     }
     return D == 2 ? v / T(2) : -v / T(6);
+}
+
+/// Volume (2D: area) enclosed by the mesh at the vertex positions p: the sum of its cells'.
+template <int D, class T, class Points>
+T enclosed_volume(const wall_mesh<D, T>& m, const Points& p) {
+    T v = 0;
+    for (const auto& c : m.cells)
+        v += cell_volume(m, c, p);
+    return v;
 }
 
 } // namespace granvox

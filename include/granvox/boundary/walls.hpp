@@ -1,13 +1,18 @@
 /// @file walls.hpp  Walled boundaries: grains in open space, held in by the facets of a wall mesh
 /// whose vertices are held (FIX) or may be freed (FLEX, with the shape energy of the walls).
 ///
-/// The boundary owns the mesh, the position of every vertex and which vertices are free. The
+/// The mesh is one voxel's or a tessellation's (many voxels, shared vertices and facets, each
+/// voxel's grains apart from the others'). The boundary owns the mesh, the position of every
+/// vertex and which vertices are free. The
 /// positions of free vertices live in the scene's state vector (scene.hpp): the copy here is
 /// then the one of the last scene::hold or scene::set_free. Energy terms: the grain-wall term,
 /// and for FLEX the shape term.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -15,6 +20,7 @@
 
 #include "granvox/boundary/open_space.hpp"
 #include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/core/sample.hpp"
 #include "granvox/energy/shape_term.hpp"
 #include "granvox/energy/wall_term.hpp"
 
@@ -41,7 +47,10 @@ class walls {
                            std::tuple<wall_term<D, T, Potential>>>;
 
     /// Walls of mesh m (vertex positions as in m), every vertex held. `frame`: a matrix that
-    /// follows the deformations (open_space), the voxel's edge matrix.
+    /// follows the deformations (open_space), the edge matrix of the voxel or tessellation.
+    /// Cells with several voxels must give each its grains, in order from grain 0 without gaps
+    /// (wall_mesh::cell): grains of different cells do not interact. Throws
+    /// std::invalid_argument otherwise.
     walls(wall_mesh<D, T> m, const mat<D, T>& frame, wall_form form = wall_form::per_triangle)
         : mesh_(std::move(m)), geometry_(frame), form_(form) {
         vertices_.resize(D, mesh_.vertices());
@@ -50,12 +59,48 @@ class walls {
         free_.assign(std::size_t(mesh_.vertices()), false);
         if constexpr (Flexible)
             shape_ = wall_shape<D, T>::flex(mesh_);
+        if (mesh_.cells.size() > 1) {
+            std::vector<int> group;
+            for (std::size_t c = 0; c < mesh_.cells.size(); ++c) {
+                const auto& cell = mesh_.cells[c];
+                if (cell.grain_begin != int(group.size()) || cell.grain_end < cell.grain_begin)
+                    throw std::invalid_argument(
+                        "the voxels of a tessellation hold consecutive ranges of grains from "
+                        "grain 0; voxel " +
+                        std::to_string(c) + " holds [" + std::to_string(cell.grain_begin) + ", " +
+                        std::to_string(cell.grain_end) + ")");
+                group.resize(std::size_t(cell.grain_end), int(c));
+            }
+            geometry_.set_groups(std::move(group));
+        }
     }
 
     /// One voxel with edge matrix h (boundary/wall_mesh.hpp).
     static walls voxel(const mat<D, T>& h, wall_form form = wall_form::per_triangle) {
         return walls(voxel_mesh<D, T>(h), h, form);
     }
+
+    /// A tessellation of n^D voxels of edge matrix h (tessellation_mesh), voxel c holding the
+    /// next grains[c] grains; every vertex held (set_free_mask frees some). Frame: n h.
+    static walls tessellation(const mat<D, T>& h, int n, const std::vector<int>& grains,
+                              wall_form form = wall_form::per_triangle) {
+        wall_mesh<D, T> m = tessellation_mesh<D, T>(h, n);
+        if (grains.size() != m.cells.size())
+            throw std::invalid_argument("a tessellation of " + std::to_string(m.cells.size()) +
+                                        " voxels needs as many grain counts, not " +
+                                        std::to_string(grains.size()));
+        int next = 0;
+        for (std::size_t c = 0; c < m.cells.size(); ++c) {
+            if (grains[c] < 0)
+                throw std::invalid_argument("a voxel cannot hold a negative number of grains");
+            m.cells[c].grain_begin = next;
+            m.cells[c].grain_end = next += grains[c];
+        }
+        return walls(std::move(m), mat<D, T>(T(n) * h), form);
+    }
+
+    /// Grains the cells hold in all (-1: the last cell takes every grain from its first on).
+    Eigen::Index grains() const { return mesh_.cells.back().grain_end; }
 
     const wall_mesh<D, T>& mesh() const { return mesh_; }
     const geometry_type& geometry() const { return geometry_; }
@@ -95,18 +140,20 @@ class walls {
     vertex_matrix volume_gradient(const Points& p) const {
         vertex_matrix g = vertex_matrix::Zero(D, p.cols());
         const T sign = D == 2 ? T(0.5) : T(-1) / T(6);
-        for (const auto& f : mesh_.facets) {
-            if constexpr (D == 2) {
-                const vec<D, T> p0 = p.col(f.v[0]), p1 = p.col(f.v[1]);
-                g.col(f.v[0]) += sign * vec<D, T>(p1[1], -p1[0]);
-                g.col(f.v[1]) += sign * vec<D, T>(-p0[1], p0[0]);
-            } else {
-                const vec<D, T> p0 = p.col(f.v[0]), p1 = p.col(f.v[1]), p2 = p.col(f.v[2]);
-                g.col(f.v[0]) += sign * p1.cross(p2);
-                g.col(f.v[1]) += sign * p2.cross(p0);
-                g.col(f.v[2]) += sign * p0.cross(p1);
+        for (const auto& c : mesh_.cells)
+            for (std::size_t k = 0; k < c.facets.size(); ++k) {
+                const std::array<int, D> v = mesh_.inward(c, k);
+                if constexpr (D == 2) {
+                    const vec<D, T> p0 = p.col(v[0]), p1 = p.col(v[1]);
+                    g.col(v[0]) += sign * vec<D, T>(p1[1], -p1[0]);
+                    g.col(v[1]) += sign * vec<D, T>(-p0[1], p0[0]);
+                } else {
+                    const vec<D, T> p0 = p.col(v[0]), p1 = p.col(v[1]), p2 = p.col(v[2]);
+                    g.col(v[0]) += sign * p1.cross(p2);
+                    g.col(v[1]) += sign * p2.cross(p0);
+                    g.col(v[2]) += sign * p0.cross(p1);
+                }
             }
-        }
         return g;
     }
 
@@ -132,6 +179,30 @@ class walls {
     struct no_shape {};
     std::conditional_t<Flexible, wall_shape<D, T>, no_shape> shape_{};
 };
+
+/// The free vertices of a tessellation: every interior vertex (on no facet of a single voxel),
+/// and `free_exterior` exterior vertices drawn at random with `seed` (core/sample.hpp: the same
+/// vertices on every platform). Throws std::invalid_argument if there are fewer exterior
+/// vertices.
+template <int D, class T>
+std::vector<bool> tessellation_free_mask(const wall_mesh<D, T>& m, int free_exterior = 0,
+                                         std::uint64_t seed = 0) {
+    const std::vector<bool> exterior = exterior_vertices(m);
+    std::vector<bool> mask(exterior.size());
+    std::vector<int> outside;
+    for (std::size_t v = 0; v < exterior.size(); ++v) {
+        mask[v] = !exterior[v];
+        if (exterior[v])
+            outside.push_back(int(v));
+    }
+    if (free_exterior < 0 || std::size_t(free_exterior) > outside.size())
+        throw std::invalid_argument("cannot free " + std::to_string(free_exterior) + " of " +
+                                    std::to_string(outside.size()) + " exterior vertices");
+    for (const std::size_t k :
+         sample_without_replacement(outside.size(), std::size_t(free_exterior), seed))
+        mask[std::size_t(outside[k])] = true;
+    return mask;
+}
 
 /// Fixed walls (the paper's FIX).
 template <int D, real_scalar T = double>

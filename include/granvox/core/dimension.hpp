@@ -23,4 +23,13 @@ template <int D, real_scalar T = double>
 requires spatial_dimension<D>
 using mat = Eigen::Matrix<T, D, D>;
 
+/// n^D: the voxels of an n^D tessellation.
+template <int D>
+constexpr int lattice_cells(int n) {
+    int c = 1;
+    for (int a = 0; a < D; ++a)
+        c *= n;
+    return c;
+}
+
 } // namespace granvox

@@ -190,8 +190,8 @@ wall_shape<D, T> wall_shape<D, T>::flex(const wall_mesh<D, T>& m, voxel_plane pl
     s.spring.resize(m.edges.size());
     for (std::size_t k = 0; k < m.edges.size(); ++k) {
         const auto& e = m.edges[k];
-        const bool removed =
-            D == 3 && e.diagonal_of >= 0 && e.diagonal_of / 2 == normal_axis(plane);
+        const bool removed = D == 3 && e.diagonal_of >= 0 &&
+                             m.face_axis[std::size_t(e.diagonal_of)] == normal_axis(plane);
         s.spring[k] = !removed;
         s.rest_length.push_back((p.col(e.b) - p.col(e.a)).norm());
     }
@@ -210,17 +210,8 @@ wall_shape<D, T> wall_shape<D, T>::flex(const wall_mesh<D, T>& m, voxel_plane pl
             q.template segment<D>(3 * D) = p.col(h.d);
         s.rest_angle.push_back(shape::hinge_angle<D, T>(q, dth));
     }
-    for (const auto& c : m.cells) {
-        std::vector<int> facets(c.facets.begin(), c.facets.end());
-        T v = 0;
-        for (const int f : facets) {
-            Eigen::Matrix<T, D, D> q;
-            for (int k = 0; k < D; ++k)
-                q.col(k) = p.col(m.facets[std::size_t(f)].v[std::size_t(k)]);
-            v += q.determinant();
-        }
-        s.rest_volume.push_back(D == 2 ? v / T(2) : -v / T(6));
-    }
+    for (const auto& c : m.cells)
+        s.rest_volume.push_back(cell_volume(m, c, p));
     return s;
 }
 
@@ -366,10 +357,11 @@ class shape_term {
                     throw std::logic_error(
                         "shape_term: the volume term needs cells of 2^D vertices");
                 std::vector<std::array<int, D>> facets;
-                for (const int fi : cell.facets) {
+                for (std::size_t fi = 0; fi < cell.facets.size(); ++fi) {
+                    const std::array<int, D> gf = m.inward(cell, fi);
                     std::array<int, D> lf;
                     for (int k = 0; k < D; ++k) {
-                        const int gv = m.facets[std::size_t(fi)].v[std::size_t(k)];
+                        const int gv = gf[std::size_t(k)];
                         lf[std::size_t(k)] =
                             int(std::find(cell.vertices.begin(), cell.vertices.end(), gv) -
                                 cell.vertices.begin());

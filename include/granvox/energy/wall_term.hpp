@@ -11,6 +11,7 @@
 /// is pushed back in, never out (docs/PHYSICS.md, section 2).
 #pragma once
 
+#include <array>
 #include <string_view>
 #include <vector>
 
@@ -90,23 +91,22 @@ class wall_term {
     T energy_gradient(const View& v, G& g) {
         refresh(v);
         T u = 0;
-        for_each_overlap(v, [&](int i, int f, T d, T delta) {
-            const facet_data& fd = facets_[std::size_t(f)];
-            u += fd.weight * pot_.value(delta);
-            const T r = v.grains.radius[i];
-            const T ud = -fd.weight * pot_.d1(delta) / r;
-            g.template segment<D>(D * i) += ud * fd.n;
+        for_each_overlap(v, [&](const hit& h) {
+            const facet_data& fd = facets_[std::size_t(h.f)];
+            u += fd.weight * pot_.value(h.delta);
+            const T r = v.grains.radius[h.i];
+            const T ud = -fd.weight * pot_.d1(h.delta) / r;
+            g.template segment<D>(D * h.i) += ud * h.n;
             if (fd.any_free) { // the facet's vertices feel the reaction
                 local_vector q, lg;
                 T lu;
-                pack(v, i, f, q);
+                pack(v, h, q);
                 grain_facet_gradient<D>(pot_, q, r, fd.weight, lu, lg);
-                const auto dofs = dofs_of(v, i, f);
+                const auto dofs = dofs_of(v, h);
                 for (int k = 1; k < P; ++k)
                     if (dofs[k] >= 0)
                         g.template segment<D>(dofs[k]) += lg.template segment<D>(D * k);
             }
-            (void)d;
         });
         return u;
     }
@@ -115,41 +115,40 @@ class wall_term {
     T energy(const View& v) {
         refresh(v);
         T u = 0;
-        for_each_overlap(v, [&](int, int f, T, T delta) {
-            u += facets_[std::size_t(f)].weight * pot_.value(delta);
-        });
+        for_each_overlap(
+            v, [&](const hit& h) { u += facets_[std::size_t(h.f)].weight * pot_.value(h.delta); });
         return u;
     }
 
     template <class View>
     void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& t) {
         refresh(v);
-        for_each_overlap(v, [&](int i, int f, T, T delta) {
-            const facet_data& fd = facets_[std::size_t(f)];
+        for_each_overlap(v, [&](const hit& h) {
+            const facet_data& fd = facets_[std::size_t(h.f)];
             if (!fd.any_free) { // d is linear in x: U_dd n n^T on the grain alone
-                const T r = v.grains.radius[i];
+                const T r = v.grains.radius[h.i];
                 const mat<D, T> K =
-                    (fd.weight * pot_.d2(delta) / (r * r)) * (fd.n * fd.n.transpose());
+                    (fd.weight * pot_.d2(h.delta) / (r * r)) * (fd.n * fd.n.transpose());
                 for (int a = 0; a < D; ++a)
                     for (int c = 0; c < D; ++c)
-                        t.emplace_back(D * i + a, D * i + c, K(a, c));
+                        t.emplace_back(D * h.i + a, D * h.i + c, K(a, c));
                 return;
             }
             local_vector q, lg;
-            const local_matrix h = element(v, i, f, q, lg);
-            local::add_hessian<D, T>(dofs_of(v, i, f), h, t);
+            const local_matrix e = element(v, h, q, lg);
+            local::add_hessian<D, T>(dofs_of(v, h), e, t);
         });
     }
 
     template <class View>
     void add_strain_gradient(const View& v, mat<D, T>& out) {
         refresh(v);
-        for_each_overlap(v, [&](int i, int f, T, T) {
+        for_each_overlap(v, [&](const hit& h) {
             local_vector q, lg;
             T lu;
-            pack(v, i, f, q);
-            grain_facet_gradient<D>(pot_, q, v.grains.radius[i], facets_[std::size_t(f)].weight, lu,
-                                    lg);
+            pack(v, h, q);
+            grain_facet_gradient<D>(pot_, q, v.grains.radius[h.i], facets_[std::size_t(h.f)].weight,
+                                    lu, lg);
             local::add_strain_gradient<D>(points(q), lg, out);
         });
     }
@@ -157,20 +156,20 @@ class wall_term {
     template <class View, class M>
     void add_strain_hessian(const View& v, M& out) {
         refresh(v);
-        for_each_overlap(v, [&](int i, int f, T, T) {
+        for_each_overlap(v, [&](const hit& h) {
             local_vector q, lg;
-            const local_matrix h = element(v, i, f, q, lg);
-            local::add_strain_hessian<D>(points(q), h, out);
+            const local_matrix e = element(v, h, q, lg);
+            local::add_strain_hessian<D>(points(q), e, out);
         });
     }
 
     template <class View, class M>
     void add_mixed_hessian(const View& v, M& xi) {
         refresh(v);
-        for_each_overlap(v, [&](int i, int f, T, T) {
+        for_each_overlap(v, [&](const hit& h) {
             local_vector q, lg;
-            const local_matrix h = element(v, i, f, q, lg);
-            local::add_mixed_hessian<D>(dofs_of(v, i, f), points(q), lg, h, xi);
+            const local_matrix e = element(v, h, q, lg);
+            local::add_mixed_hessian<D>(dofs_of(v, h), points(q), lg, e, xi);
         });
     }
 
@@ -181,25 +180,34 @@ class wall_term {
     void add_contacts(const View& v, std::vector<contact<D, T>>& out) {
         refresh(v);
         const std::size_t first = out.size();
-        for_each_overlap(v, [&](int i, int f, T d, T delta) {
-            const facet_data& fd = facets_[std::size_t(f)];
-            const int face = v.boundary.mesh().facets[std::size_t(f)].face;
+        for_each_overlap(v, [&](const hit& h) {
+            const int face = v.boundary.mesh().facets[std::size_t(h.f)].face;
             for (std::size_t k = first; k < out.size(); ++k)
-                if (out[k].i == i && out[k].face == face) {
-                    if (delta > out[k].overlap) {
-                        out[k].overlap = delta;
-                        out[k].r = -d * fd.n;
+                if (out[k].i == h.i && out[k].face == face) {
+                    if (h.delta > out[k].overlap) {
+                        out[k].overlap = h.delta;
+                        out[k].r = -h.d * h.n;
                     }
                     return;
                 }
             out.push_back(
-                {i, -1, Eigen::Matrix<int, D, 1>::Zero(), vec<D, T>(-d * fd.n), delta, face});
+                {h.i, -1, Eigen::Matrix<int, D, 1>::Zero(), vec<D, T>(-h.d * h.n), h.delta, face});
         });
     }
 
     const Potential& potential() const { return pot_; }
 
   private:
+    /// A grain i within reach of a facet f of its cell: the facet's vertices ordered into the
+    /// cell, its unit normal into the cell, the signed distance d and delta = 1 - d / sigma_i.
+    struct hit {
+        int i, f;
+        std::array<int, D> v;
+        vec<D, T> n;
+        T d, delta;
+    };
+
+    /// Per facet, as oriented in the mesh (into the first cell that lists it unflipped).
     struct facet_data {
         vec<D, T> p0, n;
         T weight = 1;
@@ -211,7 +219,7 @@ class wall_term {
     void refresh(const View& v) {
         const auto& mesh = v.boundary.mesh();
         facets_.resize(mesh.facets.size());
-        per_face_.assign(std::size_t(mesh.faces), 0);
+        per_face_.assign(std::size_t(mesh.faces()), 0);
         for (const auto& f : mesh.facets)
             ++per_face_[std::size_t(f.face)];
         for (std::size_t k = 0; k < mesh.facets.size(); ++k) {
@@ -232,7 +240,7 @@ class wall_term {
         }
     }
 
-    /// Calls f(i, facet, d, delta) for every grain i and facet of its cell with d < sigma_i.
+    /// Calls f(hit) for every grain i and facet of its cell with d < sigma_i.
     template <class View, class F>
     void for_each_overlap(const View& v, F&& fn) const {
         const auto& mesh = v.boundary.mesh();
@@ -242,31 +250,32 @@ class wall_term {
             for (int i = cell.grain_begin; i < end; ++i) {
                 const vec<D, T> x = v.grains.x.col(i);
                 const T r = v.grains.radius[i];
-                for (const int f : cell.facets) {
+                for (std::size_t k = 0; k < cell.facets.size(); ++k) {
+                    const int f = cell.facets[k];
                     const facet_data& fd = facets_[std::size_t(f)];
-                    const T d = (x - fd.p0).dot(fd.n);
+                    const T sign = cell.flipped[k] ? T(-1) : T(1);
+                    const T d = sign * (x - fd.p0).dot(fd.n);
                     if (d < r)
-                        fn(i, f, d, T(1) - d / r);
+                        fn(hit{i, f, mesh.inward(cell, k), vec<D, T>(sign * fd.n), d,
+                               T(1) - d / r});
                 }
             }
         }
     }
 
     template <class View>
-    void pack(const View& v, int i, int f, local_vector& q) const {
-        const auto& fc = v.boundary.mesh().facets[std::size_t(f)];
-        q.template segment<D>(0) = v.grains.x.col(i);
+    void pack(const View& v, const hit& h, local_vector& q) const {
+        q.template segment<D>(0) = v.grains.x.col(h.i);
         for (int k = 0; k < D; ++k)
-            q.template segment<D>(D + D * k) = v.vertices.col(fc.v[std::size_t(k)]);
+            q.template segment<D>(D + D * k) = v.vertices.col(h.v[std::size_t(k)]);
     }
 
     template <class View>
-    std::array<int, P> dofs_of(const View& v, int i, int f) const {
-        const auto& fc = v.boundary.mesh().facets[std::size_t(f)];
+    std::array<int, P> dofs_of(const View& v, const hit& h) const {
         std::array<int, P> d{};
-        d[0] = D * i;
+        d[0] = D * h.i;
         for (int k = 0; k < D; ++k)
-            d[std::size_t(k) + 1] = v.vertex_dof[std::size_t(fc.v[std::size_t(k)])];
+            d[std::size_t(k) + 1] = v.vertex_dof[std::size_t(h.v[std::size_t(k)])];
         return d;
     }
 
@@ -276,9 +285,9 @@ class wall_term {
 
     /// The element's coordinates q, gradient g and Hessian (forward mode on the gradient).
     template <class View>
-    local_matrix element(const View& v, int i, int f, local_vector& q, local_vector& g) const {
-        pack(v, i, f, q);
-        const T r = v.grains.radius[i], w = facets_[std::size_t(f)].weight;
+    local_matrix element(const View& v, const hit& h, local_vector& q, local_vector& g) const {
+        pack(v, h, q);
+        const T r = v.grains.radius[h.i], w = facets_[std::size_t(h.f)].weight;
         return local::jacobian<Q, T>(
             q,
             [&](const auto& qa, auto& ga) {

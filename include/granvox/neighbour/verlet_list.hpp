@@ -25,11 +25,13 @@ enum class neighbour_method {
 };
 
 /// What the Verlet list needs of a geometry: a cell matrix H that follows affine deformations
-/// (needs_rebuild) and whether there are images (then also inverse(), height(a) and
-/// for_each_image(dr, cutoff, f), as periodic.hpp has them).
+/// (needs_rebuild), whether grains a and b may interact at all (interacts(a, b)) and whether
+/// there are images (then also inverse(), height(a) and for_each_image(dr, cutoff, f), as
+/// periodic.hpp has them).
 template <class G>
 concept pair_geometry = requires(const G& g) {
     { g.cell() } -> std::convertible_to<mat<G::dim, typename G::scalar>>;
+    { g.interacts(0, 1) } -> std::convertible_to<bool>;
     { G::has_images } -> std::convertible_to<bool>;
 };
 
@@ -236,6 +238,8 @@ class verlet_list {
         const int n = int(x.cols());
         for (int a = 0; a < n; ++a) {
             for (int b = a; b < n; ++b) {
+                if (!box.interacts(a, b))
+                    continue;
                 const vec<D, T> dr = x.col(b) - x.col(a);
                 box.for_each_image(dr, radius[a] + radius[b] + skin_,
                                    [&](const index_vec& m, const vec<D, T>&) {
@@ -328,6 +332,8 @@ class verlet_list {
         auto pair_up = [&](int sp, int sq, const index_vec& m) {
             // m: image of bin of sq relative to the wrapped cell; n = m - floor_q + floor_p.
             const int p = order_[std::size_t(sp)], q = order_[std::size_t(sq)];
+            if (!box.interacts(p, q))
+                return;
             const index_vec nimg = m - floor_[std::size_t(q)] + floor_[std::size_t(p)];
             if (p < q)
                 add(p, q, nimg);

@@ -105,6 +105,11 @@ class scene {
             throw std::invalid_argument("a scene needs at least one grain");
         if (!(radius_.minCoeff() > T(0)))
             throw std::invalid_argument("grain radii must be positive");
+        if constexpr (has_vertices)
+            if (boundary_.grains() >= 0 && boundary_.grains() != radius_.size())
+                throw std::invalid_argument(
+                    "the voxels of the boundary hold " + std::to_string(boundary_.grains()) +
+                    " grains; the scene has " + std::to_string(radius_.size()));
         layout();
     }
 

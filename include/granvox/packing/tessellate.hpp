@@ -1,0 +1,199 @@
+/// @file tessellate.hpp  A tessellation assembled from voxel packings: n^D voxels of one edge
+/// matrix sharing their walls (boundary/wall_mesh.hpp), each filled with a packing of a library
+/// by an assignment (homogeneous, layers, or any map), ready to have its interior (and some
+/// exterior) vertices freed (tessellation_free_mask, flexible walls), relaxed and measured; the
+/// reference it is compared with (the mean C of its voxels), and the test for an unjammed one.
+///
+/// A library packing fits a voxel of the tessellation when its own voxel has the same shape: it
+/// is then scaled by f = (det H / det H_k)^(1/D), positions and radii alike, so that the overlaps
+/// (and, with them, pN^2, the contact network and the anisotropy) are those of the packing as
+/// jammed; its moduli scale by f^-D (harmonic) as its pressure does. The tessellation's voxel is
+/// the first assigned packing's, so a homogeneous tessellation holds exact copies of it.
+#pragma once
+
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "granvox/core/enum_names.hpp"
+#include "granvox/elastic/measurement.hpp"
+#include "granvox/scene/walled_scene.hpp"
+
+namespace granvox {
+
+/// A packing in one voxel with held vertices at H c_k (voxel_mesh): grain centres (one per
+/// column, the voxel's vertex 0 at the origin), radii and the edge matrix H.
+template <int D, class T = double>
+struct voxel_packing {
+    Eigen::Matrix<T, D, Eigen::Dynamic> x;
+    Eigen::Matrix<T, Eigen::Dynamic, 1> radius;
+    mat<D, T> h = mat<D, T>::Identity();
+};
+
+/// How packings are assigned to the voxels: one packing everywhere, or the lower and the upper
+/// layers along the last axis (c_{D-1} < n - n/2: the lower half, the middle layer with it when n
+/// is odd).
+enum class tessellation_pattern { homogeneous, layers };
+
+inline constexpr enum_names<tessellation_pattern, 2> tessellation_pattern_names{
+    "assignment",
+    {{{tessellation_pattern::homogeneous, "homogeneous"},
+      {tessellation_pattern::layers, "layers"}}}};
+
+/// The library index of each of the n^D voxels (voxel index sum_a c_a n^a): `first` everywhere
+/// (homogeneous) or in the lower layers and `second` in the upper ones (layers).
+template <int D>
+std::vector<int> tessellation_assignment(tessellation_pattern p, int n, int first, int second) {
+    const int cells = lattice_cells<D>(n), layer = lattice_cells<D - 1>(n);
+    std::vector<int> out(std::size_t(cells), first);
+    if (p == tessellation_pattern::layers)
+        for (int c = 0; c < cells; ++c)
+            if (c / layer >= n - n / 2)
+                out[std::size_t(c)] = second;
+    return out;
+}
+
+/// The factor f that scales packing p's voxel onto edge matrix h (f H_p = H within 1e-9 of |H|);
+/// throws std::invalid_argument when the shapes differ.
+template <int D, class T>
+T voxel_scale(const voxel_packing<D, T>& p, const mat<D, T>& h) {
+    using std::pow;
+    const T f = pow(h.determinant() / p.h.determinant(), T(1) / T(D));
+    if (!(p.h.determinant() > T(0)) || !((f * p.h - h).norm() <= T(1e-9) * h.norm()))
+        throw std::invalid_argument("a voxel packing of another shape cannot fill this "
+                                    "tessellation's voxels (its edge matrix is not a multiple "
+                                    "of the tessellation's)");
+    return f;
+}
+
+/// The packing of a single-voxel scene (fixed_scene, or flexible_scene with its vertices held
+/// at the corners of its edge matrix) in state x.
+template <class Scene>
+voxel_packing<Scene::dim, typename Scene::scalar>
+voxel_packing_of(const Scene& s, const typename Scene::dof_vector& x) {
+    constexpr int D = Scene::dim;
+    using T = typename Scene::scalar;
+    return {Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(x.data(), D, s.size()),
+            s.radius(), s.boundary().geometry().cell()};
+}
+
+/// Packing p scaled onto a voxel of edge matrix h (voxel_scale): positions and radii times f.
+template <int D, class T>
+voxel_packing<D, T> scaled_to(const voxel_packing<D, T>& p, const mat<D, T>& h) {
+    const T f = voxel_scale(p, h);
+    return {f * p.x, f * p.radius, h};
+}
+
+/// Scene (fixed_scene or flexible_scene) and state of the n^D tessellation with voxel c holding
+/// library packing assign[c], scaled onto the voxel of library packing assign[0]. Flexible walls:
+/// the FLEX shape energy over the whole mesh (springs off the diagonals of `plane`'s faces), the
+/// vertices marked in `free` in the state (empty: every vertex held). Throws
+/// std::invalid_argument on an assignment of the wrong length or out of the library, a packing
+/// of another voxel shape, or free vertices with fixed walls.
+template <class Scene>
+std::pair<Scene, typename Scene::dof_vector>
+tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>& library,
+           const std::vector<int>& assign, int n, const std::vector<bool>& free = {},
+           wall_form form = wall_form::per_triangle, voxel_plane plane = voxel_plane::xy) {
+    constexpr int D = Scene::dim;
+    using T = typename Scene::scalar;
+    using walls_type = typename Scene::boundary_type;
+    if (n < 1)
+        throw std::invalid_argument("a tessellation needs n >= 1 voxels per side");
+    const std::size_t cells = std::size_t(lattice_cells<D>(n));
+    if (assign.size() != cells)
+        throw std::invalid_argument("the assignment names " + std::to_string(assign.size()) +
+                                    " packings for " + std::to_string(cells) + " voxels");
+    for (const int k : assign)
+        if (k < 0 || std::size_t(k) >= library.size())
+            throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
+                                        " of a library of " + std::to_string(library.size()));
+    const mat<D, T> h = library[std::size_t(assign[0])].h;
+    std::vector<int> grains;
+    Eigen::Index total = 0;
+    for (const int k : assign) {
+        grains.push_back(int(library[std::size_t(k)].radius.size()));
+        total += grains.back();
+    }
+    walls_type w = walls_type::tessellation(h, n, grains, form);
+    typename Scene::radius_vector radius(total);
+    typename Scene::dof_vector x(D * total);
+    Eigen::Index next = 0;
+    for (std::size_t c = 0; c < cells; ++c) {
+        const voxel_packing<D, T> p = scaled_to(library[std::size_t(assign[c])], h);
+        const auto& cell = w.mesh().cells[c]; // its vertex 0: the voxel's origin
+        const vec<D, T> origin = w.mesh().vertex[std::size_t(cell.vertices[0])];
+        for (Eigen::Index i = 0; i < p.radius.size(); ++i, ++next) {
+            radius[next] = p.radius[i];
+            x.template segment<D>(D * next) = origin + p.x.col(i);
+        }
+    }
+    if constexpr (walls_type::flexible)
+        w.shape() = wall_shape<D, T>::flex(w.mesh(), plane);
+    Scene s(std::move(w), radius);
+    if (!free.empty()) {
+        if constexpr (walls_type::flexible)
+            x = s.set_free(x, free);
+        else
+            throw std::invalid_argument("fixed walls hold every vertex: free vertices need "
+                                        "flexible walls");
+    }
+    return {std::move(s), std::move(x)};
+}
+
+/// The reference a tessellation is compared with: the mean over its voxels of C (by prm) of
+/// each voxel's packing alone, scaled onto the tessellation's voxel (that of assign[0]), in held
+/// walls of the given form. Each library packing used is measured once.
+template <int D, class T>
+voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>& library,
+                                          const std::vector<int>& assign,
+                                          const elastic::measure_params<T>& prm,
+                                          wall_form form = wall_form::per_triangle) {
+    if (assign.empty())
+        throw std::invalid_argument("an assignment names at least one packing");
+    const mat<D, T> h = library.at(std::size_t(assign[0])).h;
+    std::vector<std::optional<voigt_matrix<D, T>>> c(library.size());
+    voigt_matrix<D, T> mean = voigt_matrix<D, T>::Zero();
+    for (const int k : assign) {
+        auto& ck = c.at(std::size_t(k));
+        if (!ck) {
+            auto [s, x] = tessellate<fixed_scene<D, harmonic, T>>(
+                {scaled_to(library[std::size_t(k)], h)}, {0}, 1, {}, form);
+            ck = elastic::measure(s, x, prm).C();
+        }
+        mean += *ck / T(assign.size());
+    }
+    return mean;
+}
+
+/// An eigenvalue of C counts as vanished at or below this fraction of the largest |eigenvalue|.
+inline constexpr double vanished_eigenvalue_tol = 1e-9;
+
+/// Why a measured tessellation (or any packing) is unjammed, or nothing if it is jammed. The test:
+/// linear response found zero modes beyond those of the rattlers, or negative ones (a freed
+/// vertex lets a voxel collapse: the walls and grains have a floppy motion), or an eigenvalue of
+/// C (of the measurement's definition) has vanished: its magnitude at or below
+/// vanished_eigenvalue_tol of the largest. (A negative eigenvalue of C alone is not unjamming:
+/// held walls can stabilise a packing that would shear away in a periodic cell.)
+template <int D, class T>
+std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
+    if (m.linear.zero_pivots > 0 || m.linear.negative_pivots > 0)
+        return "the Hessian has " + std::to_string(m.linear.zero_pivots) + " zero and " +
+               std::to_string(m.linear.negative_pivots) +
+               " negative modes beyond the rattlers' (a floppy motion of grains and walls)";
+    const auto& ev = m.eigenvalues();
+    const T top = ev.cwiseAbs().maxCoeff();
+    const T low = ev.cwiseAbs().minCoeff();
+    if (!(top > T(0)) || !(low > T(vanished_eigenvalue_tol) * top))
+        return "C has an eigenvalue of magnitude " + std::to_string(double(low)) + ", at most " +
+               std::to_string(vanished_eigenvalue_tol) + " times its largest " +
+               std::to_string(double(top));
+    return std::nullopt;
+}
+
+} // namespace granvox
