@@ -141,7 +141,14 @@ void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scen
                          const Eigen::VectorXd& x, const boundary_options& b) {
     if constexpr (Scene::has_vertices) {
         rec.boundary = Scene::boundary_type::flexible ? "flex" : "fix";
-        rec.cell = s.boundary().geometry().cell();
+        // A tessellation's frame is n times its voxels' edge matrix (walls::tessellation).
+        const auto& mesh = s.boundary().mesh();
+        rec.lattice = mesh.lattice;
+        rec.cell = s.boundary().geometry().cell() / double(mesh.lattice);
+        rec.voxel_grains.clear();
+        if (mesh.lattice > 1)
+            for (const auto& c : mesh.cells)
+                rec.voxel_grains.push_back(c.grain_end - c.grain_begin);
         rec.vertices = s.vertex_positions(x);
         rec.free_vertices.clear();
         for (const bool f : s.boundary().free())
@@ -156,9 +163,10 @@ void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scen
     }
 }
 
-/// Walls of the kind of Scene rebuilt from a record: the mesh of its voxel (`cell`, the edge
-/// matrix at rest), the stored vertex positions, every vertex held. Throws input_error on a
-/// record that does not fit (another vertex count, unknown form or plane).
+/// Walls of the kind of Scene rebuilt from a record: the mesh of its voxel or tessellation
+/// (`cell`, a voxel's edge matrix at rest, and `lattice`), the stored vertex positions, every
+/// vertex held. Throws input_error on a record that does not fit (another mesh or vertex count,
+/// unknown form or plane).
 template <class Walls>
 Walls walls_of(const io::packing_record<Walls::dim, double>& rec, const std::string& file) {
     constexpr int D = Walls::dim;
@@ -171,9 +179,14 @@ Walls walls_of(const io::packing_record<Walls::dim, double>& rec, const std::str
     }();
     if (!(rec.cell.determinant() > 0))
         throw io::input_error(file, "the voxel cell has a non-positive determinant");
-    Walls w = Walls::voxel(rec.cell, form);
+    Walls w = [&] {
+        if (rec.lattice == 1)
+            return Walls::voxel(rec.cell, form);
+        const std::vector<int> grains(rec.voxel_grains.begin(), rec.voxel_grains.end());
+        return Walls::tessellation(rec.cell, int(rec.lattice), grains, form);
+    }();
     if (rec.vertices.cols() != w.mesh().vertices())
-        throw io::input_error(file, "a voxel has " + std::to_string(w.mesh().vertices()) +
+        throw io::input_error(file, "the mesh has " + std::to_string(w.mesh().vertices()) +
                                         " vertices; the packing stores " +
                                         std::to_string(rec.vertices.cols()));
     w.vertices() = rec.vertices;
@@ -184,8 +197,8 @@ Walls walls_of(const io::packing_record<Walls::dim, double>& rec, const std::str
     };
     if (!same(mesh.facets, rec.facets) || !same(mesh.facet_face, rec.facet_face) ||
         !same(mesh.edges, rec.edges) || !same(mesh.hinges, rec.hinges))
-        throw io::input_error(file, "the stored mesh is not the mesh of a single voxel (another "
-                                    "topology: a tessellation?)");
+        throw io::input_error(file, "the stored mesh is not the one of its cell and lattice ("
+                                    "another topology)");
     if constexpr (Walls::flexible) {
         try {
             w.shape() =

@@ -16,6 +16,8 @@ int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
 int run_moduli(std::span<char*> args);
 int run_sweep(std::span<char*> args);
+int run_tessellate(std::span<char*> args);
+int run_tessellation(std::span<char*> args);
 int run_voxel_modes(std::span<char*> args);
 } // namespace granvox::cli
 
@@ -39,6 +41,11 @@ const std::array commands{
             granvox::cli::run_random_tensors},
     command{"sweep", "jam, compress through K pressures and store each packing with its moduli",
             granvox::cli::run_sweep},
+    command{"tessellate",
+            "assemble voxel packings into a tessellation, relax it, measure C (paper Fig. 5)",
+            granvox::cli::run_tessellate},
+    command{"tessellation", "count the shared mesh of an n^D tessellation of voxels",
+            granvox::cli::run_tessellation},
     command{"voxel-modes", "zero modes of the empty flexible voxel (paper Fig. 1c)",
             granvox::cli::run_voxel_modes},
 };

@@ -42,6 +42,11 @@ struct packing_record {
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 2> edges;
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> springs;
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 4> hinges;
+    /// Walls only: voxels per side (1: one voxel; above 1 a tessellation, whose `cell` is the
+    /// edge matrix of one of its voxels, not of the whole) and, for a tessellation, the grains of
+    /// each voxel in voxel order (boundary/wall_mesh.hpp), grain order following.
+    std::int64_t lattice = 1;
+    std::vector<std::int64_t> voxel_grains;
     std::string potential = "harmonic";
     std::uint64_t seed = 0;
     std::map<std::string, double> protocol; ///< protocol parameters by name
@@ -79,6 +84,10 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
         m.write_dataset("edges", p.edges);
         m.write_dataset("springs", p.springs);
         m.write_dataset("hinges", p.hinges);
+        if (p.lattice != 1) {
+            g.set_attribute("lattice", p.lattice);
+            g.write_dataset("voxel_grains", p.voxel_grains);
+        }
     }
     h5_group prm = g.require_group("protocol_parameters");
     for (const auto& [k, v] : p.protocol)
@@ -163,6 +172,30 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
         p.edges = m.read_matrix<std::int64_t, Eigen::Dynamic, 2>("edges");
         p.springs = m.read_matrix<std::int64_t, Eigen::Dynamic, 1>("springs");
         p.hinges = m.read_matrix<std::int64_t, Eigen::Dynamic, 4>("hinges");
+        if (g.has_attribute("lattice")) {
+            p.lattice = g.attribute_int64("lattice");
+            if (p.lattice < 1 || p.lattice > 256)
+                throw input_error(file.file_name(), "packing '" + path + "': lattice " +
+                                                        std::to_string(p.lattice) +
+                                                        " voxels per side (expected 1 to 256)");
+            p.voxel_grains = g.read_vector<std::int64_t>("voxel_grains");
+            std::int64_t cells = 1, total = 0;
+            bool negative = false;
+            for (int a = 0; a < D; ++a)
+                cells *= p.lattice;
+            for (const std::int64_t k : p.voxel_grains) {
+                negative = negative || k < 0;
+                total += k;
+            }
+            if (negative || std::int64_t(p.voxel_grains.size()) != cells ||
+                total != p.positions.cols())
+                throw input_error(file.file_name(), "packing '" + path +
+                                                        "': 'voxel_grains' must give the grains "
+                                                        "of each of the " +
+                                                        std::to_string(cells) + " voxels (>= 0, " +
+                                                        std::to_string(p.positions.cols()) +
+                                                        " in all)");
+        }
     }
     p.potential = g.attribute_string("potential");
     p.seed = std::uint64_t(g.attribute_int64("seed"));

@@ -1,0 +1,431 @@
+/// @file cmd_tessellation.cpp  The tessellation commands. `granvox tessellation --describe`: the
+/// shared mesh of an n^D tessellation of voxels (boundary/wall_mesh.hpp) counted: vertices
+/// (interior and exterior), faces, facets, edges (and those left without a spring by the FLEX
+/// construction), hinges, and the facets shared by two voxels. `granvox tessellate`: a
+/// tessellation assembled from a library of voxel packings (packing/tessellate.hpp), relaxed,
+/// its C measured and compared with the mean of its voxels', unjamming flagged; stored in HDF5.
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "boundary_common.hpp"
+#include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/energy/shape_term.hpp"
+#include "granvox/packing/tessellate.hpp"
+#include "granvox/tensor/report.hpp"
+#include "moduli_common.hpp"
+
+namespace granvox::cli {
+
+namespace {
+
+struct tessellation_options {
+    int dim = 3, n = 2;
+    bool json = false;
+    boundary_options b;
+};
+
+template <int D>
+int describe(const tessellation_options& o) {
+    const mat<D, double> h = voxel_shape_matrix<D>(o.b);
+    const auto m = tessellation_mesh<D, double>(h, o.n);
+    const auto shape = wall_shape<D, double>::flex(m, o.b.plane);
+    const auto exterior = exterior_vertices(m);
+    const int interior = int(std::count(exterior.begin(), exterior.end(), false));
+    const int springless = int(std::count(shape.spring.begin(), shape.spring.end(), false));
+    const std::vector<int> uses = facet_uses(m);
+    const int shared = int(std::count(uses.begin(), uses.end(), 2));
+    const Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> p(m.vertex[0].data(), D,
+                                                                       m.vertices());
+    const double volume = enclosed_volume(m, p);
+    const char* facet_name = D == 3 ? "triangles" : "segments";
+    if (o.json) {
+        print_json({{"command", "tessellation"},
+                    {"dimension", D},
+                    {"n", o.n},
+                    {"angles", o.b.angle_values},
+                    {"flex_plane", D == 3 ? o.b.plane_name : std::string("")},
+                    {"voxels", int(m.cells.size())},
+                    {"vertices", m.vertices()},
+                    {"interior_vertices", interior},
+                    {"exterior_vertices", m.vertices() - interior},
+                    {"faces", m.faces()},
+                    {"facets", int(m.facets.size())},
+                    {"shared_facets", shared},
+                    {"edges", int(m.edges.size())},
+                    {"springless_edges", springless},
+                    {"hinges", int(m.hinges.size())},
+                    {"volume", volume}});
+    } else {
+        std::printf("# granvox tessellation: %d^%d voxels, %dD, angles", o.n, D, D);
+        for (const double a : o.b.angle_values)
+            std::printf(" %g", a);
+        std::printf("\nvoxels             %zu\n", m.cells.size());
+        std::printf("vertices           %d (interior %d, exterior %d)\n", m.vertices(), interior,
+                    m.vertices() - interior);
+        std::printf("faces              %d\n", m.faces());
+        std::printf("%-18s %zu (%d shared by two voxels)\n", facet_name, m.facets.size(), shared);
+        std::printf("edges              %zu (%d without a spring: diagonals of the %s faces)\n",
+                    m.edges.size(), springless, D == 3 ? o.b.plane_name.c_str() : "(none: 2D)");
+        std::printf("hinges             %zu (%s)\n", m.hinges.size(),
+                    D == 3 ? "one per face, about its diagonal" : "the corners of each voxel");
+        std::printf("volume             %.15g\n", volume);
+    }
+    return exit_ok;
+}
+
+struct tessellate_options {
+    std::vector<std::string> library;
+    int n = 2, dim = 0, free_exterior = 0;
+    std::uint64_t seed = 0;
+    std::string assign = "homogeneous", pick, out, plane_name = "xy";
+    bool json = false;
+    elastic::measure_params<double> m;
+    minimizer_options relax;
+};
+
+/// One library entry: where it came from and its packing.
+template <int D>
+struct library_entry {
+    std::string file, path;
+    io::packing_record<D, double> record;
+};
+
+/// The packing groups of a file written by granvox jam ("packing") or sweep ("sweep/<k>").
+inline std::vector<std::string> packing_paths(const io::h5_file& f, const std::string& file) {
+    if (f.is_group("packing"))
+        return {"packing"};
+    if (f.is_group("sweep")) {
+        std::vector<std::string> out;
+        for (const auto& k : f.open_group("sweep").member_names())
+            out.push_back("sweep/" + k);
+        if (!out.empty())
+            return out;
+    }
+    throw io::input_error(file, "no voxel packings (no group 'packing' or 'sweep': written by "
+                                "granvox jam or sweep with --boundary fix?)");
+}
+
+/// Every packing of the library files, checked: walled, harmonic, one voxel whose vertices are
+/// the corners of its edge matrix (a FIX voxel, or a FLEX one whose walls kept that shape).
+template <int D>
+std::vector<library_entry<D>> read_library(const std::vector<std::string>& files) {
+    std::vector<library_entry<D>> out;
+    for (const auto& file : files) {
+        io::h5_file f(file, io::file_mode::read_only);
+        for (const auto& path : packing_paths(f, file)) {
+            library_entry<D> e{file, path, io::read_packing<D, double>(f, path)};
+            const auto& r = e.record;
+            const std::string where = "packing '" + path + "'";
+            if (r.boundary != "fix" && r.boundary != "flex")
+                throw io::input_error(file, where + " has boundary '" + r.boundary +
+                                                "': a tessellation is built from voxel packings "
+                                                "(--boundary fix or flex)");
+            if (r.potential != "harmonic")
+                throw io::input_error(file, where + ": walls are built for the harmonic "
+                                                    "potential only");
+            if (r.lattice != 1)
+                throw io::input_error(file, where + " is a tessellation, not a voxel");
+            const auto mesh = voxel_mesh<D, double>(r.cell);
+            double off = r.vertices.cols() == mesh.vertices() ? 0.0 : 1.0;
+            for (int v = 0; v < mesh.vertices() && off == 0.0; ++v)
+                off = std::max(off, (r.vertices.col(v) - mesh.vertex[std::size_t(v)]).norm());
+            if (!(off <= 1e-9 * r.cell.norm()))
+                throw io::input_error(file, where + ": its walls are not the parallelepiped of "
+                                                    "its edge matrix (a FLEX voxel relaxed out "
+                                                    "of shape), so copies would not share faces");
+            out.push_back(std::move(e));
+        }
+    }
+    return out;
+}
+
+/// Comma-separated non-negative integers.
+inline std::vector<int> index_list(const std::string& option, const std::string& text) {
+    if (!text.empty() && text.back() == ',')
+        throw usage_error(option + ": '" + text + "' ends with a comma");
+    std::vector<int> out;
+    std::stringstream in(text);
+    for (std::string item; std::getline(in, item, ',');) {
+        std::size_t used = 0;
+        int v = -1;
+        try {
+            v = std::stoi(item, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != item.size() || v < 0)
+            throw usage_error(option + ": '" + item + "' is not an index >= 0");
+        out.push_back(v);
+    }
+    if (out.empty())
+        throw usage_error(option + " is empty");
+    return out;
+}
+
+/// The library index of each voxel from --assign and --pick.
+template <int D>
+std::vector<int> assignment_of(const tessellate_options& o, std::size_t library) {
+    int cells = 1;
+    for (int a = 0; a < D; ++a)
+        cells *= o.n;
+    std::vector<int> assign;
+    if (o.assign == "homogeneous" || o.assign == "layers") {
+        const auto pattern = parse_option(tessellation_pattern_names, "--assign", o.assign);
+        const std::vector<int> pick =
+            o.pick.empty() ? std::vector<int>{0, 1} : index_list("--pick", o.pick);
+        const bool layers = pattern == tessellation_pattern::layers;
+        if (layers && pick.size() != 2)
+            throw usage_error("--assign layers needs --pick FIRST,SECOND (two indices)");
+        if (!layers && !o.pick.empty() && pick.size() != 1)
+            throw usage_error("--assign homogeneous takes one --pick index");
+        assign = tessellation_assignment<D>(pattern, o.n, pick[0], layers ? pick[1] : pick[0]);
+    } else {
+        if (!o.pick.empty())
+            throw usage_error("--pick goes with --assign homogeneous or layers, not a map");
+        assign = index_list("--assign", o.assign);
+        if (int(assign.size()) != cells)
+            throw usage_error("--assign: a map names one packing per voxel, " +
+                              std::to_string(cells) + " here, got " +
+                              std::to_string(assign.size()));
+    }
+    for (const int k : assign)
+        if (std::size_t(k) >= library)
+            throw usage_error("packing " + std::to_string(k) + " is not in the library of " +
+                              std::to_string(library) + " packings (indices from 0)");
+    return assign;
+}
+
+template <int D>
+int tessellate_run(const tessellate_options& o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto entries = read_library<D>(o.library);
+    if (entries.empty())
+        throw usage_error("the library holds no packing");
+    const auto assign = assignment_of<D>(o, entries.size());
+    std::vector<voxel_packing<D>> library;
+    for (const auto& e : entries)
+        library.push_back({e.record.positions, e.record.radius, e.record.cell});
+    const auto& first = entries[std::size_t(assign[0])].record;
+    const wall_form form = [&] {
+        try {
+            return wall_form_names.parse(first.wall_form);
+        } catch (const std::invalid_argument&) {
+            throw io::input_error(entries[std::size_t(assign[0])].file,
+                                  "unknown wall_form '" + first.wall_form + "'");
+        }
+    }();
+    for (const int k : assign)
+        if (entries[std::size_t(k)].record.wall_form != first.wall_form)
+            throw io::input_error(entries[std::size_t(k)].file,
+                                  "packing '" + entries[std::size_t(k)].path + "' has wall form '" +
+                                      entries[std::size_t(k)].record.wall_form + "', packing " +
+                                      std::to_string(assign[0]) + " '" + first.wall_form +
+                                      "': the voxels of a tessellation share one wall form");
+    const voxel_plane plane = parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
+
+    // Assemble, free the interior (and the drawn exterior) vertices, relax, measure.
+    auto [s, x] = tessellate<flexible_scene<D>>(library, assign, o.n, {}, form, plane);
+    const auto mask = tessellation_free_mask(s.boundary().mesh(), o.free_exterior, o.seed);
+    x = s.set_free(x, mask);
+    const auto rel = minimize::run(s, x, o.relax.choice);
+    Eigen::VectorXd g(x.size());
+    s.energy_gradient(x, g);
+    const double max_force = g.template lpNorm<Eigen::Infinity>();
+    const auto m = elastic::measure(s, x, o.m);
+    const auto loose = unjammed(m);
+
+    // The reference: each voxel's packing alone in its (scaled) voxel with held walls; C_ref is
+    // their mean over the voxels.
+    const voigt_matrix<D, double> c_ref = tessellation_reference(library, assign, o.m, form);
+    const tensor_report<double> ref = analyse<D, double>(c_ref, o.m.conv);
+    const double difference = (m.C() - c_ref).norm() / c_ref.norm();
+    const auto ext = exterior_vertices(s.boundary().mesh());
+    const int interior = int(std::count(ext.begin(), ext.end(), false));
+    const double seconds = seconds_since(t0);
+
+    // The tessellation's fields: what it is, how it relaxed, whether it unjammed, against C_ref.
+    std::vector<field> table;
+    {
+        field_writer w(table);
+        w.count("dimension", D);
+        w.count("n", o.n);
+        w.count("voxels", std::int64_t(assign.size()));
+        w.count("grains", s.size());
+        w.vector("assignment",
+                 Eigen::Map<const Eigen::VectorXi>(assign.data(), Eigen::Index(assign.size())));
+        w.count("free_vertices", s.free_vertices());
+        w.count("interior_vertices", interior);
+        w.count("free_exterior", o.free_exterior);
+        w.count("seed", std::int64_t(o.seed));
+        w.flag("relaxed", rel.converged());
+        w.number("max_force", max_force);
+        w.count("relax_iterations", rel.iterations);
+        w.flag("unjammed", loose.has_value());
+        w.text("unjammed_reason", loose.value_or(""));
+        w.number("C_difference", difference);
+        w.matrix("C_reference", c_ref);
+        w.number("A_G_reference", ref.a.A_G);
+        w.number("A_C_reference", ref.a.A_C);
+        std::vector<std::string> sources;
+        for (const int k : std::set<int>(assign.begin(), assign.end()))
+            sources.push_back(std::to_string(k) + " " + entries[std::size_t(k)].file + ":" +
+                              entries[std::size_t(k)].path);
+        w.texts("library_packings", sources);
+        w.number("seconds", seconds);
+    }
+    if (!o.out.empty()) {
+        io::packing_record<D, double> rec;
+        rec.positions =
+            Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, s.size());
+        rec.radius = s.radius();
+        boundary_options b;
+        b.plane_name = o.plane_name;
+        b.shape_name = first.shape;
+        set_boundary_fields(rec, s, x, b);
+        rec.potential = "harmonic";
+        rec.seed = o.seed;
+        rec.protocol_name = "tessellate";
+        rec.protocol["free_exterior"] = o.free_exterior;
+        rec.results["max_force"] = max_force;
+        write_h5_atomically(o.out, "tessellate", [&](io::h5_file& f) {
+            io::write_packing(f, "tessellation", rec);
+            io::h5_group group = f.open_group("tessellation");
+            write_moduli<D>(group, m);
+            io::h5_group t = group.create_group("tessellate");
+            io::write_fields(t, table);
+        });
+    }
+    if (o.json) {
+        nlohmann::json j = io::to_json(table);
+        j["command"] = "tessellate";
+        j["moduli"] = to_json(m);
+        j["out"] = o.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.out);
+        print_json(j);
+    } else {
+        std::printf("# granvox tessellate: %d^%d voxels from %zu library packings, %d free "
+                    "vertices (%d interior, %d exterior freed with seed %llu)\n",
+                    o.n, D, entries.size(), s.free_vertices(), interior, o.free_exterior,
+                    static_cast<unsigned long long>(o.seed));
+        print_fields(table);
+        std::printf("# the tessellation's moduli\n");
+        print_moduli(m);
+        if (!o.out.empty())
+            std::printf("stored: %s:/tessellation\n", o.out.c_str());
+    }
+    return exit_ok;
+}
+
+} // namespace
+
+int run_tessellation(std::span<char*> args) {
+    return guarded("tessellation", [&] {
+        tessellation_options o;
+        po::options_description opts("options");
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
+            "describe", "count the elements of the tessellation's mesh")(
+            "dim", po::value(&o.dim)->default_value(3), "dimension, 2 or 3")(
+            "n", po::value(&o.n)->default_value(2), "voxels per side (1 to 256)")(
+            "flex-plane", po::value(&o.b.plane_name)->default_value("xy"),
+            "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
+            "shape", po::value(&o.b.shape_name)->default_value("cubic"),
+            "voxel shape: cubic | rhombohedral | triclinic (3D)")(
+            "angles", po::value(&o.b.angles), "voxel angles in degrees instead of --shape");
+        po::positional_options_description pos;
+        po::variables_map vm;
+        if (!parse_options(args, opts, pos, vm,
+                           "granvox tessellation --describe --dim D --n n [--shape S] "
+                           "[--angles A,B,C] [--flex-plane xy|xz|yz] [--json]"))
+            return exit_ok;
+        o.json = vm.count("json") > 0;
+        if (!vm.count("describe"))
+            throw usage_error("granvox tessellation needs --describe (what to do with the mesh)");
+        if (o.dim != 2 && o.dim != 3)
+            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+        if (o.n < 1 || o.n > 256)
+            throw usage_error("--n must lie in 1 .. 256, got " + std::to_string(o.n));
+        o.b.kind_name = "fix";
+        finish_boundary_options(o.b, o.dim);
+        return o.dim == 2 ? describe<2>(o) : describe<3>(o);
+    });
+}
+
+/// The dimension of the first packing of the first library file.
+inline int library_dimension(const std::string& file) {
+    io::h5_file f(file, io::file_mode::read_only);
+    const auto paths = packing_paths(f, file);
+    return int(f.open_group(paths.front()).attribute_int64("dimension"));
+}
+
+int run_tessellate(std::span<char*> args) {
+    return guarded("tessellate", [&] {
+        tessellate_options o;
+        o.relax.name = "newton";
+        std::string method, def, conv, scheme;
+        po::options_description opts("options");
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
+            "library", po::value(&o.library)->required()->composing(),
+            "voxel packings written by granvox jam or sweep (--boundary fix); repeat for more "
+            "files; packings are numbered from 0 across them in order")(
+            "n", po::value(&o.n)->default_value(2),
+            "voxels per side (1 to 256)")("dim", po::value(&o.dim)->default_value(0),
+                                          "expected dimension, 2 or 3 (0: take the library's)")(
+            "assign", po::value(&o.assign)->default_value(o.assign),
+            "homogeneous | layers (lower half of the layers along the last axis, then the upper) "
+            "| a map: one library index per voxel, comma-separated, voxel index sum c_a n^a")(
+            "pick", po::value(&o.pick),
+            "the library packings of homogeneous (one index, default 0) or layers (two, default "
+            "0,1)")("free-exterior", po::value(&o.free_exterior)->default_value(0),
+                    "exterior vertices freed at random (the paper: 6)")(
+            "seed", po::value(&o.seed)->default_value(0), "seed of the freed exterior vertices")(
+            "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
+            "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
+            "method", po::value(&method)->default_value("linear"),
+            "C by linear | finite (the paper's strains)")(
+            "definition", po::value(&def)->default_value("stress"), "stress | energy")(
+            "step", po::value(&o.m.finite.gamma)->default_value(1e-9),
+            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
+                                         "finite: forward (paper) | central differences")(
+            "convention", po::value(&conv)->default_value("paper"),
+            "anisotropy convention: paper | engineering")(
+            "out", po::value(&o.out), "HDF5 file for the tessellation (group 'tessellation')");
+        add_minimizer_options(opts, o.relax, "relaxation: ", true);
+        po::positional_options_description pos;
+        po::variables_map vm;
+        if (!parse_options(args, opts, pos, vm,
+                           "granvox tessellate --library FILE.h5 [--library ...] --n n "
+                           "[--assign homogeneous|layers|MAP] [--pick I[,J]] [--free-exterior k "
+                           "--seed s] [--out FILE.h5] [--json]"))
+            return exit_ok;
+        o.json = vm.count("json") > 0;
+        if (o.n < 1 || o.n > 256)
+            throw usage_error("--n must lie in 1 .. 256, got " + std::to_string(o.n));
+        if (o.free_exterior < 0)
+            throw usage_error("--free-exterior must be >= 0");
+        o.m.method = parse_moduli_method(method);
+        o.m.def = parse_definition_option(def);
+        o.m.conv = parse_convention(conv);
+        o.m.finite.scheme = parse_scheme(scheme);
+        if (!(o.m.finite.gamma > 0) || !std::isfinite(o.m.finite.gamma))
+            throw usage_error("--step must be positive");
+        finish_minimizer_options(o.relax);
+        o.m.finite.relax = o.relax.choice;
+        parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
+        const int dim = library_dimension(o.library.front());
+        if (o.dim != 0 && o.dim != dim)
+            throw io::input_error(o.library.front(), "holds " + std::to_string(dim) +
+                                                         "D packings, --dim asks for " +
+                                                         std::to_string(o.dim));
+        if (dim != 2 && dim != 3)
+            throw io::input_error(o.library.front(),
+                                  "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
+        return dim == 2 ? tessellate_run<2>(o) : tessellate_run<3>(o);
+    });
+}
+
+} // namespace granvox::cli
