@@ -69,6 +69,12 @@ PY
     then ok; else bad "stored tessellation ${d}D"; fi
 done
 expect 0 "unjammed: false" "$bin" tessellate --library "$tmp/lib3-1.h5" --n 2
+# a sweep file as the library: every sweep/<k> is a packing; two pressures of one packing have
+# voxels of one shape and two sizes, so the upper layer is scaled onto the lower one's voxel
+"$bin" sweep --dim 2 --n 12 --boundary fix --pressures 2 --pmin 1e-3 --pmax 4e-3 --seed 3 \
+    --out "$tmp/sw.h5" > /dev/null && ok || bad "sweep library"
+"$bin" tessellate --library "$tmp/sw.h5" --assign layers --pick 0,1 --json > "$tmp/sw.json" && ok || bad "tessellate from a sweep"
+json_check "$tmp/sw.json" "j['grains']==48 and j['relaxed'] and len(j['library_packings'])==2 and 'sw.h5:sweep/' in j['library_packings'][1]"
 # bad input: exit 2, a message, and nothing written
 expect 2 "needs --pick FIRST,SECOND" "$bin" tessellate --library "$tmp/lib3-1.h5" --assign layers --pick 0
 expect 2 "needs --pick FIRST,SECOND" "$bin" tessellate --library "$tmp/lib3-1.h5" --assign layers --pick 0,0,0

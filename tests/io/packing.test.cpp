@@ -1,5 +1,6 @@
 /// @file packing.test.cpp  A packing written to HDF5 reads back bit for bit (2D, 3D, double and
-/// long double); the extended XYZ export holds the wrapped positions OVITO expects.
+/// long double), a tessellation's lattice and voxel grains too (bad ones refused); the extended
+/// XYZ export holds the wrapped positions OVITO expects.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -165,4 +166,54 @@ TEST_CASE_TEMPLATE("extended XYZ export", C, GRANVOX_DIMS) {
     }
     std::filesystem::remove(path);
     CHECK_THROWS_AS(io::write_extxyz("/nonexistent/dir/x.xyz", p), io::output_error);
+}
+
+TEST_CASE_TEMPLATE("a tessellation's lattice and voxel grains round-trip, and bad ones are refused",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto path = temp_path("granvox_packing_lattice");
+    auto p = random_record<D, double>(8);
+    p.boundary = "flex";
+    p.vertices = Eigen::Matrix<double, D, Eigen::Dynamic>::Ones(D, 3);
+    p.free_vertices = {0, 1, 0};
+    p.wall_form = "per_triangle";
+    p.flex_plane = "xy";
+    p.shape = "cubic";
+    p.facets = Eigen::Matrix<std::int64_t, Eigen::Dynamic, D>::Zero(1, D);
+    p.facet_face = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>::Zero(1);
+    p.edges = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 2>::Zero(1, 2);
+    p.springs = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>::Zero(1);
+    p.hinges = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 4>::Zero(1, 4);
+    p.lattice = 2;
+    p.voxel_grains.assign(std::size_t(1) << D, 0);
+    p.voxel_grains[0] = 5;
+    p.voxel_grains[1] = 3;
+    auto short_list = p, wrong_sum = p, negative = p;
+    short_list.voxel_grains.pop_back();
+    wrong_sum.voxel_grains[2] = 1;
+    negative.voxel_grains[1] = 4;
+    negative.voxel_grains[2] = -1;
+    {
+        io::h5_file f(path, io::file_mode::create);
+        io::write_packing(f, "good", p);
+        io::write_packing(f, "short", short_list);
+        io::write_packing(f, "sum", wrong_sum);
+        io::write_packing(f, "negative", negative);
+    }
+    const io::h5_file f(path, io::file_mode::read_only);
+    const auto q = io::read_packing<D, double>(f, "good");
+    CHECK(q.lattice == 2);
+    CHECK(q.voxel_grains == p.voxel_grains);
+    for (const char* g : {"short", "sum", "negative"}) {
+        CAPTURE(g);
+        try {
+            (void)io::read_packing<D, double>(f, g);
+            FAIL("bad voxel_grains were read");
+        } catch (const io::input_error& e) {
+            CHECK(std::string(e.what()).find("'voxel_grains' must give the grains of each of the " +
+                                             std::to_string(1 << D) + " voxels") !=
+                  std::string::npos);
+        }
+    }
+    std::filesystem::remove(path);
 }
