@@ -362,11 +362,13 @@ std::pair<Scene, Eigen::VectorXd> jammed_voxel(int n, double p, std::uint64_t se
 }
 
 template <class Scene>
-void check_methods_agree(Scene& s, const Eigen::VectorXd& x, double tol) {
+void check_methods_agree(Scene& s, const Eigen::VectorXd& x, double tol,
+                         minimize::method relax = minimize::method::fire2) {
     const auto lr = elastic::linear_response(s, x);
     REQUIRE_MESSAGE(lr.ok, lr.diagnosis);
     elastic::finite_strain_params<double> fp; // central at 1e-6: O(gamma^2) truncation, and
     fp.gamma = 1e-6;                          // the 1e-14 force residual is 1e-8 of the response
+    fp.relax.which = relax;
     fp.scheme = elastic::difference::central;
     const auto fs = elastic::finite_strain(s, x, fp);
     REQUIRE_MESSAGE(fs.ok, fs.diagnosis);
@@ -481,6 +483,14 @@ TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls 
 }
 
 namespace {
+
+/// Damped Newton to 1e-14: tessellations with free vertices relax in a few iterations where FIRE
+/// crawls along their soft modes (docs/BENCHMARKS.md, "Damped Newton on voxels").
+minimize::choice<double> newton() {
+    minimize::choice<double> c;
+    c.which = minimize::method::newton;
+    return c;
+}
 
 constexpr int ipow(int b, int e) {
     return e == 0 ? 1 : b * ipow(b, e - 1);
@@ -704,13 +714,13 @@ TEST_CASE_TEMPLATE("homogeneous tessellation of a jammed voxel: its energy, forc
             // (the voxel's residual forces, <= 1e-14 a grain)
             CHECK(g.tail(s.dof() - s.grain_dof()).template lpNorm<Eigen::Infinity>() < 1e-12);
             const Eigen::MatrixXd before = s.vertex_positions(y);
-            REQUIRE(minimize::run(s, y, minimize::choice<double>{}).converged());
+            REQUIRE(minimize::run(s, y, newton()).converged());
             CHECK((s.vertex_positions(y) - before).template lpNorm<Eigen::Infinity>() < 1e-12);
             const auto lt = elastic::linear_response(s, y);
             REQUIRE(lt.ok);
             CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
             if (side == 2)
-                check_methods_agree(s, y, 1e-6);
+                check_methods_agree(s, y, 1e-6, minimize::method::newton);
         }
     }
 }
@@ -747,20 +757,21 @@ TEST_CASE_TEMPLATE("layered tessellation of two voxels: held, C is their mean; t
     CHECK_THROWS_AS(tessellate<fixed_scene<D>>(library, {0, 1}, n), std::invalid_argument);
     CHECK_THROWS_AS(tessellate<fixed_scene<D>>(library, std::vector<int>(assign.size(), 2), n),
                     std::invalid_argument);
-    auto [sheared, xs] = jammed_voxel<fixed_scene<D>>(6, 1e-3, 3, triclinic<D>());
-    const std::vector<voxel_packing<D>> mixed{library[0], voxel_packing_of(sheared, xs)};
+    voxel_packing<D> sheared = library[0]; // a voxel of another shape
+    sheared.h = library[0].h(0, 0) * triclinic<D>();
+    const std::vector<voxel_packing<D>> mixed{library[0], sheared};
     CHECK_THROWS_AS(tessellate<fixed_scene<D>>(mixed, assign, n), std::invalid_argument);
     // The interior vertex free: two packings push it off its site, C leaves the mean (the
     // paper's fluctuations about A((C1 + C2) / 2)), and both methods agree.
     auto [fs, fx] = tessellate<flexible_scene<D>>(library, assign, n);
     Eigen::VectorXd y = fs.set_free(fx, tessellation_free_mask(fs.boundary().mesh()));
-    REQUIRE(minimize::run(fs, y, minimize::choice<double>{}).converged());
+    REQUIRE(minimize::run(fs, y, newton()).converged());
     const vec<D, double> site = library[0].h * vec<D, double>::Ones();
     CHECK((fs.vertex_positions(y).col(ipow(3, D) / 2) - site).norm() > 1e-9);
     const auto lf = elastic::linear_response(fs, y);
     const voigt_matrix<D, double> mean = (l1.C_stress + l2s.C_stress) / 2;
     CHECK((lf.C_stress - mean).norm() > 1e-6 * mean.norm());
-    check_methods_agree(fs, y, 1e-6);
+    check_methods_agree(fs, y, 1e-6, minimize::method::newton);
 }
 
 TEST_CASE_TEMPLATE("unjammed tessellations are detected: floppy walls, and empty voxels", C,
@@ -772,7 +783,7 @@ TEST_CASE_TEMPLATE("unjammed tessellations are detected: floppy walls, and empty
     const auto assign = tessellation_assignment<D>(tessellation_pattern::homogeneous, n, 0, 0);
     elastic::measure_params<double> prm;
     auto measured = [&](flexible_scene<D>& s, Eigen::VectorXd& y) {
-        REQUIRE(minimize::run(s, y, minimize::choice<double>{}).converged());
+        REQUIRE(minimize::run(s, y, newton()).converged());
         return elastic::measure(s, y, prm);
     };
     auto [s, x] = tessellate<flexible_scene<D>>(library, assign, n);
@@ -814,7 +825,7 @@ TEST_CASE_TEMPLATE("rattlers that touch: linear response takes them out of the p
     const auto lv = elastic::linear_response(vox, xv);
     REQUIRE(lv.ok);
     REQUIRE(lv.rattlers > 0);
-    check_methods_agree(vox, xv, 1e-6);
+    check_methods_agree(vox, xv, 1e-6, minimize::method::newton);
     const std::vector<voxel_packing<D>> library{voxel_packing_of(vox, xv)};
     auto [s, x] = tessellate<flexible_scene<D>>(
         library, tessellation_assignment<D>(tessellation_pattern::homogeneous, 2, 0, 0), 2);
@@ -824,5 +835,5 @@ TEST_CASE_TEMPLATE("rattlers that touch: linear response takes them out of the p
     CHECK(lt.rattlers == ipow(2, D) * lv.rattlers);
     CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
     CHECK((lt.C_energy - lv.C_energy).norm() <= 1e-10 * lv.C_energy.norm());
-    check_methods_agree(s, y, 1e-6);
+    check_methods_agree(s, y, 1e-6, minimize::method::newton);
 }
