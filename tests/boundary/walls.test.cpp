@@ -837,3 +837,55 @@ TEST_CASE_TEMPLATE("rattlers that touch: linear response takes them out of the p
     CHECK((lt.C_energy - lv.C_energy).norm() <= 1e-10 * lv.C_energy.norm());
     check_methods_agree(s, y, 1e-6, minimize::method::newton);
 }
+
+TEST_CASE_TEMPLATE("tessellation: every energy term passes the generic checker, shared facets seen "
+                   "from both sides",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // 2^D triclinic voxels of 4 grains each at random (overlapping walls, shared ones included,
+    // and each other), every vertex free and moved at random: the flipped facets' grain-wall
+    // elements, the voxel volumes and every shape term against finite differences.
+    const int per = 4, cells = ipow(2, D);
+    const auto r = bidisperse_radii<double>(per);
+    const mat<D, double> h = cell_for_fraction<D, double>(r, D == 2 ? 0.8 : 0.6, triclinic<D>());
+    flexible_scene<D> s(
+        flexible_walls<D>::tessellation(h, 2, std::vector<int>(std::size_t(cells), per)),
+        Eigen::VectorXd(r.replicate(cells, 1)));
+    auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+    shape.volume = 1.3;
+    shape.area = 0.7;
+    shape.bending = 0.9;
+    Eigen::VectorXd x(D * per * cells);
+    for (int c = 0; c < cells; ++c) {
+        const auto& cell = s.boundary().mesh().cells[std::size_t(c)];
+        const vec<D, double> origin = s.boundary().mesh().vertex[std::size_t(cell.vertices[0])];
+        const Eigen::VectorXd y = random_positions<D, double>(h, per, std::uint64_t(20 + c));
+        for (int i = 0; i < per; ++i)
+            x.segment<D>(D * (per * c + i)) = y.segment<D>(D * i) + origin;
+    }
+    x = perturb_vertices(s, x, 0.05, 9);
+    REQUIRE(s.free_vertices() == s.vertices());
+    const double tol = 2e-6;
+    for (const std::size_t term : {0u, 1u, 2u}) {
+        const test::term_errors e = term == 0   ? test::check_term<0>(s, x)
+                                    : term == 1 ? test::check_term<1>(s, x)
+                                                : test::check_term<2>(s, x);
+        INFO("term " << term << ": gradient " << e.gradient << ", Hessian " << e.hessian
+                     << ", strain gradient " << e.strain_gradient << ", strain Hessian "
+                     << e.strain_hessian << ", mixed " << e.mixed);
+        CHECK(e.all_nonzero());
+        CHECK(e.worst() < tol);
+    }
+    // Grains overlap the shared facets from both sides (the flipped orientation is exercised).
+    int shared_hits = 0;
+    const auto uses = facet_uses(s.boundary().mesh());
+    std::vector<contact<D, double>> contacts;
+    s.template visit_term<1>(x, [&](auto& t, const auto& v) { t.add_contacts(v, contacts); });
+    for (const auto& c : contacts)
+        for (std::size_t f = 0; f < s.boundary().mesh().facets.size(); ++f)
+            if (uses[f] == 2 && s.boundary().mesh().facets[f].face == c.face) {
+                ++shared_hits;
+                break;
+            }
+    CHECK(shared_hits >= 2);
+}
