@@ -4,7 +4,8 @@
 /// empty flexible voxel, one grain squeezed in a cubic voxel against its closed-form C, and
 /// linear response against the paper's finite strain for fixed and flexible walls, damped
 /// Newton against FIRE 2.0 on walled packings, and tessellations of voxels: the shared mesh, the
-/// voxels' grains kept apart, a homogeneous tessellation against its voxel.
+/// voxels' grains kept apart, every term of a tessellation through the generic checker, a
+/// homogeneous tessellation against its voxel.
 #include <doctest/doctest.h>
 
 #include <algorithm>
