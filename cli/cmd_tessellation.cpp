@@ -171,9 +171,7 @@ inline std::vector<int> index_list(const std::string& option, const std::string&
 /// The library index of each voxel from --assign and --pick.
 template <int D>
 std::vector<int> assignment_of(const tessellate_options& o, std::size_t library) {
-    int cells = 1;
-    for (int a = 0; a < D; ++a)
-        cells *= o.n;
+    const int cells = lattice_cells<D>(o.n);
     std::vector<int> assign;
     if (o.assign == "homogeneous" || o.assign == "layers") {
         const auto pattern = parse_option(tessellation_pattern_names, "--assign", o.assign);

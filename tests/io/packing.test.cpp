@@ -45,6 +45,17 @@ io::packing_record<D, T> random_record(int n) {
     return p;
 }
 
+/// The message of reading packing `group` of f in D dimensions, or "no error".
+template <int D>
+std::string read_error(const io::h5_file& f, const std::string& group) {
+    try {
+        (void)io::read_packing<D, double>(f, group);
+    } catch (const io::input_error& e) {
+        return std::string(e.what());
+    }
+    return "no error";
+}
+
 } // namespace
 
 TEST_CASE_TEMPLATE("packings round-trip through HDF5 bit for bit", C, GRANVOX_DIMS_SCALARS) {
@@ -93,14 +104,7 @@ TEST_CASE_TEMPLATE("a packing with a non-finite or non-positive entry is refused
         io::write_packing(f, "zero_radius", zero_radius);
     }
     const io::h5_file f(path, io::file_mode::read_only);
-    auto message = [&](const char* group) {
-        try {
-            (void)io::read_packing<D, double>(f, group);
-        } catch (const io::input_error& e) {
-            return std::string(e.what());
-        }
-        return std::string("no error");
-    };
+    auto message = [&](const char* group) { return read_error<D>(f, group); };
     CHECK(io::read_packing<D, double>(f, "good").positions == good.positions);
     // The file's own indexing: positions are stored [grain, coordinate].
     CHECK(message("nan_grain")
@@ -206,14 +210,8 @@ TEST_CASE_TEMPLATE("a tessellation's lattice and voxel grains round-trip, and ba
     CHECK(q.voxel_grains == p.voxel_grains);
     for (const char* g : {"short", "sum", "negative"}) {
         CAPTURE(g);
-        try {
-            (void)io::read_packing<D, double>(f, g);
-            FAIL("bad voxel_grains were read");
-        } catch (const io::input_error& e) {
-            CHECK(std::string(e.what()).find("'voxel_grains' must give the grains of each of the " +
-                                             std::to_string(1 << D) + " voxels") !=
-                  std::string::npos);
-        }
+        CHECK(read_error<D>(f, g).find("'voxel_grains' must give the grains of each of the " +
+                                       std::to_string(1 << D) + " voxels") != std::string::npos);
     }
     std::filesystem::remove(path);
 }
