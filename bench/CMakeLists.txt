@@ -2,13 +2,13 @@
 foreach(name anisotropy forces jam moduli voxel)
     add_executable(bench_${name} ${name}.bench.cpp)
     target_link_libraries(bench_${name} PRIVATE granvox::granvox)
-    granvox_target_setup(bench_${name})
+    granvox_target_setup(bench_${name} QUICK)
 endforeach()
 # Comparison of sparse factorisations (bench/factorisation.bench.cpp): the METIS ordering is used
 # only here, and only where installed.
 add_executable(bench_factorisation factorisation.bench.cpp)
 target_link_libraries(bench_factorisation PRIVATE granvox::io)
-granvox_target_setup(bench_factorisation)
+granvox_target_setup(bench_factorisation QUICK)
 find_path(GRANVOX_METIS_INCLUDE metis.h)
 find_library(GRANVOX_METIS_LIB metis)
 if(GRANVOX_METIS_INCLUDE AND GRANVOX_METIS_LIB)

@@ -4,18 +4,23 @@
 /// construction), hinges, and the facets shared by two voxels. `granvox tessellate`: a
 /// tessellation assembled from a library of voxel packings (packing/tessellate.hpp), relaxed,
 /// its C measured and compared with the mean of its voxels', unjamming flagged; stored in HDF5.
+/// `granvox design`: the search of a library's assignments for the largest A_G or A_C or a target
+/// C (packing/design.hpp), with a progress line on a terminal; the best design stored in HDF5.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "boundary_common.hpp"
 #include "granvox/boundary/wall_mesh.hpp"
 #include "granvox/energy/shape_term.hpp"
+#include "granvox/packing/design.hpp"
 #include "granvox/packing/tessellate.hpp"
 #include "granvox/tensor/report.hpp"
 #include "moduli_common.hpp"
@@ -168,6 +173,35 @@ inline std::vector<int> index_list(const std::string& option, const std::string&
     return out;
 }
 
+/// The library's packings as voxel_packing.
+template <int D>
+std::vector<voxel_packing<D>> packings_of(const std::vector<library_entry<D>>& entries) {
+    std::vector<voxel_packing<D>> out;
+    for (const auto& e : entries)
+        out.push_back({e.record.positions, e.record.radius, e.record.cell});
+    return out;
+}
+
+/// The wall form shared by the library packings `used`; input_error if they differ.
+template <int D>
+wall_form library_form(const std::vector<library_entry<D>>& entries, const std::vector<int>& used) {
+    const auto& first = entries[std::size_t(used[0])];
+    for (const int k : used) {
+        const auto& e = entries[std::size_t(k)];
+        if (e.record.wall_form != first.record.wall_form)
+            throw io::input_error(e.file,
+                                  "packing '" + e.path + "' has wall form '" + e.record.wall_form +
+                                      "', packing " + std::to_string(used[0]) + " '" +
+                                      first.record.wall_form +
+                                      "': the voxels of a tessellation share one wall form");
+    }
+    try {
+        return wall_form_names.parse(first.record.wall_form);
+    } catch (const std::invalid_argument&) {
+        throw io::input_error(first.file, "unknown wall_form '" + first.record.wall_form + "'");
+    }
+}
+
 /// The library index of each voxel from --assign and --pick.
 template <int D>
 std::vector<int> assignment_of(const tessellate_options& o, std::size_t library) {
@@ -199,6 +233,37 @@ std::vector<int> assignment_of(const tessellate_options& o, std::size_t library)
     return assign;
 }
 
+/// Writes a simulated tessellation to `out` as group 'tessellation' (a packing record with its
+/// moduli, readable by granvox moduli --path tessellation) and the command's field table as
+/// tessellation/<command>.
+template <int D>
+void write_tessellation(const std::string& out, const std::string& command,
+                        const simulated_tessellation<D>& sim, const std::string& shape,
+                        const std::string& plane, std::uint64_t seed, int free_exterior,
+                        const std::vector<field>& table) {
+    const auto& s = sim.scene;
+    io::packing_record<D, double> rec;
+    rec.positions =
+        Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(sim.x.data(), D, s.size());
+    rec.radius = s.radius();
+    boundary_options b;
+    b.plane_name = plane;
+    b.shape_name = shape;
+    set_boundary_fields(rec, s, sim.x, b);
+    rec.potential = "harmonic";
+    rec.seed = seed;
+    rec.protocol_name = command;
+    rec.protocol["free_exterior"] = free_exterior;
+    rec.results["max_force"] = sim.relaxation.max_force;
+    write_h5_atomically(out, command, [&](io::h5_file& f) {
+        io::write_packing(f, "tessellation", rec);
+        io::h5_group group = f.open_group("tessellation");
+        write_moduli<D>(group, sim.m);
+        io::h5_group t = group.create_group(command);
+        io::write_fields(t, table);
+    });
+}
+
 template <int D>
 int tessellate_run(const tessellate_options& o) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -206,37 +271,25 @@ int tessellate_run(const tessellate_options& o) {
     if (entries.empty())
         throw usage_error("the library holds no packing");
     const auto assign = assignment_of<D>(o, entries.size());
-    std::vector<voxel_packing<D>> library;
-    for (const auto& e : entries)
-        library.push_back({e.record.positions, e.record.radius, e.record.cell});
+    const std::vector<voxel_packing<D>> library = packings_of(entries);
     const auto& first = entries[std::size_t(assign[0])].record;
-    const wall_form form = [&] {
-        try {
-            return wall_form_names.parse(first.wall_form);
-        } catch (const std::invalid_argument&) {
-            throw io::input_error(entries[std::size_t(assign[0])].file,
-                                  "unknown wall_form '" + first.wall_form + "'");
-        }
-    }();
-    for (const int k : assign)
-        if (entries[std::size_t(k)].record.wall_form != first.wall_form)
-            throw io::input_error(entries[std::size_t(k)].file,
-                                  "packing '" + entries[std::size_t(k)].path + "' has wall form '" +
-                                      entries[std::size_t(k)].record.wall_form + "', packing " +
-                                      std::to_string(assign[0]) + " '" + first.wall_form +
-                                      "': the voxels of a tessellation share one wall form");
+    const wall_form form = library_form(entries, assign);
     const voxel_plane plane = parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
 
     // Assemble, free the interior (and the drawn exterior) vertices, relax, measure.
-    auto [s, x] = tessellate<flexible_scene<D>>(library, assign, o.n, {}, form, plane);
-    const auto mask = tessellation_free_mask(s.boundary().mesh(), o.free_exterior, o.seed);
-    x = s.set_free(x, mask);
-    const auto rel = minimize::run(s, x, o.relax.choice);
-    Eigen::VectorXd g(x.size());
-    s.energy_gradient(x, g);
-    const double max_force = g.template lpNorm<Eigen::Infinity>();
-    const auto m = elastic::measure(s, x, o.m);
-    const auto loose = unjammed(m);
+    tessellation_settings<double> set;
+    set.free_exterior = o.free_exterior;
+    set.seed = o.seed;
+    set.relax = o.relax.choice;
+    set.measure = o.m;
+    set.form = form;
+    set.plane = plane;
+    const auto sim = simulate_tessellation(library, assign, o.n, set);
+    const auto& s = sim.scene;
+    const auto& rel = sim.relaxation;
+    const auto& m = sim.m;
+    const auto& loose = sim.unjammed;
+    const double max_force = rel.max_force;
 
     // The reference: each voxel's packing alone in its (scaled) voxel with held walls; C_ref is
     // their mean over the voxels.
@@ -277,28 +330,9 @@ int tessellate_run(const tessellate_options& o) {
         w.texts("library_packings", sources);
         w.number("seconds", seconds);
     }
-    if (!o.out.empty()) {
-        io::packing_record<D, double> rec;
-        rec.positions =
-            Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, s.size());
-        rec.radius = s.radius();
-        boundary_options b;
-        b.plane_name = o.plane_name;
-        b.shape_name = first.shape;
-        set_boundary_fields(rec, s, x, b);
-        rec.potential = "harmonic";
-        rec.seed = o.seed;
-        rec.protocol_name = "tessellate";
-        rec.protocol["free_exterior"] = o.free_exterior;
-        rec.results["max_force"] = max_force;
-        write_h5_atomically(o.out, "tessellate", [&](io::h5_file& f) {
-            io::write_packing(f, "tessellation", rec);
-            io::h5_group group = f.open_group("tessellation");
-            write_moduli<D>(group, m);
-            io::h5_group t = group.create_group("tessellate");
-            io::write_fields(t, table);
-        });
-    }
+    if (!o.out.empty())
+        write_tessellation(o.out, "tessellate", sim, first.shape, o.plane_name, o.seed,
+                           o.free_exterior, table);
     if (o.json) {
         nlohmann::json j = io::to_json(table);
         j["command"] = "tessellate";
@@ -313,6 +347,195 @@ int tessellate_run(const tessellate_options& o) {
         print_fields(table);
         std::printf("# the tessellation's moduli\n");
         print_moduli(m);
+        if (!o.out.empty())
+            std::printf("stored: %s:/tessellation\n", o.out.c_str());
+    }
+    return exit_ok;
+}
+
+struct design_options {
+    std::vector<std::string> library;
+    int dim = 0, top = 5;
+    std::string objective = "A_G", target, out, plane_name = "xy", progress = "auto";
+    bool json = false;
+    design_params<double> prm;
+    minimizer_options relax;
+};
+
+/// --target "C11=v,C44=w,...": Voigt indices from 1, one digit each.
+template <int D>
+moduli_target target_of(const std::string& text) {
+    moduli_target t;
+    std::stringstream in(text);
+    for (std::string item; std::getline(in, item, ',');) {
+        const auto eq = item.find('=');
+        const bool named = eq == 3 && item[0] == 'C' && item[1] >= '1' &&
+                           item[1] < char('1' + voigt_size<D>) && item[2] >= '1' &&
+                           item[2] < char('1' + voigt_size<D>);
+        std::size_t used = 0;
+        double v = 0;
+        try {
+            v = named ? std::stod(item.substr(4), &used) : 0.0;
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (!named || used == 0 || 4 + used != item.size() || !std::isfinite(v))
+            throw usage_error("--target: '" + item + "' is not C<m><n>=<value> with m, n in 1.." +
+                              std::to_string(voigt_size<D>) + " (" + std::to_string(D) + "D)");
+        t.entries.push_back({item[1] - '1', item[2] - '1'});
+        t.values.push_back(v);
+    }
+    try {
+        check_target<D>(t);
+    } catch (const std::invalid_argument& e) {
+        throw usage_error(std::string("--target: ") + e.what());
+    }
+    return t;
+}
+
+/// The progress of a search on one line of stderr, rewritten in place (a terminal only, unless
+/// --progress always); a new line per stage.
+class progress_line {
+  public:
+    explicit progress_line(bool on) : on_(on) {}
+    ~progress_line() { finish(); }
+    progress_line(const progress_line&) = delete;
+    progress_line& operator=(const progress_line&) = delete;
+
+    void operator()(const design_progress& p) {
+        if (!on_)
+            return;
+        if (p.stage != stage_) {
+            finish();
+            stage_ = std::string(p.stage);
+        }
+        std::fprintf(stderr, "\rgranvox design: %-11s %5ld/%-5ld best %-12.6g %8ld evaluated",
+                     stage_.c_str(), p.step, p.steps, p.best, p.evaluations);
+        std::fflush(stderr);
+        open_ = true;
+    }
+    void finish() {
+        if (open_)
+            std::fputc('\n', stderr);
+        open_ = false;
+    }
+
+  private:
+    bool on_, open_ = false;
+    std::string stage_;
+};
+
+/// The fields of one candidate, each name prefixed.
+template <int D>
+void candidate_fields(field_writer& w, const std::string& prefix,
+                      const design_candidate<D, double>& c, convention conv) {
+    const auto tess = analyse<D, double>(c.C_tess, conv);
+    w.vector((prefix + "_assignment").c_str(),
+             Eigen::Map<const Eigen::VectorXi>(c.assign.data(), Eigen::Index(c.assign.size())));
+    w.number((prefix + "_score").c_str(), c.truth);
+    w.number((prefix + "_surrogate_score").c_str(), c.surrogate);
+    w.number((prefix + "_A_G").c_str(), tess.a.A_G);
+    w.number((prefix + "_A_C").c_str(), tess.a.A_C);
+    w.number((prefix + "_G_DC").c_str(), tess.a.G_DC);
+    w.number((prefix + "_min_eigenvalue").c_str(), tess.min_eigenvalue);
+    w.flag((prefix + "_unjammed").c_str(), c.unjammed.has_value());
+    w.number((prefix + "_C_difference").c_str(), (c.C_tess - c.C_ref).norm() / c.C_ref.norm());
+}
+
+void accuracy_fields(field_writer& w, const std::string& prefix, const surrogate_accuracy& a) {
+    w.count((prefix + "_simulated").c_str(), a.simulated);
+    w.count((prefix + "_compared").c_str(), a.compared);
+    w.count((prefix + "_unjammed").c_str(), a.unjammed);
+    w.number((prefix + "_rank_correlation").c_str(), a.rank_correlation);
+    w.number((prefix + "_median_C_error").c_str(), a.median_C_error);
+    w.number((prefix + "_max_C_error").c_str(), a.max_C_error);
+    w.number((prefix + "_median_score_error").c_str(), a.median_score_error);
+}
+
+template <int D>
+int design_run(design_options o) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto entries = read_library<D>(o.library);
+    if (entries.empty())
+        throw usage_error("the library holds no packing");
+    std::vector<int> all(entries.size());
+    std::iota(all.begin(), all.end(), 0);
+    o.prm.sim.form = library_form(entries, all);
+    o.prm.sim.plane = parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
+    o.prm.goal.objective = parse_option(design_objective_names, "--objective", o.objective);
+    if (o.prm.goal.objective == design_objective::target) {
+        if (o.target.empty())
+            throw usage_error("--objective target needs --target C<m><n>=<value>,...");
+        o.prm.goal.target = target_of<D>(o.target);
+    } else if (!o.target.empty()) {
+        throw usage_error("--target goes with --objective target");
+    }
+    const bool show = o.progress == "always" || (o.progress == "auto" && isatty(fileno(stderr)));
+    progress_line line(show);
+    const auto r =
+        design_search(packings_of(entries), o.prm, [&](const design_progress& p) { line(p); });
+    line.finish();
+    const double seconds = seconds_since(t0);
+    const convention conv = o.prm.goal.conv;
+
+    std::vector<field> table;
+    {
+        field_writer w(table);
+        w.count("dimension", D);
+        w.count("n", o.prm.n);
+        w.count("voxels", lattice_cells<D>(o.prm.n));
+        w.text("objective", o.objective);
+        w.text("target", o.target);
+        w.flag("positive_definite_only", o.prm.goal.positive_definite);
+        w.count("free_exterior", o.prm.sim.free_exterior);
+        w.count("seed", std::int64_t(o.prm.seed));
+        w.count("library", r.library);
+        w.count("usable_packings", std::int64_t(r.usable.size()));
+        w.count("surrogate_evaluations", r.surrogate_evaluations);
+        w.count("simulations", r.simulations);
+        w.count("unjammed", r.unjammed);
+        w.count("unrelaxed", r.unrelaxed);
+        candidate_fields<D>(w, "best", r.best, conv);
+        w.matrix("best_C", r.best.C_tess);
+        candidate_fields<D>(w, "homogeneous", r.best_homogeneous, conv);
+        candidate_fields<D>(w, "surrogate_best", r.best_surrogate, conv);
+        accuracy_fields(w, "sample", r.sample);
+        accuracy_fields(w, "refined", r.candidates);
+        std::vector<std::string> ranked;
+        for (std::size_t k = 0; k < r.simulated.size() && int(k) < o.top; ++k) {
+            std::string line_k = std::to_string(r.simulated[k].truth) + " (surrogate " +
+                                 std::to_string(r.simulated[k].surrogate) + "):";
+            for (const int a : r.simulated[k].assign)
+                line_k += " " + std::to_string(a);
+            ranked.push_back(line_k);
+        }
+        w.texts("top_designs", ranked);
+        w.number("seconds_library", r.seconds_library);
+        w.number("seconds_surrogate", r.seconds_surrogate);
+        w.number("seconds_homogeneous", r.seconds_homogeneous);
+        w.number("seconds_sample", r.seconds_sample);
+        w.number("seconds_refine", r.seconds_refine);
+        w.number("seconds", seconds);
+    }
+    if (!o.out.empty()) {
+        // The best design again (the search keeps its C, not its grains): the same simulation.
+        std::vector<voxel_packing<D>> scaled = packings_of(entries);
+        for (auto& p : scaled)
+            p = scaled_to(p, scaled.front().h);
+        const auto sim = simulate_tessellation(scaled, r.best.assign, o.prm.n, o.prm.sim);
+        write_tessellation(o.out, "design", sim, entries[0].record.shape, o.plane_name,
+                           o.prm.sim.seed, o.prm.sim.free_exterior, table);
+    }
+    if (o.json) {
+        nlohmann::json j = io::to_json(table);
+        j["command"] = "design";
+        j["out"] = o.out.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.out);
+        print_json(j);
+    } else {
+        std::printf("# granvox design: %d^%d voxels from %d library packings (%zu usable), "
+                    "objective %s\n",
+                    o.prm.n, D, r.library, r.usable.size(), o.objective.c_str());
+        print_fields(table);
         if (!o.out.empty())
             std::printf("stored: %s:/tessellation\n", o.out.c_str());
     }
@@ -423,6 +646,90 @@ int run_tessellate(std::span<char*> args) {
             throw io::input_error(o.library.front(),
                                   "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
         return dim == 2 ? tessellate_run<2>(o) : tessellate_run<3>(o);
+    });
+}
+
+int run_design(std::span<char*> args) {
+    return guarded("design", [&] {
+        design_options o;
+        o.relax.name = "newton";
+        std::string conv;
+        auto& p = o.prm;
+        po::options_description opts("options");
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
+            "library", po::value(&o.library)->required()->composing(),
+            "voxel packings written by granvox jam or sweep (--boundary fix); repeat for more "
+            "files; packings are numbered from 0 across them in order")(
+            "n", po::value(&p.n)->default_value(p.n),
+            "voxels per side (1 to 8)")("dim", po::value(&o.dim)->default_value(0),
+                                        "expected dimension, 2 or 3 (0: take the library's)")(
+            "objective", po::value(&o.objective)->default_value(o.objective),
+            "A_G | A_C (the largest) | target (the closest to --target)")(
+            "target", po::value(&o.target),
+            "target C_mn, Voigt indices from 1: C11=0.5,C44=0.1 (relative distance)")(
+            "population", po::value(&p.surrogate.population)->default_value(p.surrogate.population),
+            "surrogate search: genomes per generation")(
+            "generations",
+            po::value(&p.surrogate.generations)->default_value(p.surrogate.generations),
+            "surrogate search: generations")(
+            "refine-population",
+            po::value(&p.refine.population)->default_value(p.refine.population),
+            "refinement on full simulations: genomes per generation")(
+            "refine-generations",
+            po::value(&p.refine.generations)->default_value(p.refine.generations),
+            "refinement: generations")(
+            "candidates", po::value(&p.candidates)->default_value(p.candidates),
+            "surrogate designs and homogeneous tessellations simulated to start the refinement")(
+            "sample", po::value(&p.sample)->default_value(p.sample),
+            "random assignments simulated to measure the surrogate")(
+            "seed", po::value(&p.seed)->default_value(p.seed),
+            "seed of the searches and the sample")(
+            "free-exterior", po::value(&p.sim.free_exterior)->default_value(0),
+            "exterior vertices freed at random in every tessellation (the paper: 6)")(
+            "free-seed", po::value(&p.sim.seed)->default_value(0),
+            "seed of the freed exterior vertices (the same for every tessellation)")(
+            "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
+            "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
+            "convention", po::value(&conv)->default_value("paper"),
+            "anisotropy convention: paper | engineering")(
+            "positive-definite", "only tessellations whose C is positive definite score (most "
+                                 "voxels in held walls are not)")(
+            "top", po::value(&o.top)->default_value(o.top), "simulated designs listed, best first")(
+            "progress", po::value(&o.progress)->default_value(o.progress),
+            "progress line on stderr: auto (on a terminal) | always | never")(
+            "out", po::value(&o.out), "HDF5 file for the best design (group 'tessellation')");
+        add_minimizer_options(opts, o.relax, "relaxation: ", true);
+        po::positional_options_description pos;
+        po::variables_map vm;
+        if (!parse_options(args, opts, pos, vm,
+                           "granvox design --library FILE.h5 [--library ...] [--n n] "
+                           "[--objective A_G|A_C|target] [--target C11=v,...] [--free-exterior k] "
+                           "[--seed s] [--out FILE.h5] [--json]"))
+            return exit_ok;
+        o.json = vm.count("json") > 0;
+        p.goal.positive_definite = vm.count("positive-definite") > 0;
+        if (p.n < 1 || p.n > 8)
+            throw usage_error("--n must lie in 1 .. 8, got " + std::to_string(p.n));
+        if (p.surrogate.population < 2 || p.refine.population < 2)
+            throw usage_error("--population and --refine-population must be >= 2");
+        if (p.surrogate.generations < 0 || p.refine.generations < 0)
+            throw usage_error("--generations and --refine-generations must be >= 0");
+        if (p.candidates < 1 || p.sample < 0 || o.top < 0 || p.sim.free_exterior < 0)
+            throw usage_error("--candidates must be >= 1; --sample, --top, --free-exterior >= 0");
+        if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
+            throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");
+        p.goal.conv = parse_convention(conv);
+        finish_minimizer_options(o.relax);
+        p.sim.relax = o.relax.choice;
+        const int dim = library_dimension(o.library.front());
+        if (o.dim != 0 && o.dim != dim)
+            throw io::input_error(o.library.front(), "holds " + std::to_string(dim) +
+                                                         "D packings, --dim asks for " +
+                                                         std::to_string(o.dim));
+        if (dim != 2 && dim != 3)
+            throw io::input_error(o.library.front(),
+                                  "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
+        return dim == 2 ? design_run<2>(o) : design_run<3>(o);
     });
 }
 

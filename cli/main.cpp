@@ -11,6 +11,7 @@
 namespace granvox::cli {
 int run_anisotropy(std::span<char*> args);
 int run_crystals(std::span<char*> args);
+int run_design(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
 int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
@@ -30,6 +31,9 @@ const std::array commands{
             granvox::cli::run_anisotropy},
     command{"crystals", "anisotropy statistics of the DFT crystal database (paper Fig. 2a)",
             granvox::cli::run_crystals},
+    command{"design",
+            "search assignments of voxel packings to a tessellation for an anisotropy goal",
+            granvox::cli::run_design},
     command{"jam", "jam a bidisperse packing to a target pressure (periodic cell or voxel)",
             granvox::cli::run_jam},
     command{"minimize", "minimise a given configuration in a periodic box",

@@ -20,12 +20,14 @@ if(GRANVOX_SANITIZE)
     add_link_options(${GRANVOX_SANITIZER_FLAGS})
 endif()
 
-# granvox_target_setup(<target> [NO_INSTANCES])
+# granvox_target_setup(<target> [NO_INSTANCES] [QUICK])
 #   Put the project's warning flags (and -Werror when GRANVOX_WERROR) on one of granvox's own
 #   compiled targets, and link the compiled instances (src/, core/instances.hpp) unless
 #   NO_INSTANCES. Call it for every executable/library in src/, tests/, cli/, examples/, bench/.
+#   QUICK: the target's own code is glue whose heavy calls go to the compiled instances, so with
+#   GRANVOX_QUICK_TESTS (the check tree) it is compiled at -O0, about twice as fast to build.
 function(granvox_target_setup target)
-    cmake_parse_arguments(PARSE_ARGV 1 ARG "NO_INSTANCES" "" "")
+    cmake_parse_arguments(PARSE_ARGV 1 ARG "NO_INSTANCES;QUICK" "" "")
     if(NOT TARGET "${target}")
         message(FATAL_ERROR "granvox_target_setup: no target named '${target}'")
     endif()
@@ -51,6 +53,9 @@ function(granvox_target_setup target)
         target_compile_options("${target}" PRIVATE /W4 $<$<BOOL:${GRANVOX_WERROR}>:/WX>)
     endif()
     target_compile_features("${target}" PRIVATE cxx_std_20)
+    if(ARG_QUICK AND GRANVOX_QUICK_TESTS)
+        target_compile_options("${target}" PRIVATE -O0) # after the build type's flags: it wins
+    endif()
     # CHOLMOD's supernodal factorisation, where it was found (top-level CMakeLists.txt).
     if(TARGET granvox_cholmod AND NOT _type STREQUAL "OBJECT_LIBRARY")
         target_link_libraries("${target}" PRIVATE granvox::cholmod)
@@ -69,7 +74,7 @@ endfunction()
 #   test_<ctest-name with / -> _>, e.g. NAME tensor/voigt -> test_tensor_voigt. The test runs
 #   in the source tree root with GRANVOX_SOURCE_DIR (and GRANVOX_BIN when the CLI is built) set. Default TIMEOUT 600 s; every test gets the label "unit".
 #   QUICK: the test's own code runs in seconds unoptimised (its heavy calls go to the compiled
-#   instances), so with GRANVOX_QUICK_TESTS it is compiled at -O0, about 3x faster to build.
+#   instances): granvox_target_setup's QUICK, -O0 in the check tree.
 function(granvox_add_test)
     cmake_parse_arguments(PARSE_ARGV 0 ARG "NO_INSTANCES;QUICK" "NAME;TIMEOUT" "SOURCES;LIBRARIES;LABELS")
     if(NOT ARG_NAME OR NOT ARG_SOURCES)
@@ -89,14 +94,14 @@ function(granvox_add_test)
         granvox_doctest_main granvox::granvox granvox::io doctest::doctest ${ARG_LIBRARIES})
     # Shared test helpers: #include "support/configs.hpp" resolves against tests/.
     target_include_directories(${_exe} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+    set(_setup "")
     if(ARG_NO_INSTANCES)
-        granvox_target_setup(${_exe} NO_INSTANCES)
-    else()
-        granvox_target_setup(${_exe})
+        list(APPEND _setup NO_INSTANCES)
     endif()
-    if(ARG_QUICK AND GRANVOX_QUICK_TESTS)
-        target_compile_options(${_exe} PRIVATE -O0) # after the build type's flags: it wins
+    if(ARG_QUICK)
+        list(APPEND _setup QUICK)
     endif()
+    granvox_target_setup(${_exe} ${_setup})
 
     add_test(NAME "${ARG_NAME}" COMMAND ${_exe} WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
     granvox_test_environment(_env)

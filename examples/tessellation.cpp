@@ -49,39 +49,22 @@ struct options {
     double pn2 = 1;
 };
 
-/// Relaxes the tessellation (free vertices and grains) to 1e-14 with damped Newton and measures
-/// C by linear response (the stress definition, the paper's).
-template <class Scene>
-elastic::measurement<Scene::dim, double> relax_and_measure(Scene& s, Eigen::VectorXd& x,
-                                                           bool& relaxed) {
-    minimize::choice<double> c;
-    c.which = minimize::method::newton;
-    relaxed = minimize::run(s, x, c).converged();
-    return elastic::measure(s, x, elastic::measure_params<double>{});
-}
-
 template <int D>
 int run(const options& o) {
-    using tess_scene = flexible_scene<D>;
     const elastic::measure_params<double> measure_prm; // linear response, stress definition
-    // 1. The library: each packing jammed in its own FIX cubic voxel.
-    std::vector<voxel_packing<D>> library;
+    // 1. The library: each packing jammed in its own FIX cubic voxel (packing/tessellate.hpp:
+    //    jam_voxel_library).
     jamming_params<double> prm;
     prm.protocol = jamming_protocol::fast;
     prm.minimiser.which = minimize::method::newton;
     prm.target_pressure = o.pn2 / (double(o.n) * double(o.n));
-    for (int seed = 1; seed <= o.seeds; ++seed) {
-        auto [s, x] =
-            voxel_start<fixed_scene<D>>(bidisperse_radii<double>(o.n), prm.fast_phi_start_3d,
-                                        mat<D, double>::Identity(), std::uint64_t(seed));
-        const auto jr = jam(s, x, prm);
-        if (!jr.converged) {
-            std::fprintf(stderr, "tessellation: seed %d did not jam: %s\n", seed,
-                         jr.diagnosis.c_str());
-            continue;
-        }
-        library.push_back(voxel_packing_of(s, x));
-    }
+    int failed = 0;
+    std::string why;
+    const auto library =
+        jam_voxel_library<D>(o.n, o.seeds, 1, prm, mat<D, double>::Identity(), &failed, &why);
+    if (failed > 0)
+        std::fprintf(stderr, "tessellation: %d seeds did not jam (the last: %s)\n", failed,
+                     why.c_str());
     if (library.size() < 2) {
         std::fprintf(stderr, "tessellation: fewer than two packings jammed\n");
         return 1;
@@ -94,18 +77,20 @@ int run(const options& o) {
     // mean C of its voxels (packing/tessellate.hpp: tessellation_reference); print.
     auto one = [&](const char* kind, const std::vector<int>& assign, int first, int second,
                    int free_seed) {
+        // (packing/tessellate.hpp: simulate_tessellation, damped Newton to 1e-14, then C by
+        // linear response)
         const auto t0 = std::chrono::steady_clock::now();
-        auto [s, x] = tessellate<tess_scene>(library, assign, 2);
-        const int k = free_seed < 0 ? 0 : o.free_exterior;
-        x = s.set_free(x, tessellation_free_mask(s.boundary().mesh(), k,
-                                                 std::uint64_t(free_seed < 0 ? 0 : free_seed)));
-        bool relaxed = false;
-        const auto m = relax_and_measure(s, x, relaxed);
+        tessellation_settings<double> set;
+        set.free_exterior = free_seed < 0 ? 0 : o.free_exterior;
+        set.seed = std::uint64_t(free_seed < 0 ? 0 : free_seed);
+        const auto sim = simulate_tessellation(library, assign, 2, set);
+        const auto& m = sim.m;
+        const bool relaxed = sim.relaxation.converged();
         const double secs =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const voigt_matrix<D, double> c_ref = tessellation_reference(library, assign, measure_prm);
         const auto ref = analyse<D, double>(c_ref, measure_prm.conv);
-        const bool loose = unjammed(m).has_value();
+        const bool loose = sim.unjammed.has_value();
         const double diff = (m.C() - c_ref).norm() / c_ref.norm();
         std::printf("%s,%d,%d,%g,%d,%d,%d,%.10e,%.10e,%.10e,%.10e,%.6e,%d,%d,%.6f\n", kind, D, o.n,
                     o.pn2, first, second, free_seed, m.report.a.A_G, m.report.a.A_C, ref.a.A_G,

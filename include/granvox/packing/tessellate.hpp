@@ -1,8 +1,9 @@
 /// @file tessellate.hpp  A tessellation assembled from voxel packings: n^D voxels of one edge
 /// matrix sharing their walls (boundary/wall_mesh.hpp), each filled with a packing of a library
 /// by an assignment (homogeneous, layers, or any map), ready to have its interior (and some
-/// exterior) vertices freed (tessellation_free_mask, flexible walls), relaxed and measured; the
-/// reference it is compared with (the mean C of its voxels), and the test for an unjammed one.
+/// exterior) vertices freed (tessellation_free_mask, flexible walls), relaxed and measured
+/// (simulate_tessellation); the reference it is compared with (the mean C of its voxels), and the
+/// test for an unjammed one.
 ///
 /// A library packing fits a voxel of the tessellation when its own voxel has the same shape: it
 /// is then scaled by f = (det H / det H_k)^(1/D), positions and radii alike, so that the overlaps
@@ -12,9 +13,11 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -22,6 +25,9 @@
 
 #include "granvox/core/enum_names.hpp"
 #include "granvox/elastic/measurement.hpp"
+#include "granvox/minimize/choice.hpp"
+#include "granvox/packing/jamming.hpp"
+#include "granvox/packing/voxel_start.hpp"
 #include "granvox/scene/walled_scene.hpp"
 
 namespace granvox {
@@ -80,6 +86,32 @@ voxel_packing_of(const Scene& s, const typename Scene::dof_vector& x) {
     using T = typename Scene::scalar;
     return {Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(x.data(), D, s.size()),
             s.radius(), s.boundary().geometry().cell()};
+}
+
+/// A library of voxel packings: `count` packings of `grains` bidisperse grains
+/// (bidisperse_radii), each jammed alone in a FIX voxel of edge matrix h by prm (from a random
+/// start at prm.fast_phi_start_3d, seeds first_seed, first_seed + 1, ...). A seed that fails to
+/// jam is left out and counted in *failed (if given), its diagnosis in *why.
+template <int D, class T = double>
+std::vector<voxel_packing<D, T>>
+jam_voxel_library(int grains, int count, std::uint64_t first_seed, const jamming_params<T>& prm,
+                  const std::type_identity_t<mat<D, T>>& h = mat<D, T>::Identity(),
+                  int* failed = nullptr, std::string* why = nullptr) {
+    std::vector<voxel_packing<D, T>> out;
+    for (int k = 0; k < count; ++k) {
+        auto [s, x] = voxel_start<fixed_scene<D, harmonic, T>>(
+            bidisperse_radii<T>(grains), prm.fast_phi_start_3d, h, first_seed + std::uint64_t(k));
+        const auto r = jam(s, x, prm);
+        if (r.converged) {
+            out.push_back(voxel_packing_of(s, x));
+        } else {
+            if (failed)
+                ++*failed;
+            if (why)
+                *why = r.diagnosis;
+        }
+    }
+    return out;
 }
 
 /// Packing p scaled onto a voxel of edge matrix h (voxel_scale): positions and radii times f.
@@ -146,9 +178,19 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
     return {std::move(s), std::move(x)};
 }
 
+/// The moduli of packing p alone, scaled onto a voxel of edge matrix h (scaled_to), in held
+/// walls of the given form: what a voxel contributes to a tessellation's reference.
+template <int D, class T>
+elastic::measurement<D, T> measure_voxel(const voxel_packing<D, T>& p, const mat<D, T>& h,
+                                         const elastic::measure_params<T>& prm,
+                                         wall_form form = wall_form::per_triangle) {
+    auto [s, x] = tessellate<fixed_scene<D, harmonic, T>>({scaled_to(p, h)}, {0}, 1, {}, form);
+    return elastic::measure(s, x, prm);
+}
+
 /// The reference a tessellation is compared with: the mean over its voxels of C (by prm) of
 /// each voxel's packing alone, scaled onto the tessellation's voxel (that of assign[0]), in held
-/// walls of the given form. Each library packing used is measured once.
+/// walls of the given form (measure_voxel). Each library packing used is measured once.
 template <int D, class T>
 voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>& library,
                                           const std::vector<int>& assign,
@@ -161,11 +203,8 @@ voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>
     voigt_matrix<D, T> mean = voigt_matrix<D, T>::Zero();
     for (const int k : assign) {
         auto& ck = c.at(std::size_t(k));
-        if (!ck) {
-            auto [s, x] = tessellate<fixed_scene<D, harmonic, T>>(
-                {scaled_to(library[std::size_t(k)], h)}, {0}, 1, {}, form);
-            ck = elastic::measure(s, x, prm).C();
-        }
+        if (!ck)
+            ck = measure_voxel(library[std::size_t(k)], h, prm, form).C();
         mean += *ck / T(assign.size());
     }
     return mean;
@@ -194,6 +233,47 @@ std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
                std::to_string(vanished_eigenvalue_tol) + " times its largest " +
                std::to_string(double(top));
     return std::nullopt;
+}
+
+/// How a tessellation is simulated (simulate_tessellation): the exterior vertices freed besides
+/// the interior ones, the relaxation, the measurement and the walls.
+template <class T = double>
+struct tessellation_settings {
+    int free_exterior = 0;  ///< exterior vertices freed at random (tessellation_free_mask)
+    std::uint64_t seed = 0; ///< of the freed exterior vertices
+    /// Damped Newton to a max force of 1e-14: FIRE crawls along a tessellation's soft modes.
+    minimize::choice<T> relax{.which = minimize::method::newton};
+    elastic::measure_params<T> measure; ///< C by linear response, stress definition, by default
+    wall_form form = wall_form::per_triangle;
+    voxel_plane plane = voxel_plane::xy; ///< 3D: the faces whose diagonals carry no spring
+};
+
+/// A tessellation assembled, relaxed and measured.
+template <int D, class T = double>
+struct simulated_tessellation {
+    flexible_scene<D, harmonic, T> scene;
+    typename flexible_scene<D, harmonic, T>::dof_vector x; ///< the relaxed state
+    minimize::result<T> relaxation;
+    elastic::measurement<D, T> m;
+    std::optional<std::string> unjammed; ///< why it is unjammed (unjammed()), if it is
+};
+
+/// The n^D tessellation of library packings by assign (tessellate) with FLEX walls: interior
+/// vertices and `set.free_exterior` exterior ones (drawn with `set.seed`) free, everything relaxed
+/// by set.relax, then C measured over the tessellation's volume and tested for unjamming.
+template <int D, class T>
+simulated_tessellation<D, T> simulate_tessellation(const std::vector<voxel_packing<D, T>>& library,
+                                                   const std::vector<int>& assign, int n,
+                                                   const tessellation_settings<T>& set = {}) {
+    auto [s, x] =
+        tessellate<flexible_scene<D, harmonic, T>>(library, assign, n, {}, set.form, set.plane);
+    x = s.set_free(x, tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
+    auto rel = minimize::run(s, x, set.relax);
+    elastic::measure_params<T> prm = set.measure;
+    prm.finite.relax = set.relax;
+    auto m = elastic::measure(s, x, prm);
+    auto loose = unjammed(m);
+    return {std::move(s), std::move(x), std::move(rel), std::move(m), std::move(loose)};
 }
 
 } // namespace granvox

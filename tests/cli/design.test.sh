@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# CLI contract of the design search (issue 11): granvox design searches a library of FIX voxel
+# packings for the largest A_G or A_C or a target C, in 2D and 3D; the design is never worse than
+# the best homogeneous tessellation; a target only one homogeneous tessellation reaches is found;
+# the best design is stored and granvox moduli reads it back; the progress line appears when
+# asked and not otherwise; bad input exits 2 with a message and writes nothing. Also runs
+# examples/design small.
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+expect 0 "usage: granvox design" "$bin" design --help
+small="--generations 10 --refine-population 4 --refine-generations 2 --candidates 2 --sample 3"
+for d in 2 3; do
+    for seed in 1 2 3; do
+        "$bin" jam --dim $d --n 12 --pressure 6.944444e-3 --boundary fix --protocol fast \
+            --minimizer newton --seed $seed --out "$tmp/lib$d-$seed.h5" > /dev/null && ok || bad "jam library $d $seed"
+    done
+    lib="--library $tmp/lib$d-1.h5 --library $tmp/lib$d-2.h5 --library $tmp/lib$d-3.h5"
+    cells=$((d == 2 ? 4 : 8))
+    "$bin" design $lib $small --json --out "$tmp/d$d.h5" > "$tmp/d$d.json" 2> "$tmp/d$d.err" && ok || bad "design ${d}D"
+    json_check "$tmp/d$d.json" "j['dimension']==$d and j['voxels']==$cells and j['library']==3 and j['usable_packings']==3 and len(j['best_assignment'])==$cells and j['best_score']>=j['homogeneous_score'] and len(set(j['homogeneous_assignment']))==1 and j['sample_simulated']==3 and j['simulations']>=4 and j['surrogate_evaluations']>=10 and len(j['top_designs'])==min(5, j['simulations']) and j['objective']=='A_G' and math.isclose(j['best_A_G'], j['best_score'])"
+    # not a terminal, no --progress: nothing on stderr
+    [ ! -s "$tmp/d$d.err" ] && ok || bad "design ${d}D wrote to stderr: $(head -c 300 "$tmp/d$d.err")"
+    # the stored best design: granvox moduli gives its C
+    "$bin" moduli --in "$tmp/d$d.h5" --path tessellation --json > "$tmp/r$d.json" && ok || bad "moduli of the stored design ${d}D"
+    if $py - "$tmp/d$d.json" "$tmp/r$d.json" "$tmp/d$d.h5" <<'PY'
+import sys, json, h5py, numpy as np
+t, r = (json.load(open(p)) for p in sys.argv[1:3])
+a, b = np.array(t['best_C']), np.array(r['C_stress'])
+assert np.linalg.norm(a - b) <= 1e-9 * np.linalg.norm(a), (a, b)
+g = h5py.File(sys.argv[3], 'r')['tessellation']
+assert g.attrs['lattice'] == 2 and list(g['design']['best_assignment'][()]) == t['best_assignment']
+PY
+    then ok; else bad "stored design ${d}D"; fi
+    # A_C with a freed exterior vertex, the progress line forced on
+    "$bin" design $lib $small --objective A_C --free-exterior 1 --free-seed 2 --progress always \
+        --json > "$tmp/c$d.json" 2> "$tmp/c$d.err" && ok || bad "design A_C ${d}D"
+    json_check "$tmp/c$d.json" "j['objective']=='A_C' and j['free_exterior']==1 and j['best_score']>=j['homogeneous_score']"
+    grep -q "granvox design: refine" "$tmp/c$d.err" && grep -q "granvox design: surrogate" "$tmp/c$d.err" && ok || bad "no progress line ${d}D"
+    # A target: the C of packing 0's homogeneous tessellation (its voxel's exactly; the design
+    # scales every packing onto packing 0's voxel), every entry
+    "$bin" tessellate $lib --n 2 --pick 0 --json > "$tmp/h$d.json" && ok || bad "tessellate ${d}D"
+    target=$($py -c "
+import json; C = json.load(open('$tmp/h$d.json'))['moduli']['C_stress']
+print(','.join('C%d%d=%.17g' % (m + 1, n + 1, C[m][n]) for m in range(len(C)) for n in range(len(C))))")
+    "$bin" design $lib $small --objective target --target "$target" --json > "$tmp/t$d.json" && ok || bad "design target ${d}D"
+    json_check "$tmp/t$d.json" "j['homogeneous_assignment']==[0]*$cells and -1e-9<=j['best_score']<=0 and j['objective']=='target'"
+done
+
+# n^D beyond 2: a 3x3 tessellation of the 2D library (one free interior vertex per inner corner)
+"$bin" design --library "$tmp/lib2-1.h5" --library "$tmp/lib2-2.h5" --n 3 $small --json > "$tmp/n3.json" && ok || bad "design 3x3"
+json_check "$tmp/n3.json" "j['voxels']==9 and len(j['best_assignment'])==9 and j['best_score']>=j['homogeneous_score']"
+
+# --- bad input: exit 2, a message, nothing written
+lib="--library $tmp/lib2-1.h5 --library $tmp/lib2-2.h5"
+expect 2 "--objective must be" "$bin" design $lib --objective A_X
+expect 2 "--objective target needs --target" "$bin" design $lib --objective target
+expect 2 "--target goes with --objective target" "$bin" design $lib --target C11=1
+expect 2 "is not C<m><n>=<value> with m, n in 1..3" "$bin" design $lib --objective target --target C44=1
+expect 2 "is not C<m><n>=<value>" "$bin" design $lib --objective target --target C11=x
+expect 2 "twice" "$bin" design $lib --objective target --target C11=1,C11=2
+expect 2 "--n must lie in 1 .. 8" "$bin" design $lib --n 0
+expect 2 "--progress must be" "$bin" design $lib --progress sometimes
+expect 2 "--population and --refine-population must be >= 2" "$bin" design $lib --population 1
+expect 2 "cannot free 99 of 8" "$bin" design $lib $small --free-exterior 99 --out "$tmp/no.h5"
+[ ! -e "$tmp/no.h5" ] && ok || bad "a failed design left a file"
+"$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol fast --seed 1 --out "$tmp/pbc.h5" > /dev/null && ok || bad "jam pbc"
+expect 2 "voxel packings" "$bin" design --library "$tmp/pbc.h5"
+
+# --- examples/design (built next to the CLI): the paper's three pressures, small
+ex="$(dirname "$bin")/../examples/design"
+if [ -x "$ex" ]; then
+    for d in 2 3; do
+        "$ex" $d 12 1 A_G 0 2 > "$tmp/x$d.csv" 2> "$tmp/x$d.err" && ok || bad "example design ${d}D: $(cat "$tmp/x$d.err")"
+        if $py - "$tmp/x$d.csv" $d <<'PY'
+import sys, csv, math
+r = list(csv.DictReader(open(sys.argv[1])))
+d = int(sys.argv[2])
+assert len(r) >= 4 and all(e['D'] == str(d) for e in r), r
+assert all(len(e['assignment'].split()) == 2 ** d for e in r), r
+s = [float(e['score']) for e in r]
+assert s == sorted(s, reverse=True), s   # best first
+PY
+        then ok; else bad "example design ${d}D output"; fi
+        grep -q "library of 3 packings" "$tmp/x$d.err" && grep -q "best homogeneous" "$tmp/x$d.err" && ok || bad "example design ${d}D summary"
+    done
+    expect 2 "need DIM" "$ex" 4
+else
+    bad "examples/design not built next to $bin"
+fi
+
+echo "design CLI: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,302 @@
+/// @file design.test.cpp  The design search (packing/design.hpp) and what it stands on: the
+/// genetic algorithm (core/genetic.hpp) on a problem with a known optimum, Spearman's rank
+/// correlation (core/statistics.hpp) against its closed form, the design scores against
+/// closed-form tensors, and the search itself in 2D and 3D on a small library: its surrogate
+/// optimum against exhaustive enumeration, a target only one homogeneous tessellation reaches,
+/// the design never worse than the best homogeneous tessellation, every candidate's numbers
+/// against an independent route.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+
+#include "granvox/packing/design.hpp"
+#include "support/configs.hpp"
+
+using namespace granvox;
+
+namespace {
+
+/// Matches of g with a hidden pattern: one optimum, the pattern itself.
+struct pattern_fitness {
+    std::vector<int> hidden;
+    long calls = 0;
+    double operator()(const std::vector<int>& g) {
+        ++calls;
+        double f = 0;
+        for (std::size_t k = 0; k < g.size(); ++k)
+            f += g[k] == hidden[k] ? 1.0 : 0.0;
+        return f;
+    }
+};
+
+/// The isotropic Voigt matrix lambda d_ij d_kl + mu (d_ik d_jl + d_il d_jk).
+template <int D>
+voigt_matrix<D, double> isotropic(double lambda, double mu) {
+    voigt_matrix<D, double> C = voigt_matrix<D, double>::Zero();
+    for (int i = 0; i < D; ++i) {
+        for (int j = 0; j < D; ++j)
+            C(i, j) = lambda;
+        C(i, i) += 2 * mu;
+    }
+    for (int m = D; m < voigt_size<D>; ++m)
+        C(m, m) = mu;
+    return C;
+}
+
+/// Three voxel packings of 12 grains jammed in unit FIX voxels at p = 1e-3 (damped Newton).
+template <int D>
+std::vector<voxel_packing<D>> small_library() {
+    jamming_params<double> prm;
+    prm.protocol = jamming_protocol::fast;
+    prm.minimiser.which = minimize::method::newton;
+    prm.target_pressure = 1e-3;
+    int failed = 0;
+    auto lib = jam_voxel_library<D>(12, 3, 1, prm, mat<D, double>::Identity(), &failed);
+    REQUIRE(failed == 0);
+    return lib;
+}
+
+/// Small searches: they must still find what the tests ask of them.
+design_params<double> small_params(int candidates) {
+    design_params<double> p;
+    p.surrogate.population = 16;
+    p.surrogate.generations = 25;
+    p.refine.population = 6;
+    p.refine.generations = 3;
+    p.candidates = candidates;
+    p.sample = 4;
+    p.seed = 5;
+    return p;
+}
+
+} // namespace
+
+TEST_CASE("genetic algorithm: finds the one optimum, evaluates each genome once, keeps its best") {
+    pattern_fitness f{{3, 0, 2, 1, 3, 2}};
+    genetic_params prm;
+    prm.population = 16;
+    prm.generations = 60;
+    prm.seed = 11;
+    std::vector<double> best;
+    const auto r =
+        evolve(6, 4, prm, {}, std::ref(f), [&](int, int, double b, long) { best.push_back(b); });
+    CHECK(r.best().genes == f.hidden);
+    CHECK(r.best().fitness == 6.0);
+    CHECK(long(r.evaluated.size()) == f.calls); // each distinct genome once
+    std::set<std::vector<int>> distinct;
+    for (std::size_t k = 0; k < r.evaluated.size(); ++k) {
+        distinct.insert(r.evaluated[k].genes);
+        if (k > 0)
+            CHECK(r.evaluated[k - 1].fitness >= r.evaluated[k].fitness);
+    }
+    CHECK(distinct.size() == r.evaluated.size());
+    for (std::size_t g = 1; g < best.size(); ++g)
+        CHECK(best[g] >= best[g - 1]); // elitism
+    SUBCASE("the same seed, the same search; a seed genome is in the first generation") {
+        pattern_fitness f2{f.hidden};
+        const auto r2 = evolve(6, 4, prm, {}, std::ref(f2), [](int, int, double, long) {});
+        REQUIRE(r2.evaluated.size() == r.evaluated.size());
+        for (std::size_t k = 0; k < r.evaluated.size(); ++k)
+            CHECK(r2.evaluated[k].genes == r.evaluated[k].genes);
+        double first = -1;
+        evolve(6, 4, prm, {f.hidden}, std::ref(f2), [&](int gen, int, double b, long) {
+            if (gen == 0)
+                first = b;
+        });
+        CHECK(first == 6.0);
+    }
+    SUBCASE("a budget of evaluations stops it after the generation that reaches it") {
+        genetic_params b = prm;
+        b.max_evaluations = 20;
+        pattern_fitness f3{f.hidden};
+        const auto r3 = evolve(6, 4, b, {}, std::ref(f3), [](int, int, double, long) {});
+        CHECK(r3.evaluated.size() >= 20);
+        CHECK(r3.evaluated.size() < 20 + std::size_t(b.population));
+        CHECK(r3.generations < b.generations);
+    }
+    SUBCASE("NaN fitness ranks last; bad settings and seeds are refused") {
+        const auto r4 = evolve(
+            2, 3, prm, {},
+            [](const std::vector<int>& g) {
+                return g[0] == 0 ? std::numeric_limits<double>::quiet_NaN() : double(g[1]);
+            },
+            [](int, int, double, long) {});
+        CHECK(r4.best().fitness == 2.0);
+        CHECK(r4.evaluated.back().fitness == -std::numeric_limits<double>::infinity());
+        auto none = [](int, int, double, long) {};
+        genetic_params bad = prm;
+        bad.elite = bad.population;
+        CHECK_THROWS_AS(evolve(6, 4, bad, {}, std::ref(f), none), std::invalid_argument);
+        CHECK_THROWS_AS(evolve(6, 4, prm, {{0, 1}}, std::ref(f), none), std::invalid_argument);
+        CHECK_THROWS_AS(evolve(6, 4, prm, {{0, 1, 2, 3, 4, 0}}, std::ref(f), none),
+                        std::invalid_argument);
+    }
+}
+
+TEST_CASE("rank correlation: the closed form without ties, a tie by hand, the degenerate cases") {
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int trial = 0; trial < 5; ++trial) {
+        std::vector<double> a(17), b(17);
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            a[i] = u(rng);
+            b[i] = a[i] + 0.5 * u(rng);
+        }
+        // rho = 1 - 6 sum d^2 / (n (n^2 - 1)), d the differences of the ranks.
+        const auto ra = ranks(a), rb = ranks(b);
+        double d2 = 0;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            d2 += (ra[i] - rb[i]) * (ra[i] - rb[i]);
+        const double n = double(a.size());
+        CHECK(rank_correlation(a, b) == doctest::Approx(1 - 6 * d2 / (n * (n * n - 1))));
+        std::vector<double> e(a.size()), r(a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            e[i] = std::exp(3 * a[i]);
+            r[i] = -a[i];
+        }
+        CHECK(rank_correlation(a, e) == doctest::Approx(1.0));
+        CHECK(rank_correlation(a, r) == doctest::Approx(-1.0));
+    }
+    // Ranks {0, 1.5, 1.5, 3} against {0, 1, 2, 3}: 4.5 / sqrt(4.5 * 5).
+    CHECK(rank_correlation({1, 2, 2, 3}, {1, 2, 3, 4}) == doctest::Approx(4.5 / std::sqrt(22.5)));
+    CHECK(std::isnan(rank_correlation({1, 1, 1}, {1, 2, 3})));
+    CHECK(std::isnan(rank_correlation({1}, {2})));
+    CHECK_THROWS_AS(rank_correlation({1, 2}, {1, 2, 3}), std::invalid_argument);
+    CHECK(median({3, 1, 2}) == 2.0);
+    CHECK(median({4, 1, 3, 2}) == 2.5);
+    CHECK(std::isnan(median({})));
+}
+
+TEST_CASE_TEMPLATE("design scores: isotropic tensors, targets, refused targets", C,
+                   test::config<2, double>, test::config<3, double>) {
+    constexpr int D = C::D;
+    const auto iso = isotropic<D>(2.0, 1.0);
+    design_goal g;
+    CHECK(std::abs(design_score<D, double>(iso, g)) < 1e-14); // A_G = G_AC / G_DC = 0
+    g.objective = design_objective::A_C;
+    CHECK(std::abs(design_score<D, double>(iso, g)) < 1e-14);
+    // G_DC = 0: A_G undefined, the worst score.
+    g.objective = design_objective::A_G;
+    CHECK(design_score<D, double>(voigt_matrix<D, double>::Zero(), g) ==
+          -std::numeric_limits<double>::infinity());
+    // A uniaxial stiffening: A_G > 0.
+    auto aniso = iso;
+    aniso(0, 0) += 3;
+    CHECK(design_score<D, double>(aniso, g) > 0.01);
+    // An indefinite tensor (a negative shear modulus) scores unless positive definite is asked.
+    auto soft = iso;
+    soft(D, D) = -0.2;
+    CHECK(std::isfinite(design_score<D, double>(soft, g)));
+    g.positive_definite = true;
+    CHECK(design_score<D, double>(soft, g) == -std::numeric_limits<double>::infinity());
+    CHECK(design_score<D, double>(aniso, g) > 0.01);
+    g.positive_definite = false;
+    g.objective = design_objective::target;
+    g.target = {{{0, 0}, {D, D}}, {iso(0, 0), iso(D, D)}};
+    CHECK(design_score<D, double>(iso, g) == 0.0);
+    CHECK(design_score<D, double>(voigt_matrix<D, double>::Zero(), g) == doctest::Approx(-1.0));
+    CHECK(design_score<D, double>(aniso, g) ==
+          doctest::Approx(-3 / std::hypot(iso(0, 0), iso(D, D))));
+    const int v = voigt_size<D>;
+    for (const moduli_target& bad :
+         {moduli_target{{}, {}}, moduli_target{{{0, v}}, {1.0}},
+          moduli_target{{{0, 0}, {0, 0}}, {1.0, 2.0}}, moduli_target{{{0, 0}}, {0.0}},
+          moduli_target{{{0, 0}}, {1.0, 2.0}}}) {
+        g.target = bad;
+        const auto score = [&] { return design_score<D, double>(iso, g); };
+        CHECK_THROWS_AS(score(), std::invalid_argument);
+    }
+}
+
+TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never worse than "
+                   "homogeneous",
+                   C, test::config<2, double>, test::config<3, double>) {
+    constexpr int D = C::D;
+    const auto library = small_library<D>();
+    const int cells = lattice_cells<D>(2);
+
+    SUBCASE("largest A_G") {
+        const auto prm = small_params(3);
+        std::set<std::string> stages;
+        const auto r = design_search(library, prm, [&](const design_progress& p) {
+            stages.insert(std::string(p.stage));
+            CHECK(p.step <= p.steps);
+        });
+        CHECK(stages ==
+              std::set<std::string>{"library", "surrogate", "homogeneous", "refine", "sample"});
+        REQUIRE(r.usable.size() == 3);
+        // The surrogate's optimum against every assignment (3^(2^D) of them).
+        double exhaustive = -std::numeric_limits<double>::infinity();
+        long codes = 1;
+        for (int c = 0; c < cells; ++c)
+            codes *= 3;
+        for (long code = 0; code < codes; ++code) {
+            long rest = code;
+            voigt_matrix<D, double> mean = voigt_matrix<D, double>::Zero();
+            for (int c = 0; c < cells; ++c, rest /= 3)
+                mean += r.voxel_C[std::size_t(rest % 3)] / double(cells);
+            exhaustive = std::max(exhaustive, design_score<D, double>(mean, prm.goal));
+        }
+        CHECK(r.best_surrogate.surrogate == doctest::Approx(exhaustive).epsilon(1e-12));
+        // Held exterior: a homogeneous tessellation is its voxel, so the best homogeneous one
+        // is the best voxel (all three simulated).
+        double best_voxel = -std::numeric_limits<double>::infinity();
+        for (const auto& c : r.voxel_C)
+            best_voxel = std::max(best_voxel, design_score<D, double>(c, prm.goal));
+        CHECK(r.best_homogeneous.truth == doctest::Approx(best_voxel).epsilon(1e-9));
+        CHECK(r.best.truth >= r.best_homogeneous.truth);
+        CHECK(r.best.truth == r.simulated.front().truth); // the best tessellation simulated
+        MESSAGE(D << "D: best A_G " << r.best.truth << " homogeneous " << r.best_homogeneous.truth
+                  << " surrogate's best " << r.best_surrogate.truth << " rank correlation "
+                  << r.sample.rank_correlation << " / " << r.candidates.rank_correlation
+                  << " C error " << r.sample.median_C_error << " sims " << r.simulations);
+        // Every candidate's numbers by another route: C_ref by tessellation_reference (each voxel
+        // measured again), the score from C_tess, the simulation repeated.
+        std::vector<voxel_packing<D>> scaled;
+        for (const auto& p : library)
+            scaled.push_back(scaled_to(p, library[0].h));
+        for (const auto& c : {r.best, r.best_homogeneous, r.simulated.back()}) {
+            const auto ref = tessellation_reference(scaled, c.assign, prm.sim.measure);
+            CHECK((c.C_ref - ref).norm() <= 1e-12 * ref.norm());
+            CHECK(c.surrogate == design_score<D, double>(c.C_ref, prm.goal));
+            if (c.relaxed && !c.unjammed)
+                CHECK(c.truth == design_score<D, double>(c.C_tess, prm.goal));
+        }
+        const auto again = simulate_tessellation(scaled, r.best.assign, 2, prm.sim);
+        CHECK((again.m.C() - r.best.C_tess).norm() <= 1e-12 * r.best.C_tess.norm());
+        CHECK(r.sample.simulated == prm.sample);
+        CHECK(r.candidates.simulated >= 4); // the refinement's first generation at least
+        CHECK(r.simulations == long(r.simulated.size()));
+        // The same seed gives the same design.
+        const auto r2 = design_search(library, prm);
+        CHECK(r2.best.assign == r.best.assign);
+        CHECK(r2.best.truth == r.best.truth);
+    }
+    SUBCASE("a target: the C of voxel 1, which only its homogeneous tessellation reaches") {
+        auto prm = small_params(1);
+        // (scaled onto voxel 0's edge matrix, as the search scales every packing)
+        const auto c1 = measure_voxel(library[1], library[0].h, prm.sim.measure).C();
+        prm.goal.objective = design_objective::target;
+        for (int m = 0; m < voigt_size<D>; ++m)
+            for (int n = 0; n < voigt_size<D>; ++n) {
+                prm.goal.target.entries.push_back({m, n});
+                prm.goal.target.values.push_back(c1(m, n));
+            }
+        const auto r = design_search(library, prm);
+        CHECK(r.best_homogeneous.assign == std::vector<int>(std::size_t(cells), 1));
+        CHECK(r.best.truth >= -1e-10);
+        CHECK(r.best.truth <= 0.0);
+        CHECK(r.best_surrogate.surrogate >= -1e-14);
+    }
+    SUBCASE("bad input is refused") {
+        auto prm = small_params(1);
+        CHECK_THROWS_AS(design_search(std::vector<voxel_packing<D>>{}, prm), std::invalid_argument);
+        prm.goal.objective = design_objective::target; // no entries
+        CHECK_THROWS_AS(design_search(library, prm), std::invalid_argument);
+        prm = small_params(0);
+        CHECK_THROWS_AS(design_search(library, prm), std::invalid_argument);
+    }
+}
