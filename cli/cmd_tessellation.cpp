@@ -576,11 +576,18 @@ int run_tessellation(std::span<char*> args) {
     });
 }
 
-/// The dimension of the first packing of the first library file.
-inline int library_dimension(const std::string& file) {
+/// The dimension of the first packing of the first library file, checked: 2 or 3, and
+/// `expected` unless that is 0.
+inline int library_dimension(const std::string& file, int expected) {
     io::h5_file f(file, io::file_mode::read_only);
     const auto paths = packing_paths(f, file);
-    return int(f.open_group(paths.front()).attribute_int64("dimension"));
+    const int dim = int(f.open_group(paths.front()).attribute_int64("dimension"));
+    if (expected != 0 && expected != dim)
+        throw io::input_error(file, "holds " + std::to_string(dim) + "D packings, --dim asks for " +
+                                        std::to_string(expected));
+    if (dim != 2 && dim != 3)
+        throw io::input_error(file, "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
+    return dim;
 }
 
 int run_tessellate(std::span<char*> args) {
@@ -637,14 +644,7 @@ int run_tessellate(std::span<char*> args) {
         finish_minimizer_options(o.relax);
         o.m.finite.relax = o.relax.choice;
         parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
-        const int dim = library_dimension(o.library.front());
-        if (o.dim != 0 && o.dim != dim)
-            throw io::input_error(o.library.front(), "holds " + std::to_string(dim) +
-                                                         "D packings, --dim asks for " +
-                                                         std::to_string(o.dim));
-        if (dim != 2 && dim != 3)
-            throw io::input_error(o.library.front(),
-                                  "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
+        const int dim = library_dimension(o.library.front(), o.dim);
         return dim == 2 ? tessellate_run<2>(o) : tessellate_run<3>(o);
     });
 }
@@ -721,14 +721,7 @@ int run_design(std::span<char*> args) {
         p.goal.conv = parse_convention(conv);
         finish_minimizer_options(o.relax);
         p.sim.relax = o.relax.choice;
-        const int dim = library_dimension(o.library.front());
-        if (o.dim != 0 && o.dim != dim)
-            throw io::input_error(o.library.front(), "holds " + std::to_string(dim) +
-                                                         "D packings, --dim asks for " +
-                                                         std::to_string(o.dim));
-        if (dim != 2 && dim != 3)
-            throw io::input_error(o.library.front(),
-                                  "has dimension " + std::to_string(dim) + " (expected 2 or 3)");
+        const int dim = library_dimension(o.library.front(), o.dim);
         return dim == 2 ? design_run<2>(o) : design_run<3>(o);
     });
 }

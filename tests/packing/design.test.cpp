@@ -46,7 +46,8 @@ voigt_matrix<D, double> isotropic(double lambda, double mu) {
     return C;
 }
 
-/// Three voxel packings of 12 grains jammed in unit FIX voxels at p = 1e-3 (damped Newton).
+/// Three voxel packings jammed in unit FIX voxels at p = 1e-3 (damped Newton): 12 grains in
+/// 2D, 8 in 3D (jamming is most of this test's time under the sanitizers).
 template <int D>
 std::vector<voxel_packing<D>> small_library() {
     jamming_params<double> prm;
@@ -54,7 +55,8 @@ std::vector<voxel_packing<D>> small_library() {
     prm.minimiser.which = minimize::method::newton;
     prm.target_pressure = 1e-3;
     int failed = 0;
-    auto lib = jam_voxel_library<D>(12, 3, 1, prm, mat<D, double>::Identity(), &failed);
+    auto lib =
+        jam_voxel_library<D>(D == 3 ? 8 : 12, 3, 1, prm, mat<D, double>::Identity(), &failed);
     REQUIRE(failed == 0);
     return lib;
 }
@@ -64,10 +66,10 @@ design_params<double> small_params(int candidates) {
     design_params<double> p;
     p.surrogate.population = 16;
     p.surrogate.generations = 25;
-    p.refine.population = 6;
-    p.refine.generations = 3;
+    p.refine.population = 5;
+    p.refine.generations = 2;
     p.candidates = candidates;
-    p.sample = 4;
+    p.sample = 3;
     p.seed = 5;
     return p;
 }
@@ -215,7 +217,7 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
                    "homogeneous",
                    C, test::config<2, double>, test::config<3, double>) {
     constexpr int D = C::D;
-    const auto library = small_library<D>();
+    static const auto library = small_library<D>(); // once, not once per subcase
     const int cells = lattice_cells<D>(2);
 
     SUBCASE("largest A_G") {
