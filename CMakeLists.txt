@@ -16,7 +16,7 @@ option(GRANVOX_BUILD_BENCH "Build the benchmarks (bench/)" ${PROJECT_IS_TOP_LEVE
 option(GRANVOX_WERROR "Treat warnings as errors in granvox's own targets" OFF)
 option(GRANVOX_WITH_CHOLMOD "Provide granvox::cholmod (CHOLMOD's supernodal factorisation for linear response) where SuiteSparse is installed" ON)
 option(GRANVOX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(GRANVOX_QUICK_TESTS "Compile the tests marked QUICK (they run in seconds unoptimised), the CLI, the examples and the benchmarks at -O0: the check tree of scripts/test.sh" OFF)
+option(GRANVOX_QUICK_TESTS "Compile the tests marked QUICK (they run in seconds unoptimised) and the benchmarks at -O0: the check tree of scripts/test.sh" OFF)
 
 # Default to an optimised build (no -march=native, no -ffast-math: CI may run on another CPU
 # and the numerics must stay IEEE-conforming).

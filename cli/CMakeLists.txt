@@ -5,3 +5,7 @@ add_executable(granvox_cli main.cpp cmd_anisotropy.cpp cmd_crystals.cpp cmd_rand
 set_target_properties(granvox_cli PROPERTIES OUTPUT_NAME granvox)
 target_link_libraries(granvox_cli PRIVATE granvox::io Boost::program_options)
 granvox_target_setup(granvox_cli)
+# One unity translation unit per six commands: the commands share their headers (Eigen, Boost,
+# HDF5, JSON, the scenes), which each unit otherwise parses and instantiates again
+# (docs/BENCHMARKS.md, "Compile time and CI").
+set_target_properties(granvox_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)

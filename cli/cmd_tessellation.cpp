@@ -366,6 +366,8 @@ struct design_options {
 template <int D>
 moduli_target target_of(const std::string& text) {
     moduli_target t;
+    if (!text.empty() && text.back() == ',')
+        throw usage_error("--target: '" + text + "' ends with a comma");
     std::stringstream in(text);
     for (std::string item; std::getline(in, item, ',');) {
         const auto eq = item.find('=');
@@ -470,6 +472,9 @@ int design_run(design_options o) {
     } else if (!o.target.empty()) {
         throw usage_error("--target goes with --objective target");
     }
+    // Freed exterior vertices beyond the mesh's: refused now, not after the surrogate stage.
+    tessellation_free_mask(tessellation_mesh<D, double>(entries[0].record.cell, o.prm.n),
+                           o.prm.sim.free_exterior, o.prm.sim.seed);
     const bool show = o.progress == "always" || (o.progress == "auto" && isatty(fileno(stderr)));
     progress_line line(show);
     const auto r =
@@ -519,10 +524,8 @@ int design_run(design_options o) {
     }
     if (!o.out.empty()) {
         // The best design again (the search keeps its C, not its grains): the same simulation.
-        std::vector<voxel_packing<D>> scaled = packings_of(entries);
-        for (auto& p : scaled)
-            p = scaled_to(p, scaled.front().h);
-        const auto sim = simulate_tessellation(scaled, r.best.assign, o.prm.n, o.prm.sim);
+        const auto sim = simulate_tessellation(scaled_library(packings_of(entries)), r.best.assign,
+                                               o.prm.n, o.prm.sim);
         write_tessellation(o.out, "design", sim, entries[0].record.shape, o.plane_name,
                            o.prm.sim.seed, o.prm.sim.free_exterior, table);
     }
@@ -710,8 +713,11 @@ int run_design(std::span<char*> args) {
         p.goal.positive_definite = vm.count("positive-definite") > 0;
         if (p.n < 1 || p.n > 8)
             throw usage_error("--n must lie in 1 .. 8, got " + std::to_string(p.n));
-        if (p.surrogate.population < 2 || p.refine.population < 2)
-            throw usage_error("--population and --refine-population must be >= 2");
+        if (p.surrogate.population <= p.surrogate.elite || p.refine.population <= p.refine.elite)
+            throw usage_error("--population and --refine-population must be >= " +
+                              std::to_string(p.refine.elite + 1) + " (the " +
+                              std::to_string(p.refine.elite) +
+                              " fittest carried over, and at least one child)");
         if (p.surrogate.generations < 0 || p.refine.generations < 0)
             throw usage_error("--generations and --refine-generations must be >= 0");
         if (p.candidates < 1 || p.sample < 0 || o.top < 0 || p.sim.free_exterior < 0)

@@ -25,7 +25,9 @@ endif()
 #   compiled targets, and link the compiled instances (src/, core/instances.hpp) unless
 #   NO_INSTANCES. Call it for every executable/library in src/, tests/, cli/, examples/, bench/.
 #   QUICK: the target's own code is glue whose heavy calls go to the compiled instances, so with
-#   GRANVOX_QUICK_TESTS (the check tree) it is compiled at -O0, about twice as fast to build.
+#   GRANVOX_QUICK_TESTS (the check tree) it is compiled at -O0, about twice as fast to build. Not
+#   for programs that call the scenes' inline members in their hot loops: their -O0 copies win at
+#   link time over the instances' (docs/BENCHMARKS.md, "Compile time and CI").
 function(granvox_target_setup target)
     cmake_parse_arguments(PARSE_ARGV 1 ARG "NO_INSTANCES;QUICK" "" "")
     if(NOT TARGET "${target}")

@@ -54,8 +54,9 @@ int run(const options& o) {
         prm.protocol = jamming_protocol::fast;
         prm.minimiser.which = minimize::method::newton;
         prm.target_pressure = pn2 / (double(o.n) * double(o.n));
-        const auto part = jam_voxel_library<D>(o.n, o.seeds, std::uint64_t(k * o.seeds + 1), prm,
-                                               mat<D, double>::Identity(), &failed, &why);
+        const auto part =
+            jam_voxel_library<D>(o.n, o.seeds, std::uint64_t(k) * std::uint64_t(o.seeds) + 1, prm,
+                                 mat<D, double>::Identity(), &failed, &why);
         library.insert(library.end(), part.begin(), part.end());
     }
     if (failed > 0)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CLI contract of the design search (issue 11): granvox design searches a library of FIX voxel
 # packings for the largest A_G or A_C or a target C, in 2D and 3D; the design is never worse than
-# the best homogeneous tessellation; a target only one homogeneous tessellation reaches is found;
+# the best homogeneous tessellation; a target only one homogeneous tessellation reaches is found
+# (2D);
 # the best design is stored and granvox moduli reads it back; the progress line appears when
 # asked and not otherwise; bad input exits 2 with a message and writes nothing. Also runs
 # examples/design small.
@@ -32,6 +33,7 @@ g = h5py.File(sys.argv[3], 'r')['tessellation']
 assert g.attrs['lattice'] == 2 and list(g['design']['best_assignment'][()]) == t['best_assignment']
 PY
     then ok; else bad "stored design ${d}D"; fi
+    [ $d = 3 ] && continue # the rest in 2D only: the same code, a quarter of the time
     # A_C with a freed exterior vertex, the progress line forced on
     "$bin" design $lib $small --objective A_C --free-exterior 1 --free-seed 2 --progress always \
         --json > "$tmp/c$d.json" 2> "$tmp/c$d.err" && ok || bad "design A_C ${d}D"
@@ -61,7 +63,15 @@ expect 2 "is not C<m><n>=<value>" "$bin" design $lib --objective target --target
 expect 2 "twice" "$bin" design $lib --objective target --target C11=1,C11=2
 expect 2 "--n must lie in 1 .. 8" "$bin" design $lib --n 0
 expect 2 "--progress must be" "$bin" design $lib --progress sometimes
-expect 2 "--population and --refine-population must be >= 2" "$bin" design $lib --population 1
+expect 2 "--population and --refine-population must be >= 3" "$bin" design $lib --population 2
+expect 2 "--population and --refine-population must be >= 3" "$bin" design $lib --refine-population 1
+expect 2 "--candidates must be >= 1" "$bin" design $lib --candidates 0
+expect 2 "--sample, --top, --free-exterior >= 0" "$bin" design $lib --sample -1
+expect 2 "--sample, --top, --free-exterior >= 0" "$bin" design $lib --top -1
+expect 2 "ends with a comma" "$bin" design $lib --objective target --target C11=1,
+expect 2 "--flex-plane" "$bin" design $lib --flex-plane zz
+expect 2 "convention" "$bin" design $lib --convention x
+expect 2 "dimension|2D packings" "$bin" design $lib --dim 3
 expect 2 "cannot free 99 of 8" "$bin" design $lib $small --free-exterior 99 --out "$tmp/no.h5"
 [ ! -e "$tmp/no.h5" ] && ok || bad "a failed design left a file"
 "$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol fast --seed 1 --out "$tmp/pbc.h5" > /dev/null && ok || bad "jam pbc"

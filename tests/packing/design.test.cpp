@@ -257,9 +257,7 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
                   << " C error " << r.sample.median_C_error << " sims " << r.simulations);
         // Every candidate's numbers by another route: C_ref by tessellation_reference (each voxel
         // measured again), the score from C_tess, the simulation repeated.
-        std::vector<voxel_packing<D>> scaled;
-        for (const auto& p : library)
-            scaled.push_back(scaled_to(p, library[0].h));
+        const auto scaled = scaled_library(library);
         for (const auto& c : {r.best, r.best_homogeneous, r.simulated.back()}) {
             const auto ref = tessellation_reference(scaled, c.assign, prm.sim.measure);
             CHECK((c.C_ref - ref).norm() <= 1e-12 * ref.norm());
@@ -269,8 +267,8 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         }
         const auto again = simulate_tessellation(scaled, r.best.assign, 2, prm.sim);
         CHECK((again.m.C() - r.best.C_tess).norm() <= 1e-12 * r.best.C_tess.norm());
-        CHECK(r.sample.simulated == prm.sample);
-        CHECK(r.candidates.simulated >= 4); // the refinement's first generation at least
+        CHECK(r.sample.simulated == prm.sample); // distinct assignments (81 or 6561 here)
+        CHECK(r.candidates.simulated >= 4);      // the refinement's first generation at least
         CHECK(r.simulations == long(r.simulated.size()));
         // The same seed gives the same design.
         const auto r2 = design_search(library, prm);

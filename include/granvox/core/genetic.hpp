@@ -50,8 +50,8 @@ struct scored_genome {
     double fitness;
 };
 
-/// What evolve() found: every distinct genome it evaluated, fittest first (ties: in the order of
-/// the genomes), and the generations it ran.
+/// What evolve() found: every distinct genome it evaluated, fittest first (ties in lexicographic
+/// order of the genomes), and the generations it ran.
 struct genetic_result {
     std::vector<scored_genome> evaluated;
     int generations = 0;

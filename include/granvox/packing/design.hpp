@@ -196,8 +196,8 @@ struct design_report {
 };
 
 /// Where a search is, for a progress display: the stage ("library", "surrogate", "homogeneous",
-/// "refine", "sample"), its step out of steps, the best score so far (NaN if none) and the
-/// assignments evaluated in that stage.
+/// "sample", "refine", in that order), its step out of steps, the best score so far (NaN if none)
+/// and the assignments evaluated in that stage.
 struct design_progress {
     std::string_view stage;
     long step = 0, steps = 0;
@@ -226,7 +226,8 @@ surrogate_accuracy accuracy_of(const std::vector<const design_candidate<D, T>*>&
             s.push_back(c->surrogate);
             t.push_back(c->truth);
             ec.push_back(double((c->C_tess - c->C_ref).norm() / c->C_ref.norm()));
-            es.push_back(std::abs(c->truth - c->surrogate) / std::abs(c->truth));
+            if (c->truth != 0) // (a target met exactly has no relative error)
+                es.push_back(std::abs(c->truth - c->surrogate) / std::abs(c->truth));
         }
     }
     a.compared = int(s.size());
@@ -264,11 +265,12 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
 
     // 1. One voxel for every packing; each measured alone.
     auto t0 = clock::now();
+    library = scaled_library(std::move(library));
     const mat<D, T> h = library.front().h;
-    for (auto& p : library)
-        p = scaled_to(p, h);
+    elastic::measure_params<T> voxel_prm = prm.sim.measure; // as simulate_tessellation does
+    voxel_prm.finite.relax = prm.sim.relax;
     for (std::size_t k = 0; k < library.size(); ++k) {
-        const auto m = measure_voxel(library[k], h, prm.sim.measure, prm.sim.form);
+        const auto m = measure_voxel(library[k], h, voxel_prm, prm.sim.form);
         out.voxel_C.push_back(m.C());
         if (!unjammed(m))
             out.usable.push_back(int(k));
@@ -365,14 +367,17 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
     boost::random::uniform_int_distribution<int> allele(0, alleles - 1);
     std::vector<const design_candidate<D, T>*> drawn;
     std::vector<int> best_drawn;
-    for (int i = 0; i < prm.sample; ++i) {
+    std::map<std::vector<int>, bool> seen; // distinct assignments (fewer if there are fewer)
+    for (long tries = 0; int(seen.size()) < prm.sample && tries < 100L * prm.sample; ++tries) {
         auto g = std::vector<int>(std::size_t(cells));
         for (int& a : g)
             a = allele(rng);
+        if (!seen.emplace(g, true).second)
+            continue;
         drawn.push_back(&simulate(g));
         if (best_drawn.empty() || drawn.back()->truth > sims.at(best_drawn).truth)
             best_drawn = g;
-        report({"sample", i + 1, prm.sample});
+        report({"sample", long(seen.size()), prm.sample});
     }
     out.sample = detail::accuracy_of<D, T>(drawn);
     out.seconds_sample = detail::seconds_since(t0);
@@ -384,14 +389,20 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
     if (!best_drawn.empty())
         start.push_back(best_drawn);
     std::map<std::vector<int>, bool> sets;
+    auto set_of = [](std::vector<int> g) {
+        std::sort(g.begin(), g.end());
+        return g;
+    };
+    for (const auto& g : start)
+        sets.emplace(set_of(g), true);
+    const std::size_t limit = start.size() + std::size_t(prm.candidates);
     for (const auto& e : sur.evaluated) {
-        if (int(start.size()) == top + 2)
+        if (start.size() == limit)
             break;
-        std::vector<int> key = e.genes;
-        std::sort(key.begin(), key.end());
-        if (sets.emplace(key, true).second)
+        if (sets.emplace(set_of(e.genes), true).second)
             start.push_back(e.genes);
     }
+    out.best_surrogate = simulate(sur.best().genes); // before the refinement: it competes
     t0 = clock::now();
     genetic_params gr = prm.refine;
     gr.seed = prm.seed * 3 + 1;
@@ -402,9 +413,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         });
     out.refine_generations = ref.generations;
     out.seconds_refine = detail::seconds_since(t0);
-    out.best = sims.at(ref.best().genes);
     out.best_homogeneous = sims.at(best_homogeneous);
-    out.best_surrogate = simulate(sur.best().genes);
     std::vector<const design_candidate<D, T>*> near;
     for (const auto& e : ref.evaluated)
         near.push_back(&sims.at(e.genes));
@@ -414,6 +423,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         out.simulated.push_back(c);
     std::stable_sort(out.simulated.begin(), out.simulated.end(),
                      [](const auto& a, const auto& b) { return a.truth > b.truth; });
+    out.best = out.simulated.front(); // the best simulated (the refinement keeps it as well)
     return out;
 }
 

@@ -90,8 +90,8 @@ voxel_packing_of(const Scene& s, const typename Scene::dof_vector& x) {
 
 /// A library of voxel packings: `count` packings of `grains` bidisperse grains
 /// (bidisperse_radii), each jammed alone in a FIX voxel of edge matrix h by prm (from a random
-/// start at prm.fast_phi_start_3d, seeds first_seed, first_seed + 1, ...). A seed that fails to
-/// jam is left out and counted in *failed (if given), its diagnosis in *why.
+/// start at prm.fast_phi_start_2d or _3d, seeds first_seed, first_seed + 1, ...). A seed that fails
+/// to jam is left out and counted in *failed (if given), its diagnosis in *why.
 template <int D, class T = double>
 std::vector<voxel_packing<D, T>>
 jam_voxel_library(int grains, int count, std::uint64_t first_seed, const jamming_params<T>& prm,
@@ -100,7 +100,8 @@ jam_voxel_library(int grains, int count, std::uint64_t first_seed, const jamming
     std::vector<voxel_packing<D, T>> out;
     for (int k = 0; k < count; ++k) {
         auto [s, x] = voxel_start<fixed_scene<D, harmonic, T>>(
-            bidisperse_radii<T>(grains), prm.fast_phi_start_3d, h, first_seed + std::uint64_t(k));
+            bidisperse_radii<T>(grains), D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d, h,
+            first_seed + std::uint64_t(k));
         const auto r = jam(s, x, prm);
         if (r.converged) {
             out.push_back(voxel_packing_of(s, x));
@@ -119,6 +120,18 @@ template <int D, class T>
 voxel_packing<D, T> scaled_to(const voxel_packing<D, T>& p, const mat<D, T>& h) {
     const T f = voxel_scale(p, h);
     return {f * p.x, f * p.radius, h};
+}
+
+/// The library with every packing scaled onto the first one's voxel (scaled_to): what a search
+/// over assignments uses, so that any packing may fill the voxel that sets the scale.
+template <int D, class T>
+std::vector<voxel_packing<D, T>> scaled_library(std::vector<voxel_packing<D, T>> library) {
+    if (!library.empty()) {
+        const mat<D, T> h = library.front().h;
+        for (auto& p : library)
+            p = scaled_to(p, h);
+    }
+    return library;
 }
 
 /// Scene (fixed_scene or flexible_scene) and state of the n^D tessellation with voxel c holding
