@@ -137,13 +137,19 @@ std::vector<library_entry<D>> read_library(const std::vector<std::string>& files
             if (r.lattice != 1)
                 throw io::input_error(file, where + " is a tessellation, not a voxel");
             const auto mesh = voxel_mesh<D, double>(r.cell);
-            double off = r.vertices.cols() == mesh.vertices() ? 0.0 : 1.0;
-            for (int v = 0; v < mesh.vertices() && off == 0.0; ++v)
+            const bool same_count = r.vertices.cols() == mesh.vertices();
+            double off = 0; // the largest distance of a wall vertex from its corner
+            for (int v = 0; same_count && v < mesh.vertices(); ++v)
                 off = std::max(off, (r.vertices.col(v) - mesh.vertex[std::size_t(v)]).norm());
-            if (!(off <= 1e-9 * r.cell.norm()))
-                throw io::input_error(file, where + ": its walls are not the parallelepiped of "
-                                                    "its edge matrix (a FLEX voxel relaxed out "
-                                                    "of shape), so copies would not share faces");
+            if (!same_count || !(off <= 1e-9 * r.cell.norm()))
+                throw io::input_error(
+                    file, where + ": its walls are not the parallelepiped of its edge matrix (" +
+                              (same_count ? "a vertex lies " + std::to_string(off) +
+                                                " from its corner, the longest edge is " +
+                                                std::to_string(r.cell.colwise().norm().maxCoeff())
+                                          : std::string("another number of vertices")) +
+                              ": a FLEX voxel relaxed out of shape), so copies would not share "
+                              "faces");
             out.push_back(std::move(e));
         }
     }

@@ -89,6 +89,10 @@ expect 2 "cannot open|No such file|does not exist" "$bin" tessellate --library "
 expect 2 "dimension|3D packings" "$bin" tessellate --library "$tmp/lib3-1.h5" --dim 2
 "$bin" jam --dim 3 --n 6 --pressure 1e-3 --boundary fix --shape triclinic --protocol fast --seed 1 \
     --out "$tmp/tri.h5" > /dev/null && ok || bad "jam triclinic"
+"$bin" jam --dim 2 --n 6 --pressure 1e-2 --boundary flex --protocol fast --minimizer newton --seed 1 \
+    --out "$tmp/flex.h5" > /dev/null && ok || bad "jam flex"
+expect 2 "a vertex lies [0-9.]+ from its corner, the longest edge is [0-9.]+: a FLEX voxel relaxed out of shape" \
+    "$bin" tessellate --library "$tmp/flex.h5"
 expect 2 "another shape" "$bin" tessellate --library "$tmp/lib3-1.h5" --library "$tmp/tri.h5" --assign layers --pick 0,1
 
 # --- examples/tessellation (built next to the CLI): homogeneous, layered and freed tessellations
