@@ -1,12 +1,14 @@
 /// @file forces.bench.cpp  Cost of one energy + gradient evaluation of the periodic pair term
 /// (the hot loop of every minimisation), of a list build and of the rebuild test that runs
-/// before every evaluation.
+/// before every evaluation; and of one grain-facet element Hessian of the walls, in closed form
+/// (grain_facet_hessian, what the scenes use) against forward-mode AutoDiff of its gradient.
 ///
 /// usage: bench_forces [N=1024] [phi3=0.655] [phi2=0.86]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 
+#include "granvox/energy/wall_term.hpp"
 #include "granvox/packing/jamming.hpp"
 
 namespace {
@@ -47,6 +49,43 @@ void run(int n, double phi) {
         sink + double(stale));
 }
 
+/// One grain overlapping a tilted facet: the element Hessian both ways, reps times each.
+template <int D>
+void element(int reps) {
+    using namespace granvox;
+    constexpr int Q = D * (D + 1);
+    Eigen::Matrix<double, Q, 1> q = Eigen::Matrix<double, Q, 1>::Zero(), g;
+    q.template head<D>().setConstant(0.3);
+    q[D - 1] = 0.2; // the grain 0.2 above the facet's plane, radius 0.5
+    for (int k = 1; k < D; ++k)
+        q[D + D * k + k - 1] = 1;
+    q[D + D - 1] = 0.05; // tilted
+    double sink = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < reps; ++k) {
+        q[0] += 1e-12;
+        sink += local::jacobian<Q, double>(
+            q,
+            [](const auto& qa, auto& ga) {
+                typename std::decay_t<decltype(qa)>::Scalar ua;
+                grain_facet_gradient<D>(harmonic{}, qa, 0.5, 1.0, ua, ga);
+            },
+            &g)(1, D);
+    }
+    const double t_ad =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+    t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < reps; ++k) {
+        q[0] += 1e-12;
+        sink += grain_facet_hessian<D, double>(harmonic{}, q, 0.5, 1.0, &g)(1, D);
+    }
+    const double t_closed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+    std::printf("D=%d grain-facet element Hessian: AutoDiff %.3f us, closed form %.3f us "
+                "(sink %g)\n",
+                D, 1e6 * t_ad, 1e6 * t_closed, sink);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -59,4 +98,6 @@ int main(int argc, char** argv) {
     }
     run<3>(n, phi3);
     run<2>(n, phi2);
+    element<3>(200000);
+    element<2>(200000);
 }

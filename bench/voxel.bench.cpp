@@ -63,7 +63,7 @@ void run(const char* name, int n, int seeds, const granvox::mat<Scene::dim, doub
         t0 = clock_type::now();
         const auto fs = elastic::finite_strain(s, x, fp);
         t_fs.push_back(seconds_since(t0));
-        worst = std::max(worst, (lr.C_stress - fs.C_stress).norm() / lr.C_stress.norm());
+        worst = std::max(worst, relative_difference(fs.C_stress, lr.C_stress));
     }
     std::printf(
         "%-17s %-6s D=%d N=%d seeds=%d failed=%d: jam %.4f s (%.0f steps, %.0f iterations), "

@@ -94,11 +94,15 @@ struct tessellate_options {
     minimizer_options relax;
 };
 
-/// One library entry: where it came from and its packing.
+/// One library entry: where it came from, its record, and the voxel packing it gives (a FIX
+/// voxel's own; a FLEX voxel relaxed out of shape re-seated in the parallelepiped nearest to its
+/// walls, reseat_voxel, fit its vertices' largest distance from that parallelepiped).
 template <int D>
 struct library_entry {
     std::string file, path;
     io::packing_record<D, double> record;
+    voxel_packing<D> packing;
+    double fit = 0;
 };
 
 /// The packing groups of a file written by granvox jam ("packing") or sweep ("sweep/<k>").
@@ -116,15 +120,27 @@ inline std::vector<std::string> packing_paths(const io::h5_file& f, const std::s
                                 "granvox jam or sweep with --boundary fix?)");
 }
 
+/// The wall form of a library record; input_error if it names none.
+template <int D>
+wall_form record_form(const std::string& file, const io::packing_record<D, double>& r) {
+    try {
+        return wall_form_names.parse(r.wall_form);
+    } catch (const std::invalid_argument&) {
+        throw io::input_error(file, "unknown wall_form '" + r.wall_form + "'");
+    }
+}
+
 /// Every packing of the library files, checked: walled, harmonic, one voxel whose vertices are
-/// the corners of its edge matrix (a FIX voxel, or a FLEX one whose walls kept that shape).
+/// the corners of its edge matrix (a FIX voxel, or a FLEX one whose walls kept that shape) or
+/// lie within voxel_fit_tolerance of the smallest radius of a parallelepiped (a FLEX voxel
+/// relaxed in its walls: it fills that parallelepiped).
 template <int D>
 std::vector<library_entry<D>> read_library(const std::vector<std::string>& files) {
     std::vector<library_entry<D>> out;
     for (const auto& file : files) {
         io::h5_file f(file, io::file_mode::read_only);
         for (const auto& path : packing_paths(f, file)) {
-            library_entry<D> e{file, path, io::read_packing<D, double>(f, path)};
+            library_entry<D> e{file, path, io::read_packing<D, double>(f, path), {}, 0};
             const auto& r = e.record;
             const std::string where = "packing '" + path + "'";
             if (r.boundary != "fix" && r.boundary != "flex")
@@ -137,19 +153,38 @@ std::vector<library_entry<D>> read_library(const std::vector<std::string>& files
             if (r.lattice != 1)
                 throw io::input_error(file, where + " is a tessellation, not a voxel");
             const auto mesh = voxel_mesh<D, double>(r.cell);
-            const bool same_count = r.vertices.cols() == mesh.vertices();
+            if (r.vertices.cols() != mesh.vertices())
+                throw io::input_error(file, where + " has " + std::to_string(r.vertices.cols()) +
+                                                " wall vertices, a voxel " +
+                                                std::to_string(mesh.vertices()));
             double off = 0; // the largest distance of a wall vertex from its corner
-            for (int v = 0; same_count && v < mesh.vertices(); ++v)
+            for (int v = 0; v < mesh.vertices(); ++v)
                 off = std::max(off, (r.vertices.col(v) - mesh.vertex[std::size_t(v)]).norm());
-            if (!same_count || !(off <= 1e-9 * r.cell.norm()))
-                throw io::input_error(
-                    file, where + ": its walls are not the parallelepiped of its edge matrix (" +
-                              (same_count ? "a vertex lies " + std::to_string(off) +
-                                                " from its corner, the longest edge is " +
-                                                std::to_string(r.cell.colwise().norm().maxCoeff())
-                                          : std::string("another number of vertices")) +
-                              ": a FLEX voxel relaxed out of shape), so copies would not share "
-                              "faces");
+            if (off <= 1e-9 * r.cell.norm()) {
+                // a FIX voxel, or a FLEX one whose walls kept their shape
+                e.packing = {r.positions, r.radius, r.cell};
+            } else {
+                const double fit = fit_parallelepiped<D, double>(r.vertices).distance;
+                const double tol = voxel_fit_tolerance * r.radius.minCoeff();
+                if (!(fit <= tol))
+                    throw io::input_error(
+                        file,
+                        where + ": its walls are not a parallelepiped (a vertex lies " +
+                            std::to_string(off) + " from its corner and " + std::to_string(fit) +
+                            " from the nearest parallelepiped, more than " + std::to_string(tol) +
+                            ", a tenth of the smallest radius), so copies would not "
+                            "share faces");
+                auto seated = reseat_voxel<D, double>(r.positions, r.radius, r.vertices,
+                                                      {.which = minimize::method::newton},
+                                                      record_form(file, r));
+                if (!seated.relaxation.converged())
+                    throw io::input_error(file, where +
+                                                    ": re-seated in the parallelepiped nearest to "
+                                                    "its walls, it did not relax: " +
+                                                    seated.relaxation.diagnosis);
+                e.packing = std::move(seated.packing);
+                e.fit = seated.fit.distance;
+            }
             out.push_back(std::move(e));
         }
     }
@@ -184,7 +219,17 @@ template <int D>
 std::vector<voxel_packing<D>> packings_of(const std::vector<library_entry<D>>& entries) {
     std::vector<voxel_packing<D>> out;
     for (const auto& e : entries)
-        out.push_back({e.record.positions, e.record.radius, e.record.cell});
+        out.push_back(e.packing);
+    return out;
+}
+
+/// The largest distance of a wall vertex of the library packings `used` from the parallelepiped
+/// each fills (0 for FIX voxels).
+template <int D>
+double largest_fit(const std::vector<library_entry<D>>& entries, const std::vector<int>& used) {
+    double out = 0;
+    for (const int k : used)
+        out = std::max(out, entries[std::size_t(k)].fit);
     return out;
 }
 
@@ -201,11 +246,7 @@ wall_form library_form(const std::vector<library_entry<D>>& entries, const std::
                                       first.record.wall_form +
                                       "': the voxels of a tessellation share one wall form");
     }
-    try {
-        return wall_form_names.parse(first.record.wall_form);
-    } catch (const std::invalid_argument&) {
-        throw io::input_error(first.file, "unknown wall_form '" + first.record.wall_form + "'");
-    }
+    return record_form(first.file, first.record);
 }
 
 /// The library index of each voxel from --assign and --pick.
@@ -301,7 +342,7 @@ int tessellate_run(const tessellate_options& o) {
     // their mean over the voxels.
     const voigt_matrix<D, double> c_ref = tessellation_reference(library, assign, o.m, form);
     const tensor_report<double> ref = analyse<D, double>(c_ref, o.m.conv);
-    const double difference = (m.C() - c_ref).norm() / c_ref.norm();
+    const double difference = relative_difference(m.C(), c_ref);
     const auto ext = exterior_vertices(s.boundary().mesh());
     const int interior = int(std::count(ext.begin(), ext.end(), false));
     const double seconds = seconds_since(t0);
@@ -334,6 +375,7 @@ int tessellate_run(const tessellate_options& o) {
             sources.push_back(std::to_string(k) + " " + entries[std::size_t(k)].file + ":" +
                               entries[std::size_t(k)].path);
         w.texts("library_packings", sources);
+        w.number("voxel_fit", largest_fit(entries, assign));
         w.number("seconds", seconds);
     }
     if (!o.out.empty())
@@ -447,7 +489,7 @@ void candidate_fields(field_writer& w, const std::string& prefix,
     w.number((prefix + "_G_DC").c_str(), tess.a.G_DC);
     w.number((prefix + "_min_eigenvalue").c_str(), tess.min_eigenvalue);
     w.flag((prefix + "_unjammed").c_str(), c.unjammed.has_value());
-    w.number((prefix + "_C_difference").c_str(), (c.C_tess - c.C_ref).norm() / c.C_ref.norm());
+    w.number((prefix + "_C_difference").c_str(), relative_difference(c.C_tess, c.C_ref));
 }
 
 void accuracy_fields(field_writer& w, const std::string& prefix, const surrogate_accuracy& a) {
@@ -479,7 +521,7 @@ int design_run(design_options o) {
         throw usage_error("--target goes with --objective target");
     }
     // Freed exterior vertices beyond the mesh's: refused now, not after the surrogate stage.
-    tessellation_free_mask(tessellation_mesh<D, double>(entries[0].record.cell, o.prm.n),
+    tessellation_free_mask(tessellation_mesh<D, double>(entries[0].packing.h, o.prm.n),
                            o.prm.sim.free_exterior, o.prm.sim.seed);
     const bool show = o.progress == "always" || (o.progress == "auto" && isatty(fileno(stderr)));
     progress_line line(show);
@@ -502,6 +544,7 @@ int design_run(design_options o) {
         w.count("seed", std::int64_t(o.prm.seed));
         w.count("library", r.library);
         w.count("usable_packings", std::int64_t(r.usable.size()));
+        w.number("voxel_fit", largest_fit(entries, all));
         w.count("surrogate_evaluations", r.surrogate_evaluations);
         w.count("simulations", r.simulations);
         w.count("unjammed", r.unjammed);

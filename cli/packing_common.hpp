@@ -6,6 +6,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "granvox/core/clock.hpp"
 #include "granvox/minimize/choice.hpp"
 #include "granvox/packing/contacts.hpp"
 #include "granvox/scene/periodic_scene.hpp"
@@ -44,11 +45,6 @@ inline void finish_minimizer_options(minimizer_options& m) {
         throw usage_error("--dt must be positive");
     if (m.choice.max_iterations < 0)
         throw usage_error("--max-iterations must be >= 0");
-}
-
-/// Seconds since t0.
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 /// Measured state of a packing, as printed and stored.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "granvox/core/allocator.hpp"
+#include "granvox/core/clock.hpp"
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/packing/jamming.hpp"
@@ -54,8 +55,7 @@ int run(const std::vector<int>& ns, int seeds, int np, double pmin, double pmax,
                 const auto a = anisotropy<D, double>(C, convention::paper);
                 const double p = s.pressure(x);
                 const auto net = contact_network_of(s, x);
-                const double secs =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                const double secs = seconds_since(t0);
                 std::printf("%d,%d,%d,%d,%.6e,%.10e,%.6e,%.10f,%ld,%ld,%ld,%.10e,%.10e,%.10e,"
                             "%.10e,%.10e,%.10e,%.10e,%.10e,%d,%016llx,%.3f\n",
                             D, n, seed, k, prm.target_pressure, p, p * n * n, s.packing_fraction(),

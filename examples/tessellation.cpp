@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "granvox/core/allocator.hpp"
+#include "granvox/core/clock.hpp"
 #include "granvox/core/sample.hpp"
 #include "granvox/packing/tessellate.hpp"
 #include "granvox/packing/voxel_start.hpp"
@@ -86,12 +87,11 @@ int run(const options& o) {
         const auto sim = simulate_tessellation(library, assign, 2, set);
         const auto& m = sim.m;
         const bool relaxed = sim.relaxation.converged();
-        const double secs =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double secs = seconds_since(t0);
         const voigt_matrix<D, double> c_ref = tessellation_reference(library, assign, measure_prm);
         const auto ref = analyse<D, double>(c_ref, measure_prm.conv);
         const bool loose = sim.unjammed.has_value();
-        const double diff = (m.C() - c_ref).norm() / c_ref.norm();
+        const double diff = relative_difference(m.C(), c_ref);
         std::printf("%s,%d,%d,%g,%d,%d,%d,%.10e,%.10e,%.10e,%.10e,%.6e,%d,%d,%.6f\n", kind, D, o.n,
                     o.pn2, first, second, free_seed, m.report.a.A_G, m.report.a.A_C, ref.a.A_G,
                     ref.a.A_C, diff, int(relaxed), int(loose), secs);

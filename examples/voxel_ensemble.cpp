@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "granvox/core/allocator.hpp"
+#include "granvox/core/clock.hpp"
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/packing/voxel_start.hpp"
 #include "granvox/tensor/anisotropy.hpp"
@@ -81,8 +82,7 @@ bool member(const char* kind, int n, int seed, const mat<Scene::dim, double>& sh
         const double p = s.pressure(x);
         const auto net = contact_network_of(s, x);
         const auto fingerprint = network_fingerprint(net.contacts);
-        const double secs =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double secs = seconds_since(t0);
         std::printf("%s,%d,%d,%d,%d,%.6e,%.10e,%.6e,%.10f,%ld,%ld,%ld,%ld,%.10e,%.10e,%.10e,"
                     "%.10e,%.10e,%.10e,%.10e,%.10e,%d,%016llx,%.3f\n",
                     kind, D, n, seed, k, prm.target_pressure, p, p * n * n, s.packing_fraction(x),

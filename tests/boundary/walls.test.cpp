@@ -250,6 +250,38 @@ TEST_CASE_TEMPLATE("wall elements against nested automatic differentiation of th
     compare("grain-facet (Hertz)", qf, [](const auto& q, auto& ue, auto& ge) {
         grain_facet_gradient<D>(hertzian{}, q, 0.5, 1.0, ue, ge);
     });
+    // The closed-form Hessian of the walls' terms (grain_facet_hessian) against the same nested
+    // differentiation of the energy: the grain overlapping the plane, behind it, and clear of it
+    // (no energy, a zero Hessian).
+    auto closed_form = [&](const char* what, const auto& pot, double height) {
+        constexpr int N = D * (D + 1);
+        auto q = qf;
+        q[D - 1] = height;
+        Eigen::Matrix<double, N, 1> g;
+        const Eigen::Matrix<double, N, N> h = grain_facet_hessian<D, double>(pot, q, 0.5, 0.7, &g);
+        const auto ad = autodiff_derivatives<N>(q, [&](const auto& qa) {
+            using S = typename std::decay_t<decltype(qa)>::Scalar;
+            S ua;
+            Eigen::Matrix<S, N, 1> ga;
+            grain_facet_gradient<D>(pot, qa, 0.5, 0.7, ua, ga);
+            return ua;
+        });
+        const auto& gad = ad.first;
+        const auto& had = ad.second;
+        INFO(what << " at height " << height << ": gradient " << (g - gad).norm() << ", Hessian "
+                  << (h - had).norm() << " of " << had.norm());
+        CHECK((g - gad).norm() <= 1e-13 * std::max(gad.norm(), 1.0));
+        CHECK((h - had).norm() <= 1e-12 * std::max(had.norm(), 1.0));
+        CHECK((h - h.transpose()).norm() == 0);
+        if (height > 0.5 + 0.2) // clear of the plane (the facet's vertices moved by <= 0.2)
+            CHECK(h.norm() == 0);
+        else
+            CHECK(had.norm() > 0);
+    };
+    for (const double height : {0.2, -0.1, 1.0}) {
+        closed_form("grain-facet", harmonic{}, height);
+        closed_form("grain-facet (Hertz)", hertzian{}, height);
+    }
     Eigen::Matrix<double, 2 * D, 1> qe = Eigen::Matrix<double, 2 * D, 1>::Random();
     compare("edge", qe, [](const auto& q, auto& ue, auto& ge) {
         shape::edge_gradient<D>(q, 0.8, 1.0, ue, ge);
@@ -436,6 +468,33 @@ TEST_CASE_TEMPLATE("damped Newton jams a flexible voxel to a minimum and finds F
         const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H).eigenvalues();
         CHECK(ev.minCoeff() >= -1e-9 * ev.maxCoeff());
         CHECK(ev.maxCoeff() > 0.1);
+        // Its walls moved almost affinely (the soft shear, a few per cent of volume): far from
+        // the voxel's corners, close to the parallelepiped fitted to them. Re-seated there and
+        // relaxed with the walls held (reseat_voxel), it is a voxel packing that tiles: a
+        // homogeneous tessellation, exterior held, reproduces it alone in those walls.
+        const Eigen::MatrixXd b = s.vertex_positions(x);
+        const auto corners = voxel_mesh<D, double>(s.boundary().geometry().cell());
+        double off = 0;
+        for (int v = 0; v < corners.vertices(); ++v)
+            off = std::max(off, (b.col(v) - corners.vertex[std::size_t(v)]).norm());
+        const auto fit = fit_parallelepiped<D, double>(b);
+        INFO("vertices " << off << " from the corners, " << fit.distance << " from the fit");
+        CHECK(fit.distance <= voxel_fit_tolerance * s.radius().minCoeff());
+        CHECK(fit.distance * 5 < off);
+        const Eigen::Matrix<double, D, Eigen::Dynamic> at =
+            Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, s.size());
+        const auto seated = reseat_voxel<D, double>(at, s.radius(), b);
+        REQUIRE(seated.relaxation.converged());
+        CHECK(seated.packing.h == fit.h);
+        // (grains follow their walls: they move by about the fit's distance)
+        CHECK((seated.packing.x - (at.colwise() - fit.origin)).cwiseAbs().maxCoeff() <
+              4 * fit.distance);
+        const auto alone = measure_voxel(seated.packing, fit.h, elastic::measure_params<double>{});
+        const auto sim = simulate_tessellation<D, double>(
+            {seated.packing}, std::vector<int>(std::size_t(lattice_cells<D>(2)), 0), 2);
+        CHECK(sim.relaxation.converged());
+        CHECK_FALSE(sim.unjammed);
+        CHECK((sim.m.C() - alone.C()).norm() <= 1e-9 * alone.C().norm());
     }
     SUBCASE("fixed, triclinic: from a perturbed jammed packing both reach the same minimum") {
         auto [s, x0] = jammed_voxel<fixed_scene<D>>(12, 1e-3, 1, triclinic<D>());
@@ -460,6 +519,30 @@ TEST_CASE_TEMPLATE("damped Newton jams a flexible voxel to a minimum and finds F
         CHECK(worst < 1e-10);
         CHECK(rn.iterations * 20 < rf.iterations);
     }
+}
+
+TEST_CASE_TEMPLATE("the parallelepiped fitted to a voxel's walls", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const mat<D, double> h = 1.3 * triclinic<D>();
+    vec<D, double> t = vec<D, double>::LinSpaced(0.2, -0.1);
+    const auto mesh = voxel_mesh<D, double>(h);
+    Eigen::Matrix<double, D, Eigen::Dynamic> b(D, mesh.vertices());
+    for (int v = 0; v < mesh.vertices(); ++v)
+        b.col(v) = t + mesh.vertex[std::size_t(v)];
+    const auto exact = fit_parallelepiped<D, double>(b);
+    CHECK((exact.h - h).norm() <= 1e-14 * h.norm());
+    CHECK((exact.origin - t).norm() <= 1e-14);
+    CHECK(exact.distance <= 1e-14);
+    // One vertex moved by 0.1 off the parallelepiped: no affine map explains it. The fit is
+    // linear least squares on the 2^D corners with D + 1 parameters per coordinate, each corner
+    // of leverage (D + 1) / 2^D, so the moved vertex keeps 1 - (D + 1) / 2^D of its move (the
+    // largest residual: the others keep at most a quarter).
+    b(0, 0) += 0.1;
+    const auto moved = fit_parallelepiped<D, double>(b);
+    CHECK(moved.distance == doctest::Approx(0.1 * (1 - (D + 1) / std::pow(2.0, D))).epsilon(1e-12));
+    const Eigen::Matrix<double, D, Eigen::Dynamic> three = b.leftCols(3);
+    auto fit_three = [&] { return fit_parallelepiped<D, double>(three); };
+    CHECK_THROWS_AS(fit_three(), std::invalid_argument);
 }
 
 TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls and in PBC", C,

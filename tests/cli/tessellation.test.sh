@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # CLI contract of issue 11 (tessellations): granvox tessellation --describe counts the shared mesh
 # in 2D and 3D (the paper's 2x2x2 and 3x3x3 numbers); granvox tessellate assembles a library of
-# FIX voxel packings (homogeneous, layers, a map, freed exterior vertices), relaxes and measures
-# it, stores it, and granvox moduli reads it back; bad input exits 2 with a message.
+# FIX voxel packings (homogeneous, layers, a map, freed exterior vertices) or a FLEX one
+# re-seated in its fitted parallelepiped, relaxes and measures it, stores it, and granvox moduli
+# reads it back; bad input exits 2 with a message.
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -91,8 +92,25 @@ expect 2 "dimension|3D packings" "$bin" tessellate --library "$tmp/lib3-1.h5" --
     --out "$tmp/tri.h5" > /dev/null && ok || bad "jam triclinic"
 "$bin" jam --dim 2 --n 6 --pressure 1e-2 --boundary flex --protocol fast --minimizer newton --seed 1 \
     --out "$tmp/flex.h5" > /dev/null && ok || bad "jam flex"
-expect 2 "a vertex lies [0-9.]+ from its corner, the longest edge is [0-9.]+: a FLEX voxel relaxed out of shape" \
-    "$bin" tessellate --library "$tmp/flex.h5"
+# A FLEX voxel relaxed in its walls moved them almost affinely: re-seated in the parallelepiped
+# nearest to them (within a tenth of the smallest radius), its homogeneous tessellation with the
+# exterior held reproduces it there (C_difference at round-off), and moduli reads it back.
+"$bin" tessellate --library "$tmp/flex.h5" --out "$tmp/tflex.h5" --json > "$tmp/tflex.json" \
+    && ok || bad "tessellate a FLEX voxel"
+json_check "$tmp/tflex.json" "j['voxel_fit'] > 0 and j['voxel_fit'] < 0.05 and j['relaxed'] and not j['unjammed'] and j['C_difference'] < 1e-9"
+"$bin" moduli --in "$tmp/tflex.h5" --path tessellation --json > "$tmp/tflexm.json" && ok || bad "moduli of the FLEX tessellation"
+# One wall vertex pushed 0.5 further: no parallelepiped is near, the voxel is refused.
+$py - "$tmp/flex.h5" "$tmp/flexbad.h5" <<'PY' && ok || bad "distort a FLEX voxel"
+import shutil, sys, h5py
+shutil.copy(sys.argv[1], sys.argv[2])
+with h5py.File(sys.argv[2], 'r+') as f:
+    v = f['packing/vertices']
+    a = v[...]
+    a.flat[0] += 0.5
+    v[...] = a
+PY
+expect 2 "from the nearest parallelepiped, more than [0-9.]+, a tenth of the smallest radius" \
+    "$bin" tessellate --library "$tmp/flexbad.h5"
 expect 2 "another shape" "$bin" tessellate --library "$tmp/lib3-1.h5" --library "$tmp/tri.h5" --assign layers --pick 0,1
 
 # --- examples/tessellation (built next to the CLI): homogeneous, layered and freed tessellations

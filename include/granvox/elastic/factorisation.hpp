@@ -65,7 +65,18 @@ class simplicial_factor {
     /// Factorises the symmetric matrix given by its lower triangle; false at an exactly zero
     /// pivot (Eigen stops there).
     bool compute(const Eigen::SparseMatrix<T>& lower) {
+        ldlt_.setShift(T(0));
         ldlt_.compute(lower);
+        return ldlt_.info() == Eigen::Success;
+    }
+    /// The same in two steps, for several shifts of one matrix (damped Newton): the ordering and
+    /// the symbolic factorisation of the lower triangle's pattern once (analyse), then the
+    /// numerical LDL^T of lower + shift I (factorise; false at an exactly zero pivot), for a matrix
+    /// of the pattern analysed last. The shift needs no stored diagonal.
+    void analyse(const Eigen::SparseMatrix<T>& lower) { ldlt_.analyzePattern(lower); }
+    bool factorise(const Eigen::SparseMatrix<T>& lower, T shift) {
+        ldlt_.setShift(shift);
+        ldlt_.factorize(lower);
         return ldlt_.info() == Eigen::Success;
     }
     vector pivots() const { return ldlt_.vectorD(); }

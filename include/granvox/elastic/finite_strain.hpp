@@ -19,6 +19,7 @@
 
 #include <Eigen/Dense>
 
+#include "granvox/core/clock.hpp"
 #include "granvox/core/instances.hpp"
 #include "granvox/elastic/moduli.hpp"
 #include "granvox/minimize/choice.hpp"
@@ -115,7 +116,7 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
             out.C_energy(m, n) = ((plus.dUdF - minus.dUdF).cwiseProduct(en)).sum() / (V0 * de);
         }
     }
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.seconds = seconds_since(t0);
     return out;
 }
 

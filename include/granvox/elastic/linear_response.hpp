@@ -35,6 +35,7 @@
 #include <Eigen/SparseCholesky>
 #include <Spectra/SymEigsSolver.h>
 
+#include "granvox/core/clock.hpp"
 #include "granvox/core/instances.hpp"
 #include "granvox/elastic/factorisation.hpp"
 #include "granvox/elastic/moduli.hpp"
@@ -386,9 +387,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         };
 
         const auto tf = std::chrono::steady_clock::now();
-        const auto factor_seconds = [&] {
-            return std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
-        };
+        const auto factor_seconds = [&] { return seconds_since(tf); };
         bool done = false;
 #if defined(GRANVOX_HAVE_CHOLMOD) // supernodal_factor exists only then
         if constexpr (have_supernodal<T>) {
@@ -432,8 +431,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     out.C_energy = energy_moduli<D, T>(structure ? strain_matrix<D, T>(g2.transpose()) : g2, V);
     out.C_stress =
         stress_moduli<D, T>(g2, out.G1, V, relaxed_volume ? &volume_relaxation : nullptr);
-    out.seconds_total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.seconds_total = seconds_since(t0);
     return out;
 }
 

@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "granvox/core/clock.hpp"
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/fields.hpp"
 #include "granvox/core/instances.hpp"
@@ -131,7 +132,7 @@ measure(Scene& s, const typename Scene::dof_vector& x,
             r.flags.push_back("finite strain not ok: " + r.finite->diagnosis);
         }
         const auto& cl = r.linear.C(prm.def);
-        r.finite_vs_linear = (r.C() - cl).norm() / cl.norm();
+        r.finite_vs_linear = relative_difference(r.C(), cl);
     }
     r.eig_energy = moduli_eigenvalues<D, T>(r.C_energy);
     r.eig_stress = moduli_eigenvalues<D, T>(r.C_stress);
@@ -155,7 +156,7 @@ measure(Scene& s, const typename Scene::dof_vector& x,
         r.flags.push_back("A_C undefined (G_DC B_DC <= 0)");
     if (!r.report.vr.defined)
         r.flags.push_back("A^U undefined (C singular or G_R, K_R <= 0)");
-    r.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds_total = seconds_since(t0);
     return r;
 }
 

@@ -73,6 +73,94 @@ void grain_facet_gradient(const Potential& pot, const Eigen::Matrix<S, D*(D + 1)
     g.template segment<D>(D) = -gsum;
 }
 
+/// The Hessian of grain_facet_gradient's energy in closed form (and its gradient in *g_out). In
+/// the coordinates u = (w, e_1 .. e_{D-1}), w = x - p_0, e_k = p_k - p_0, the facet normal m(e)
+/// is linear (2D) or bilinear (3D) with J = dm/de, mu = |m|, n = m / mu, d = w . n,
+/// q_perp = (w - d n) / mu and P = I - n n^T:
+///   grad_u d = (n, J^T q_perp),  d2d/dw2 = 0,  d2d/dw de = P J / mu,
+///   d2d/de2 = B(q_perp) - J^T (d P / mu + n q_perp^T + q_perp n^T) J / mu,
+/// with B(v) = sum_c v_c d2m_c/de2 (zero in 2D; in 3D the e_1-e_2 block is -[v]_x). Then
+/// H_u = U_dd grad_u d grad_u d^T + U_d d2d/du2 and H_q = T^T H_u T for the linear map T: q -> u
+/// (docs/PHYSICS.md, section 2). Exactly symmetric, and cheaper than forward-mode
+/// differentiation of the gradient, which the tests compare it with.
+template <int D, class T, class Potential, class R>
+Eigen::Matrix<T, D*(D + 1), D*(D + 1)>
+grain_facet_hessian(const Potential& pot, const Eigen::Matrix<T, D*(D + 1), 1>& q, R radius,
+                    R weight, Eigen::Matrix<T, D*(D + 1), 1>* g_out = nullptr) {
+    constexpr int Q = D * (D + 1), U = D * D, E = D * (D - 1);
+    using V = Eigen::Matrix<T, D, 1>;
+    using M = Eigen::Matrix<T, D, D>;
+    const V x = q.template segment<D>(0), p0 = q.template segment<D>(D);
+    M p;
+    for (int k = 0; k < D; ++k)
+        p.col(k) = q.template segment<D>(D + D * k);
+    const V m = facet_normal<D, T>(p);
+    const T mu = m.norm();
+    const V n = m / mu, w = x - p0;
+    const T d = w.dot(n), r = T(radius);
+    Eigen::Matrix<T, Q, Q> hq = Eigen::Matrix<T, Q, Q>::Zero();
+    if (g_out)
+        g_out->setZero();
+    if (!(d < r))
+        return hq;
+    const T delta = T(1) - d / r;
+    const T ud = -T(weight) * pot.d1(delta) / r, udd = T(weight) * pot.d2(delta) / (r * r);
+    const V qp = (w - d * n) / mu;
+    Eigen::Matrix<T, D, E> J; // dm/de
+    if constexpr (D == 2) {
+        J << T(0), T(-1), T(1), T(0); // m = (-e_y, e_x)
+    } else {
+        auto skew = [](const V& v) {
+            M s;
+            s << T(0), -v[2], v[1], v[2], T(0), -v[0], -v[1], v[0], T(0);
+            return s;
+        };
+        J << -skew(p.col(2) - p0), skew(p.col(1) - p0); // m = e_1 x e_2
+    }
+    Eigen::Matrix<T, U, 1> gu;
+    gu << n, J.transpose() * qp;
+    const M P = M::Identity() - n * n.transpose();
+    Eigen::Matrix<T, U, U> hd = Eigen::Matrix<T, U, U>::Zero(); // d2d/du2
+    hd.template block<D, E>(0, D) = P * J / mu;
+    hd.template block<E, D>(D, 0) = hd.template block<D, E>(0, D).transpose();
+    const M inner = d * P / mu + n * qp.transpose() + qp * n.transpose();
+    Eigen::Block<Eigen::Matrix<T, U, U>, E, E> ee = hd.template block<E, E>(D, D);
+    ee = -J.transpose() * inner * J / mu;
+    if constexpr (D == 3) {
+        const M b = (M() << T(0), -qp[2], qp[1], qp[2], T(0), -qp[0], -qp[1], qp[0], T(0))
+                        .finished(); // [q_perp]_x
+        ee.template block<3, 3>(0, 3) -= b;
+        ee.template block<3, 3>(3, 0) += b;
+    }
+    Eigen::Matrix<T, U, U> hu = udd * gu * gu.transpose() + ud * hd;
+    hu = (hu + hu.transpose()).eval() / T(2); // symmetric to the last bit, as H_q below
+    // T^T H_u T by blocks: u-block 0 is the grain's (x), block k the point p_k's, and p_0 moves
+    // every u-block by minus its displacement, so its rows and columns are minus the others' sums.
+    auto at = [](int b) { return b == 0 ? 0 : D * (b + 1); }; // q offset of u-block b
+    for (int a = 0; a < D; ++a)
+        for (int b = 0; b < D; ++b)
+            hq.template block<D, D>(at(a), at(b)) = hu.template block<D, D>(D * a, D * b);
+    M corner = M::Zero();
+    for (int b = 0; b < D; ++b) {
+        M column = M::Zero();
+        for (int a = 0; a < D; ++a)
+            column += hu.template block<D, D>(D * a, D * b);
+        hq.template block<D, D>(D, at(b)) = -column;
+        hq.template block<D, D>(at(b), D) = -column.transpose();
+        corner += column;
+    }
+    hq.template block<D, D>(D, D) = (corner + corner.transpose()) / T(2);
+    if (g_out) {
+        V sum = V::Zero();
+        for (int b = 0; b < D; ++b) {
+            g_out->template segment<D>(at(b)) = ud * gu.template segment<D>(D * b);
+            sum += gu.template segment<D>(D * b);
+        }
+        g_out->template segment<D>(D) = -ud * sum;
+    }
+    return hq;
+}
+
 /// The grain-wall term over a scene_view of a walled boundary (boundary.mesh(),
 /// boundary.form()). Counts in the stress (it is the grains' push on the walls).
 template <int D, class T, class Potential>
@@ -283,18 +371,12 @@ class wall_term {
         return Eigen::Map<const Eigen::Matrix<T, D, P>>(q.data());
     }
 
-    /// The element's coordinates q, gradient g and Hessian (forward mode on the gradient).
+    /// The element's coordinates q, gradient g and Hessian (grain_facet_hessian).
     template <class View>
     local_matrix element(const View& v, const hit& h, local_vector& q, local_vector& g) const {
         pack(v, h, q);
-        const T r = v.grains.radius[h.i], w = facets_[std::size_t(h.f)].weight;
-        return local::jacobian<Q, T>(
-            q,
-            [&](const auto& qa, auto& ga) {
-                typename std::decay_t<decltype(qa)>::Scalar ua;
-                grain_facet_gradient<D>(pot_, qa, r, w, ua, ga);
-            },
-            &g);
+        return grain_facet_hessian<D, T>(pot_, q, v.grains.radius[h.i],
+                                         facets_[std::size_t(h.f)].weight, &g);
     }
 
     Potential pot_;

@@ -21,6 +21,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Sparse>
 
@@ -120,9 +121,10 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
     if (auto done = st.start(prm.force_tol))
         return std::move(*done);
 
-    Eigen::SparseMatrix<T> I(n, n);
-    I.setIdentity();
     elastic::simplicial_factor<T> factor;
+    // The pattern of the last analysed Hessian: its ordering and symbolic factorisation are
+    // reused while the contact network (and so the pattern) stays the same.
+    std::vector<typename Eigen::SparseMatrix<T>::StorageIndex> outer, inner;
     dof_vector<T> d(n), hd(n);
     T mu_trust = 0; // the damping the gain ratio asks for (relative to the scale of H)
     T nu = 2;
@@ -142,7 +144,16 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
             largest = H.coeffs().cwiseAbs().maxCoeff();
         const T scale = largest > T(0) ? largest : T(1);
         const T mu_min = prm.min_damping * scale;
-        const Eigen::SparseMatrix<T> lower = H.template triangularView<Eigen::Lower>();
+        // (the factorisation reads H's lower triangle only)
+        const auto* o = H.outerIndexPtr();
+        const auto* in = H.innerIndexPtr();
+        if (std::size_t(H.outerSize() + 1) != outer.size() ||
+            std::size_t(H.nonZeros()) != inner.size() || !std::equal(outer.begin(), outer.end(), o) ||
+            !std::equal(inner.begin(), inner.end(), in)) {
+            factor.analyse(H);
+            outer.assign(o, o + H.outerSize() + 1);
+            inner.assign(in, in + H.nonZeros());
+        }
         // mu_tr is the damping the trust region asks for; mu >= mu_tr the one that also makes
         // H + mu I positive definite (an indefinite H raises it for this iteration only).
         T mu_tr = max(mu_trust * scale, mu_min);
@@ -162,8 +173,7 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
                     return stalled(tried, "no acceptable step after " +
                                               std::to_string(prm.max_retries) + " tries");
                 tried = mu;
-                const Eigen::SparseMatrix<T> A = lower + mu * I;
-                if (factor.compute(A) && (factor.pivots().array() > T(0)).all()) {
+                if (factor.factorise(H, mu) && (factor.pivots().array() > T(0)).all()) {
                     d = -factor.solve(st.g);
                     if (d.allFinite())
                         break;

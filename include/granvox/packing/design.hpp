@@ -42,6 +42,7 @@
 #include <Eigen/Eigenvalues>
 #include <boost/random/uniform_int_distribution.hpp>
 
+#include "granvox/core/clock.hpp"
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/genetic.hpp"
 #include "granvox/core/statistics.hpp"
@@ -207,10 +208,6 @@ struct design_progress {
 
 namespace detail {
 
-inline double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 /// Accuracy of the surrogate over the simulated candidates cs.
 template <int D, class T>
 surrogate_accuracy accuracy_of(const std::vector<const design_candidate<D, T>*>& cs) {
@@ -225,7 +222,7 @@ surrogate_accuracy accuracy_of(const std::vector<const design_candidate<D, T>*>&
         else if (std::isfinite(c->surrogate) && std::isfinite(c->truth)) {
             s.push_back(c->surrogate);
             t.push_back(c->truth);
-            ec.push_back(double((c->C_tess - c->C_ref).norm() / c->C_ref.norm()));
+            ec.push_back(double(relative_difference(c->C_tess, c->C_ref)));
             if (c->truth != 0) // (a target met exactly has no relative error)
                 es.push_back(std::abs(c->truth - c->surrogate) / std::abs(c->truth));
         }
@@ -279,7 +276,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
     if (out.usable.empty())
         throw std::invalid_argument("design: every packing of the library is unjammed alone in "
                                     "its voxel");
-    out.seconds_library = detail::seconds_since(t0);
+    out.seconds_library = seconds_since(t0);
     const int cells = lattice_cells<D>(prm.n);
     const int alleles = int(out.usable.size());
     auto assignment = [&](const std::vector<int>& genes) {
@@ -311,7 +308,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         c.unjammed = s.unjammed;
         c.truth = c.relaxed && !c.unjammed ? design_score<D, T>(c.C_tess, prm.goal)
                                            : -std::numeric_limits<double>::infinity();
-        c.seconds = detail::seconds_since(t1);
+        c.seconds = seconds_since(t1);
         ++out.simulations;
         out.unjammed += c.unjammed ? 1 : 0;
         out.unrelaxed += !c.unjammed && !c.relaxed ? 1 : 0;
@@ -347,7 +344,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         });
     out.surrogate_evaluations = long(sur.evaluated.size());
     out.surrogate_generations = sur.generations;
-    out.seconds_surrogate = detail::seconds_since(t0);
+    out.seconds_surrogate = seconds_since(t0);
 
     // 3. The best homogeneous tessellations, simulated.
     t0 = clock::now();
@@ -359,7 +356,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
             best_homogeneous = g;
         report({"homogeneous", i + 1, top, sims.at(best_homogeneous).truth, i + 1});
     }
-    out.seconds_homogeneous = detail::seconds_since(t0);
+    out.seconds_homogeneous = seconds_since(t0);
 
     // 4. The surrogate against the truth on random assignments.
     t0 = clock::now();
@@ -380,7 +377,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         report({"sample", long(seen.size()), prm.sample});
     }
     out.sample = detail::accuracy_of<D, T>(drawn);
-    out.seconds_sample = detail::seconds_since(t0);
+    out.seconds_sample = seconds_since(t0);
 
     // 5. The refinement: the surrogate's best distinct voxel sets (its score does not see where
     //    a voxel sits) after the best homogeneous assignment and the best one drawn (first:
@@ -412,7 +409,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
             report({"refine", gen, gens, best, evals});
         });
     out.refine_generations = ref.generations;
-    out.seconds_refine = detail::seconds_since(t0);
+    out.seconds_refine = seconds_since(t0);
     out.best_homogeneous = sims.at(best_homogeneous);
     std::vector<const design_candidate<D, T>*> near;
     for (const auto& e : ref.evaluated)

@@ -12,6 +12,7 @@
 /// the first assigned packing's, so a homogeneous tessellation holds exact copies of it.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -73,7 +74,51 @@ T voxel_scale(const voxel_packing<D, T>& p, const mat<D, T>& h) {
     if (!(p.h.determinant() > T(0)) || !((f * p.h - h).norm() <= T(1e-9) * h.norm()))
         throw std::invalid_argument("a voxel packing of another shape cannot fill this "
                                     "tessellation's voxels (its edge matrix is not a multiple "
-                                    "of the tessellation's)");
+                                    "of the tessellation's; a FLEX voxel re-seated in the "
+                                    "parallelepiped fitted to its walls has a shape of its own)");
+    return f;
+}
+
+/// The parallelepiped nearest to a voxel's wall vertices: origin t and edge matrix H, and the
+/// largest distance of a vertex from its corner t + H c_k.
+template <int D, class T>
+struct fitted_voxel {
+    vec<D, T> origin = vec<D, T>::Zero();
+    mat<D, T> h = mat<D, T>::Identity();
+    T distance = 0;
+};
+
+/// A voxel whose wall vertices lie within this fraction of its smallest grain radius of the
+/// fitted parallelepiped (fit_parallelepiped) fills it; farther, its copies would not share faces.
+inline constexpr double voxel_fit_tolerance = 0.1;
+
+/// The t and H that minimise sum_k |b_k - t - H c_k|^2 over the wall vertices b (one column per
+/// vertex of voxel_mesh, whose vertex k is the corner H c_k, c_k in {0, 1}^D): linear least
+/// squares. A FIX voxel's vertices are their parallelepiped (distance 0 to round-off); a FLEX
+/// voxel jammed with free vertices moves them almost affinely, along its soft shear and by a few
+/// per cent of volume (docs/PHYSICS.md, section 2), so its packing fits the fitted voxel to within
+/// the distance. Throws std::invalid_argument unless b has a voxel's number of vertices.
+template <int D, class T>
+fitted_voxel<D, T> fit_parallelepiped(const Eigen::Matrix<T, D, Eigen::Dynamic>& b) {
+    const wall_mesh<D, T> unit = voxel_mesh<D, T>(mat<D, T>::Identity());
+    const int v = unit.vertices();
+    if (b.cols() != v)
+        throw std::invalid_argument("a voxel has " + std::to_string(v) + " wall vertices, not " +
+                                    std::to_string(b.cols()));
+    Eigen::Matrix<T, Eigen::Dynamic, D + 1> a(v, D + 1);
+    Eigen::Matrix<T, Eigen::Dynamic, D> rhs(v, D);
+    for (int k = 0; k < v; ++k) {
+        a(k, 0) = T(1);
+        a.row(k).template tail<D>() = unit.vertex[std::size_t(k)].transpose();
+        rhs.row(k) = b.col(k).transpose();
+    }
+    const Eigen::Matrix<T, D + 1, D> sol = a.colPivHouseholderQr().solve(rhs);
+    fitted_voxel<D, T> f;
+    f.origin = sol.row(0).transpose();
+    f.h = sol.template bottomRows<D>().transpose();
+    for (int k = 0; k < v; ++k)
+        f.distance = std::max(f.distance,
+                              T((b.col(k) - f.origin - f.h * unit.vertex[std::size_t(k)]).norm()));
     return f;
 }
 
@@ -189,6 +234,38 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
                                         "flexible walls");
     }
     return {std::move(s), std::move(x)};
+}
+
+/// A packing re-seated in the parallelepiped fitted to its walls (reseat_voxel).
+template <int D, class T = double>
+struct reseated_voxel {
+    voxel_packing<D, T> packing; ///< at force balance in the fitted voxel, walls held
+    fitted_voxel<D, T> fit;
+    minimize::result<T> relaxation;
+};
+
+/// The packing x, radius of a voxel whose wall vertices `walls` are close to but not exactly a
+/// parallelepiped (a FLEX voxel relaxed with free vertices), re-seated in the parallelepiped
+/// fitted to them (fit_parallelepiped): its grains shifted to that voxel's origin and relaxed
+/// there with the walls held (damped Newton to 1e-14 unless `relax` says otherwise), so that it
+/// is a held-wall voxel packing at force balance that copies of itself can tile. The grains
+/// move by about the fit's distance; relaxation.converged() says whether force balance was
+/// reached.
+template <int D, class T>
+reseated_voxel<D, T>
+reseat_voxel(const Eigen::Matrix<T, D, Eigen::Dynamic>& x,
+             const Eigen::Matrix<T, Eigen::Dynamic, 1>& radius,
+             const Eigen::Matrix<T, D, Eigen::Dynamic>& walls,
+             const minimize::choice<T>& relax = {.which = minimize::method::newton},
+             wall_form form = wall_form::per_triangle) {
+    reseated_voxel<D, T> out;
+    out.fit = fit_parallelepiped<D, T>(walls);
+    const voxel_packing<D, T> shifted{x.colwise() - out.fit.origin, radius, out.fit.h};
+    auto [s, y] = tessellate<fixed_scene<D, harmonic, T>>({shifted}, {0}, 1, {}, form);
+    out.relaxation = minimize::run(s, y, relax);
+    out.packing = {Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(y.data(), D, s.size()),
+                   radius, out.fit.h};
+    return out;
 }
 
 /// The moduli of packing p alone, scaled onto a voxel of edge matrix h (scaled_to), in held

@@ -133,6 +133,13 @@ T tensor_component(const voigt_matrix<D, T>& C, int i, int j, int k, int l) {
     return C(voigt<D>.index[i][j], voigt<D>.index[k][l]);
 }
 
+/// |C - reference| / |reference| (Frobenius norms): how far a tensor is from a reference, the one
+/// measure the library, the CLI and the examples compare elastic tensors by.
+template <class A, class B>
+auto relative_difference(const Eigen::MatrixBase<A>& c, const Eigen::MatrixBase<B>& reference) {
+    return (c - reference).norm() / reference.norm();
+}
+
 /// Elementary strain matrix Gamma_m of the paper's Appendix B, for a strain step gamma.
 /// m < D: uniaxial compression, -gamma at (m, m). m >= D: simple shear, +gamma at (i, j) with
 /// (i, j) = voigt<D>.pair[m], i < j (3D: Gamma_4 yz, Gamma_5 xz, Gamma_6 xy). Positions deform
