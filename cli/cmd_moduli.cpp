@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <string>
 
-#include "boundary_common.hpp"
 #include "moduli_common.hpp"
+#include "packing_scene.hpp"
 
 namespace granvox::cli {
 
@@ -22,43 +22,9 @@ struct moduli_cli {
     minimizer_options relax; ///< finite: the relaxation after each strain
 };
 
-/// The packing group to use: --path, else "packing"; a sweep file needs --path.
-std::string packing_path(const io::h5_file& f, const moduli_cli& o) {
-    if (!o.path.empty()) {
-        if (!f.is_group(o.path))
-            throw io::input_error(o.in, "no packing group '" + o.path + "'");
-        return o.path;
-    }
-    if (f.is_group("packing"))
-        return "packing";
-    if (f.is_group("sweep")) {
-        const auto names = f.open_group("sweep").member_names();
-        throw io::input_error(o.in, "no group 'packing' but a sweep of " +
-                                        std::to_string(names.size()) +
-                                        " packings: choose one with --path sweep/" +
-                                        (names.empty() ? std::string("00") : names.front()));
-    }
-    throw io::input_error(o.in, "no packing in this file (no group 'packing'; written by "
-                                "granvox jam or granvox sweep?)");
-}
-
 template <class Scene, int D = Scene::dim>
-int moduli_run(const moduli_cli& o, Scene& s, const io::packing_record<D, double>& rec,
-               const std::string& path) {
-    const Eigen::Index n = rec.radius.size();
-    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rec.positions.data(), D * n);
-    if constexpr (Scene::has_vertices) {
-        std::vector<bool> mask;
-        for (const auto f : rec.free_vertices)
-            mask.push_back(f != 0);
-        if (std::find(mask.begin(), mask.end(), true) != mask.end()) {
-            if constexpr (!Scene::boundary_type::flexible)
-                throw io::input_error(o.in,
-                                      "packing '" + path + "': fixed walls with free vertices");
-            else
-                x = s.set_free(x, mask);
-        }
-    }
+int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x,
+               const io::packing_record<D, double>& rec, const std::string& path) {
     const auto r = elastic::measure(s, x, o.m);
 
     std::string stored;
@@ -86,47 +52,6 @@ int moduli_run(const moduli_cli& o, Scene& s, const io::packing_record<D, double
             std::printf("stored: %s:/%s\n", o.in.c_str(), stored.c_str());
     }
     return exit_ok;
-}
-
-template <int D>
-int moduli_dim(const moduli_cli& o, const io::packing_record<D, double>& rec,
-               const std::string& path) {
-    if (!rec.positions.allFinite() || !rec.radius.allFinite())
-        throw io::input_error(o.in, "packing '" + path + "': non-finite grain position or radius");
-    if (rec.potential != "harmonic" && rec.potential != "hertzian")
-        throw io::input_error(o.in, "packing '" + path + "': unknown potential '" + rec.potential +
-                                        "' (expected harmonic or hertzian)");
-    if (rec.boundary == "pbc") {
-        if (!(rec.cell.determinant() > 0))
-            throw io::input_error(o.in, "packing '" + path + "': cell with det <= 0");
-        const periodic<D, double> box(rec.cell);
-        if (rec.potential == "harmonic") {
-            periodic_scene<D, harmonic, double> s(box, rec.radius);
-            return moduli_run(o, s, rec, path);
-        }
-        periodic_scene<D, hertzian, double> s(box, rec.radius);
-        return moduli_run(o, s, rec, path);
-    }
-    if (rec.boundary != "fix" && rec.boundary != "flex")
-        throw io::input_error(o.in, "packing '" + path + "': unknown boundary '" + rec.boundary +
-                                        "' (expected pbc, fix or flex)");
-    if (rec.potential != "harmonic")
-        throw io::input_error(o.in, "packing '" + path +
-                                        "': walls are built for the harmonic potential only");
-    if (rec.boundary == "fix") {
-        fixed_scene<D> s(walls_of<fixed_walls<D>>(rec, o.in), rec.radius);
-        return moduli_run(o, s, rec, path);
-    }
-    flexible_scene<D> s(walls_of<flexible_walls<D>>(rec, o.in), rec.radius);
-    return moduli_run(o, s, rec, path);
-}
-
-/// Reads the packing at `path` of dimension D and closes the file.
-template <int D>
-io::packing_record<D, double> read_and_close(io::h5_file& f, const std::string& path) {
-    auto rec = io::read_packing<D, double>(f, path);
-    f.close();
-    return rec;
 }
 
 } // namespace
@@ -185,26 +110,11 @@ int run_moduli(std::span<char*> args) {
             throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
 
         // Read everything, then close the file before a possible --out rewrites it.
-        io::h5_file f(o.in, io::file_mode::read_only);
-        const std::string path = packing_path(f, o);
-        std::int64_t dim = 0;
-        {
-            const io::h5_group g = f.open_group(path);
-            if (!g.is_dataset("positions"))
-                throw io::input_error(o.in, "group '" + path +
-                                                "' is not a packing (no dataset 'positions')");
-            dim = g.attribute_int64("dimension");
-        }
-        if (dim != 2 && dim != 3)
-            throw io::input_error(o.in, "packing '" + path + "' has dimension " +
-                                            std::to_string(dim) + " (expected 2 or 3)");
-        if (o.dim != 0 && dim != o.dim)
-            throw io::input_error(o.in, "packing '" + path + "' has dimension " +
-                                            std::to_string(dim) + ", but --dim " +
-                                            std::to_string(o.dim) + " was asked for");
-        if (dim == 2)
-            return moduli_dim<2>(o, read_and_close<2>(f, path), path);
-        return moduli_dim<3>(o, read_and_close<3>(f, path), path);
+        return with_stored_packing(
+            o.in, o.path, o.dim,
+            [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& path) {
+                return moduli_run(o, s, x, rec, path);
+            });
     });
 }
 

@@ -13,6 +13,7 @@ int run_anisotropy(std::span<char*> args);
 int run_crystals(std::span<char*> args);
 int run_design(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
+int run_rearrangements(std::span<char*> args);
 int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
 int run_moduli(std::span<char*> args);
@@ -43,6 +44,9 @@ const std::array commands{
             granvox::cli::run_moduli},
     command{"random-tensors", "sample cubic+triclinic random tensors to HDF5 (paper App. E)",
             granvox::cli::run_random_tensors},
+    command{"rearrangements",
+            "the smallest compression and shear that change a packing's contacts (paper Fig. 3)",
+            granvox::cli::run_rearrangements},
     command{"sweep", "jam, compress through K pressures and store each packing with its moduli",
             granvox::cli::run_sweep},
     command{"tessellate",

@@ -17,7 +17,8 @@ set(_granvox_test_names "")
 set(_granvox_quick_tests
     boundary/periodic core/enum_names elastic/crystal elastic/factorisation
     elastic/strain_derivatives energy/pair_term io/crystal_db io/hdf5 io/matrix_lines io/packing
-    minimize/allocation minimize/contract packing/contacts packing/design potential/pair_potential
+    minimize/allocation minimize/contract packing/contacts packing/design packing/rearrangements
+    potential/pair_potential
     tensor/voigt)
 foreach(_src IN LISTS _granvox_cpp_tests)
     if(_src MATCHES "^consumer/")
