@@ -148,7 +148,8 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
         const auto* o = H.outerIndexPtr();
         const auto* in = H.innerIndexPtr();
         if (std::size_t(H.outerSize() + 1) != outer.size() ||
-            std::size_t(H.nonZeros()) != inner.size() || !std::equal(outer.begin(), outer.end(), o) ||
+            std::size_t(H.nonZeros()) != inner.size() ||
+            !std::equal(outer.begin(), outer.end(), o) ||
             !std::equal(inner.begin(), inner.end(), in)) {
             factor.analyse(H);
             outer.assign(o, o + H.outerSize() + 1);
