@@ -263,8 +263,7 @@ reseat_voxel(const Eigen::Matrix<T, D, Eigen::Dynamic>& x,
     const voxel_packing<D, T> shifted{x.colwise() - out.fit.origin, radius, out.fit.h};
     auto [s, y] = tessellate<fixed_scene<D, harmonic, T>>({shifted}, {0}, 1, {}, form);
     out.relaxation = minimize::run(s, y, relax);
-    out.packing = {Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(y.data(), D, s.size()),
-                   radius, out.fit.h};
+    out.packing = voxel_packing_of(s, y);
     return out;
 }
 
