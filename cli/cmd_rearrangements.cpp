@@ -22,8 +22,14 @@ enum class rearrangement_test { compress, shear };
 inline constexpr enum_names<rearrangement_test, 2> rearrangement_test_names{
     "test", {{{rearrangement_test::compress, "compress"}, {rearrangement_test::shear, "shear"}}}};
 
+/// What the shear test holds besides the cell or wall shape (rearrangement_params::hold_pressure).
+enum class shear_hold { volume, pressure };
+
+inline constexpr enum_names<shear_hold, 2> shear_hold_names{
+    "hold", {{{shear_hold::volume, "volume"}, {shear_hold::pressure, "pressure"}}}};
+
 struct rearrangements_cli {
-    std::string in, path, test = "compress", shear = "xy";
+    std::string in, path, test = "compress", shear = "xy", hold = "volume";
     int dim = 0;
     bool json = false;
     rearrangement_params<double> prm;
@@ -80,6 +86,8 @@ int rearrangements_run(const rearrangements_cli& o, Scene& s, const Eigen::Vecto
             throw usage_error("--shear must be " + std::string(D == 3 ? "yz, xz or xy" : "xy") +
                               " in " + std::to_string(D) + "D, got '" + o.shear + "'");
         prm.shear = m;
+        prm.hold_pressure =
+            parse_option(shear_hold_names, "--hold", o.hold) == shear_hold::pressure;
     }
     Eigen::VectorXd g(x.size());
     Scene s0 = s;
@@ -120,6 +128,7 @@ int rearrangements_run(const rearrangements_cli& o, Scene& s, const Eigen::Vecto
             ok = r.ok;
             diagnosis = r.diagnosis;
             w.text("shear", o.shear);
+            w.text("hold", o.hold);
             w.flag("changed", r.changed);
             w.number("dgamma_b", r.changed ? r.gamma_b : std::nan(""));
             w.number("dgamma_lower", r.lower);
@@ -181,7 +190,10 @@ int run_rearrangements(std::span<char*> args) {
             "gamma-max", po::value(&o.prm.gamma_max)->default_value(o.prm.gamma_max),
             "shear: largest strain tried")(
             "precision", po::value(&o.prm.precision)->default_value(o.prm.precision),
-            "shear: relative width of the final bracket");
+            "shear: relative width of the final bracket")(
+            "hold", po::value(&o.hold)->default_value(o.hold),
+            "shear: volume (simple shear, the paper's) | pressure (sheared quasi-statically at "
+            "the packing's pressure)");
         add_minimizer_options(opts, o.relax, "relaxation of every state: ");
         po::positional_options_description pos;
         po::variables_map vm;
@@ -189,7 +201,7 @@ int run_rearrangements(std::span<char*> args) {
                            "granvox rearrangements --in FILE.h5 [--path GROUP] "
                            "[--test compress|shear] [--threshold T] [--increments K "
                            "--dp-min A --dp-max B] [--shear xy|xz|yz --gamma-start G "
-                           "--gamma-max G --precision P] [--json]"))
+                           "--gamma-max G --precision P --hold volume|pressure] [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         finish_minimizer_options(o.relax);
@@ -212,6 +224,10 @@ int run_rearrangements(std::span<char*> args) {
             throw usage_error("--gamma-max must be >= --gamma-start");
         if (!(o.prm.precision > 0 && o.prm.precision < 1))
             throw usage_error("--precision must lie in (0, 1)");
+        parse_option(shear_hold_names, "--hold", o.hold);
+        if (vm.count("hold") && !vm["hold"].defaulted() &&
+            parse_option(rearrangement_test_names, "--test", o.test) != rearrangement_test::shear)
+            throw usage_error("--hold applies to --test shear only");
         if (o.dim != 0 && o.dim != 2 && o.dim != 3)
             throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
 

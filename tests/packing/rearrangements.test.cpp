@@ -77,6 +77,19 @@ TEST_CASE_TEMPLATE("a grain in a rectangular voxel: its first new contact under 
         CHECK(r.changes.made.size() == 2); // both y faces at once
         CHECK(r.changes.made_walls == 2);
         CHECK(r.changes.broken.empty());
+        CHECK_FALSE(r.hold_pressure);
+        // The pressure held: it comes from the x (and z) faces, which simple shear leaves where
+        // they are, so the protocol has nothing to do and meets the same gamma*.
+        prm.hold_pressure = true;
+        const auto held = shear_test(s, x, prm);
+        REQUIRE_MESSAGE(held.ok, held.diagnosis);
+        REQUIRE(held.changed);
+        CHECK(held.hold_pressure);
+        CHECK(held.lower < star);
+        CHECK(held.gamma_b >= star);
+        CHECK(held.pressure_b == doctest::Approx(s.pressure(x)).epsilon(prm.pressure_tolerance));
+        CHECK(held.changes.made == r.changes.made);
+        prm.hold_pressure = false;
         // Not sheared far enough: no change, and the last strain tried is gamma_max.
         prm.gamma_max = 0.9 * star;
         const auto none = shear_test(s, x, prm);
@@ -132,7 +145,8 @@ std::pair<Scene, Eigen::VectorXd> jammed(Scene s, Eigen::VectorXd x, double p) {
     return {std::move(s), std::move(x)};
 }
 
-/// Both tests on a jammed packing: a change is found within the bracket precision, and
+/// Both tests on a jammed packing (the shear at fixed volume and at fixed pressure): a change is
+/// found within the bracket precision, the held pressure is p_0 within its tolerance, and
 /// thresholds 1e-13 and 1e-10 give the same increment, the same strain within the precision, and
 /// the same contacts made and broken.
 template <class Scene>
@@ -144,18 +158,24 @@ void check_jammed(const Scene& s, const Eigen::VectorXd& x) {
     prm.gamma_start = 1e-6;
     prm.precision = 1e-3;
     std::vector<compression_result<Scene::dim, double>> comp;
-    std::vector<shear_result<Scene::dim, double>> shear;
+    std::vector<shear_result<Scene::dim, double>> shear, held;
+    Scene s0 = s;
+    const double p0 = s0.pressure(x);
     for (const double threshold : {1e-13, 1e-10}) {
         prm.threshold = threshold;
         comp.push_back(compression_test(s, x, prm));
         shear.push_back(shear_test(s, x, prm));
+        prm.hold_pressure = true;
+        held.push_back(shear_test(s, x, prm));
+        prm.hold_pressure = false;
         CAPTURE(threshold);
+        REQUIRE_MESSAGE(held.back().ok, held.back().diagnosis);
+        REQUIRE(held.back().changed);
+        CHECK(std::abs(held.back().pressure_b - p0) <= prm.pressure_tolerance * p0);
         REQUIRE_MESSAGE(comp.back().ok, comp.back().diagnosis);
         REQUIRE_MESSAGE(shear.back().ok, shear.back().diagnosis);
         REQUIRE(comp.back().changed);
         REQUIRE(shear.back().changed);
-        CHECK(comp.back().changes.any());
-        CHECK(shear.back().changes.any());
         CHECK(shear.back().gamma_b - shear.back().lower <= 1e-3 * shear.back().gamma_b);
     }
     for (std::size_t k = 1; k < comp.size(); ++k) {
@@ -167,6 +187,9 @@ void check_jammed(const Scene& s, const Eigen::VectorXd& x) {
         CHECK(std::abs(shear[k].gamma_b - shear[0].gamma_b) <= 2e-3 * shear[0].gamma_b);
         CHECK(shear[k].changes.made == shear[0].changes.made);
         CHECK(shear[k].changes.broken == shear[0].changes.broken);
+        CHECK(std::abs(held[k].gamma_b - held[0].gamma_b) <= 2e-3 * held[0].gamma_b);
+        CHECK(held[k].changes.made == held[0].changes.made);
+        CHECK(held[k].changes.broken == held[0].changes.broken);
     }
 }
 

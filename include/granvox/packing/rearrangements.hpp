@@ -7,10 +7,12 @@
 ///
 /// A pair is a contact when its overlap delta = 1 - r / sigma exceeds a threshold (default 1e-12).
 /// Overlaps are computed from coordinates of size ~1 to round-off ~1e-16, and a contact of a
-/// packing relaxed to max force 1e-14 carries a force ~delta (harmonic), so a threshold between
-/// ~1e-14 and the overlaps of the packing (~p: 1e-7 at the paper's p_t) separates the contacts
-/// from the near misses; docs/PHYSICS.md (section 4.5) shows that dp_b and dgamma_b do not move
-/// when it changes by decades.
+/// packing relaxed to max force 1e-14 carries a force ~delta (harmonic): a rattler resting on a
+/// neighbour overlaps it by ~1e-14, the weakest real contacts at p = 1e-7 by ~1e-9. A contact
+/// that forms or breaks continuously crosses the threshold t at a strain shifted by
+/// t / (d delta / d gamma), ~t / p of the strain, so t must also stay well below p times the
+/// bisection's precision. docs/PHYSICS.md (section 4.5) measures that window at the paper's
+/// p_t = 1e-7 (tools/threshold_check.py): 1e-13 to 1e-12, with 1e-11 already moving answers.
 #pragma once
 
 #include <algorithm>
@@ -105,8 +107,15 @@ struct rearrangement_params {
     // then bisected until (upper - lower) <= precision * upper.
     int shear = -1;
     T gamma_start = T(1e-8), gamma_max = T(1), precision = T(1e-3);
+    /// What the shear holds besides the cell or wall shape: the volume (false: simple shear as
+    /// the paper applies it, which can unjam an anisotropic packing near jamming) or the pressure
+    /// (true: the shear continued from the last state without a change in increments that keep
+    /// the packing jammed, each brought back to p_0 within pressure_tolerance * p_0 by the fast
+    /// jamming protocol, dilating the sheared cell or growing the grains in the sheared walls).
+    bool hold_pressure = false;
     /// The relaxation of every state (damped Newton to max force 1e-14), and how close a
-    /// compression comes to p_0 + dp: within pressure_tolerance * dp.
+    /// compression comes to p_0 + dp: within pressure_tolerance * dp (a shear holding the
+    /// pressure: to p_0 within pressure_tolerance * p_0).
     minimize::choice<T> relax{.which = minimize::method::newton};
     T pressure_tolerance = T(1e-3);
 };
@@ -189,8 +198,10 @@ struct shear_result {
     int shear = 0;        ///< the Voigt component sheared
     /// The pressure of the relaxed state at gamma_b. Simple shear holds the volume, and a
     /// packing near jamming whose pressure couples to the shear (an anisotropic one) unjams when
-    /// gamma reaches ~p / |dp/dgamma|: its contacts then break together and this is ~0.
+    /// gamma reaches ~p / |dp/dgamma|: its contacts then break together and this is ~0. Held at
+    /// p_0 with rearrangement_params::hold_pressure.
     T pressure_b = 0;
+    bool hold_pressure = false; ///< the pressure was held, not the volume
     contact_changes<D> changes; ///< at gamma_b
     long relaxations = 0, iterations = 0;
     std::string diagnosis; ///< why not ok
@@ -216,25 +227,119 @@ shear_test(const Scene& s, const typename Scene::dof_vector& x,
                                     "0 < precision < 1");
     shear_result<D, T> out;
     out.shear = m;
+    out.hold_pressure = prm.hold_pressure;
     Scene s0 = s;
     const auto before = contact_keys(s0.contacts(x), prm.threshold);
-    // The contact changes and the pressure after the shear gamma, relaxed; false on failure.
-    auto changes_at = [&](T gamma, contact_changes<D>& ch, T& pressure) {
-        Scene sc = s;
-        typename Scene::dof_vector y = x;
-        sc.deform(y,
-                  mat<D, T>(mat<D, T>::Identity() + elementary_strain<D, T>(m, gamma).transpose()));
-        const auto r = minimize::run(sc, y, prm.relax);
+    const T p0 = s0.pressure(x);
+    // A state on the way: the scene (its cell or walls sheared and, with the pressure held,
+    // dilated), its degrees of freedom, its strain and (pressure held) d ln V / d gamma of the
+    // increment that led to it.
+    struct state {
+        Scene s;
+        typename Scene::dof_vector y;
+        T gamma, rate = 0;
+        bool held = true; ///< at p_0 (false: the pressure jumped across it, see hold)
+    };
+    // Shears st by dg more (simple shears of one component add: Gamma(a) Gamma(b) = 0) and
+    // relaxes it; false on failure.
+    auto shear_by = [&](state& st, T dg) {
+        st.s.deform(st.y,
+                    mat<D, T>(mat<D, T>::Identity() + elementary_strain<D, T>(m, dg).transpose()));
+        st.gamma += dg;
+        const auto r = minimize::run(st.s, st.y, prm.relax);
         ++out.relaxations;
         out.iterations += r.iterations;
         if (!r.converged()) {
             out.ok = false;
-            out.diagnosis = "relaxation at gamma = " + std::to_string(double(gamma)) +
+            out.diagnosis = "relaxation at gamma = " + std::to_string(double(st.gamma)) +
                             " did not converge: " + r.diagnosis;
+        }
+        return r.converged();
+    };
+    // Brings st back to p_0 by the fast jamming protocol, in steps of dphi / phi ~ D |p - p_0|
+    // (at least D p_0): the distance to p_0 in fraction is about |p - p_0| / B, B = O(0.1-1).
+    auto hold = [&](state& st) {
+        using std::abs;
+        jamming_params<T> jp;
+        jp.protocol = jamming_protocol::fast;
+        jp.minimiser = prm.relax;
+        jp.target_pressure = p0;
+        jp.tolerance = prm.pressure_tolerance;
+        jp.fast_growth = std::min(T(1e-2), T(D) * std::max(p0, abs(st.s.pressure(st.y) - p0)));
+        // A rearrangement can make p jump across p_0 as the fraction changes: the protocol then
+        // never meets its tolerance. After 2000 steps the state is kept as it is, marked not
+        // held, and its contacts decide (they have changed, or the test fails).
+        jp.max_steps = 2000;
+        const auto j = jam(st.s, st.y, jp);
+        out.relaxations += j.steps;
+        out.iterations += j.minimizer_iterations;
+        if (!j.converged && j.steps >= jp.max_steps) {
+            st.held = false;
+            return true;
+        }
+        if (!j.converged) {
+            out.ok = false;
+            out.diagnosis = "holding the pressure at gamma = " + std::to_string(double(st.gamma)) +
+                            " failed: " + j.diagnosis;
+        }
+        return j.converged;
+    };
+    // The state at gamma. Volume held: the original state sheared by gamma in one step. Pressure
+    // held: continued from `lower` (the last state without a change) in increments, as a
+    // quasi-static shear at fixed pressure would go: each increment dg dilates by
+    // exp(rate dg / D), the volume change per strain of the increment before (the linear
+    // prediction of the dilation that holds p), shears, relaxes and brings the state back to p_0.
+    // An increment after which the packing has unjammed anyway (p < p_0 / 100) is halved and
+    // tried again, so that the path never leaves the jammed packings: re-jamming an unjammed one
+    // would give it a new network whatever the shear. Below 1e-3 of the bracket precision the
+    // increment is taken as it is (the packing then unjams at fixed pressure too).
+    state lower{s, x, T(0)};
+    auto state_at = [&](T gamma, state& st) {
+        if (!prm.hold_pressure) {
+            st = state{s, x, T(0)};
+            return shear_by(st, gamma);
+        }
+        st = lower;
+        T step = gamma - st.gamma;
+        const T smallest = T(1e-3) * prm.precision * gamma;
+        while (st.gamma < gamma) {
+            using std::exp;
+            using std::log;
+            const T dg = std::min(step, gamma - st.gamma);
+            state trial = st;
+            trial.s.dilate(trial.y, exp(st.rate * dg / T(D)));
+            if (!shear_by(trial, dg))
+                return false;
+            if (trial.s.pressure(trial.y) < p0 / T(100) && dg > smallest) {
+                step = dg / T(2);
+                continue;
+            }
+            if (!hold(trial))
+                return false;
+            if (!trial.held) {
+                st = std::move(trial);
+                return true;
+            }
+            trial.rate = log(trial.s.volume(trial.y) / st.s.volume(st.y)) / dg;
+            st = std::move(trial);
+            step = T(2) * dg;
+        }
+        return true;
+    };
+    // The contact changes and the pressure at gamma; false on failure.
+    state st{s, x, T(0)};
+    auto changes_at = [&](T gamma, contact_changes<D>& ch, T& pressure) {
+        if (!state_at(gamma, st))
+            return false;
+        ch = compare_contacts<D>(before, contact_keys(st.s.contacts(st.y), prm.threshold));
+        pressure = st.s.pressure(st.y);
+        if (!st.held && !ch.any()) {
+            out.ok = false;
+            out.diagnosis =
+                "the pressure jumps across p_0 near gamma = " + std::to_string(double(st.gamma)) +
+                " with the contacts unchanged";
             return false;
         }
-        ch = compare_contacts<D>(before, contact_keys(sc.contacts(y), prm.threshold));
-        pressure = sc.pressure(y);
         return true;
     };
     contact_changes<D> ch;
@@ -245,6 +350,7 @@ shear_test(const Scene& s, const typename Scene::dof_vector& x,
         if (ch.any())
             break;
         out.lower = gamma;
+        lower = st;
         if (gamma >= prm.gamma_max)
             return out; // unchanged up to gamma_max
         gamma = std::min(T(2) * gamma, prm.gamma_max);
@@ -263,6 +369,7 @@ shear_test(const Scene& s, const typename Scene::dof_vector& x,
             out.pressure_b = pressure;
         } else {
             out.lower = mid;
+            lower = st;
         }
     }
     return out;
