@@ -61,14 +61,10 @@ int run_moduli(std::span<char*> args) {
         moduli_cli o;
         std::string method, scheme, def, conv, factor;
         po::options_description opts("options");
-        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
-            "in", po::value(&o.in)->required(), "packing file written by granvox jam or sweep")(
-            "path", po::value(&o.path),
-            "packing group (default 'packing'; a sweep entry is e.g. sweep/03)")(
-            "dim", po::value(&o.dim)->default_value(0),
-            "expected dimension, 2 or 3 (0: take the file's)")(
-            "method", po::value(&method)->default_value("linear"),
-            "linear (linear response) | finite (paper: strain, relax, difference)")(
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout");
+        add_stored_packing_options(opts, o.in, o.path, o.dim);
+        opts.add_options()("method", po::value(&method)->default_value("linear"),
+                           "linear (linear response) | finite (paper: strain, relax, difference)")(
             "definition", po::value(&def)->default_value("stress"),
             "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)")(
             "step", po::value(&o.m.finite.gamma)->default_value(1e-9),
@@ -106,8 +102,7 @@ int run_moduli(std::span<char*> args) {
         o.m.finite.relax = o.relax.choice;
         if (o.m.linear.hessian_eigenvalues < 0)
             throw usage_error("--hessian-eigenvalues must be >= 0");
-        if (o.dim != 0 && o.dim != 2 && o.dim != 3)
-            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+        check_stored_packing_options(o.dim);
 
         // Read everything, then close the file before a possible --out rewrites it.
         return with_stored_packing(

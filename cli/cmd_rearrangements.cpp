@@ -168,14 +168,10 @@ int run_rearrangements(std::span<char*> args) {
     return guarded("rearrangements", [&] {
         rearrangements_cli o;
         po::options_description opts("options");
-        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
-            "in", po::value(&o.in)->required(), "packing file written by granvox jam or sweep")(
-            "path", po::value(&o.path),
-            "packing group (default 'packing'; a sweep entry is e.g. sweep/03)")(
-            "dim", po::value(&o.dim)->default_value(0),
-            "expected dimension, 2 or 3 (0: take the file's)")(
-            "test", po::value(&o.test)->default_value(o.test),
-            "compress (pressure increments) | shear (simple shear, bisected)")(
+        opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout");
+        add_stored_packing_options(opts, o.in, o.path, o.dim);
+        opts.add_options()("test", po::value(&o.test)->default_value(o.test),
+                           "compress (pressure increments) | shear (simple shear, bisected)")(
             "threshold", po::value(&o.prm.threshold)->default_value(o.prm.threshold),
             "overlap above which a pair counts as a contact")(
             "increments", po::value(&o.prm.increments)->default_value(o.prm.increments),
@@ -228,8 +224,7 @@ int run_rearrangements(std::span<char*> args) {
         if (vm.count("hold") && !vm["hold"].defaulted() &&
             parse_option(rearrangement_test_names, "--test", o.test) != rearrangement_test::shear)
             throw usage_error("--hold applies to --test shear only");
-        if (o.dim != 0 && o.dim != 2 && o.dim != 3)
-            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+        check_stored_packing_options(o.dim);
 
         return with_stored_packing(
             o.in, o.path, o.dim,

@@ -112,6 +112,23 @@ int with_packing_scene(const std::string& file, const io::packing_record<D, doub
     return f(s, x);
 }
 
+/// The options naming a stored packing, as the commands that read one take them: --in FILE,
+/// --path GROUP, --dim D (0: the file's). check_stored_packing_options checks --dim.
+inline void add_stored_packing_options(po::options_description& opts, std::string& in,
+                                       std::string& path, int& dim) {
+    opts.add_options()("in", po::value(&in)->required(),
+                       "packing file written by granvox jam or sweep")(
+        "path", po::value(&path),
+        "packing group (default 'packing'; a sweep entry is e.g. sweep/03)")(
+        "dim", po::value(&dim)->default_value(0),
+        "expected dimension, 2 or 3 (0: take the file's)");
+}
+
+inline void check_stored_packing_options(int dim) {
+    if (dim != 0 && dim != 2 && dim != 3)
+        throw usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
+}
+
 /// Opens `file`, finds its packing group (packing_group of `path`), checks its dimension
 /// (`expected`, 0 for either), reads it and closes the file (so that f may rewrite it), then
 /// calls f(scene, x, record, group) with its scene and state (with_packing_scene).
