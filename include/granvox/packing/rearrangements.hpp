@@ -120,6 +120,21 @@ struct rearrangement_params {
     T pressure_tolerance = T(1e-3);
 };
 
+/// The fast jamming protocol set to take a relaxed state to `target` within a relative
+/// `tolerance`, in steps dphi / phi = min(1e-2, growth), every state relaxed by `relax`: how both
+/// tests change the pressure.
+template <class T>
+jamming_params<T> pressure_approach(const minimize::choice<T>& relax, T target, T tolerance,
+                                    T growth) {
+    jamming_params<T> jp;
+    jp.protocol = jamming_protocol::fast;
+    jp.minimiser = relax;
+    jp.target_pressure = target;
+    jp.tolerance = tolerance;
+    jp.fast_growth = std::min(T(1e-2), growth);
+    return jp;
+}
+
 /// Outcome of the compression test.
 template <int D, class T>
 struct compression_result {
@@ -150,23 +165,20 @@ compression_test(const Scene& s, const typename Scene::dof_vector& x,
     Scene s0 = s;
     out.pressure = s0.pressure(x);
     const auto before = contact_keys(s0.contacts(x), prm.threshold);
-    jamming_params<T> jp;
-    jp.protocol = jamming_protocol::fast;
-    jp.minimiser = prm.relax;
     for (int k = 0; k < prm.increments; ++k) {
         const T dp = prm.increments == 1
                          ? prm.dp_min
                          : prm.dp_min * pow(prm.dp_max / prm.dp_min, T(k) / T(prm.increments - 1));
         Scene sc = s;
         typename Scene::dof_vector y = x;
-        jp.target_pressure = out.pressure + dp;
-        jp.tolerance = prm.pressure_tolerance * dp / jp.target_pressure;
         // Approached from below in steps of dphi / phi = D dp: the bulk modulus of a harmonic
-        // packing near jamming is O(0.1-1) in these units, so a step raises p by about B dp <= dp
+        // packing near jamming is O(0.1-1) in these units, so a step raises p by about D B dp
         // and the target is bracketed after a few steps without overshooting it by much (the
         // protocol's default 1 % steps would take a packing at 1e-7 to ~1e-3 and back).
-        jp.fast_growth = std::min(T(1e-2), T(D) * dp);
-        const auto r = jam(sc, y, jp);
+        const T target = out.pressure + dp;
+        const auto r = jam(
+            sc, y,
+            pressure_approach(prm.relax, target, prm.pressure_tolerance * dp / target, T(D) * dp));
         out.relaxations += r.steps;
         if (!r.converged) {
             out.ok = false;
@@ -260,12 +272,8 @@ shear_test(const Scene& s, const typename Scene::dof_vector& x,
     // (at least D p_0): the distance to p_0 in fraction is about |p - p_0| / B, B = O(0.1-1).
     auto hold = [&](state& st) {
         using std::abs;
-        jamming_params<T> jp;
-        jp.protocol = jamming_protocol::fast;
-        jp.minimiser = prm.relax;
-        jp.target_pressure = p0;
-        jp.tolerance = prm.pressure_tolerance;
-        jp.fast_growth = std::min(T(1e-2), T(D) * std::max(p0, abs(st.s.pressure(st.y) - p0)));
+        auto jp = pressure_approach(prm.relax, p0, prm.pressure_tolerance,
+                                    T(D) * std::max(p0, abs(st.s.pressure(st.y) - p0)));
         // A rearrangement can make p jump across p_0 as the fraction changes: the protocol then
         // never meets its tolerance. After 2000 steps the state is kept as it is, marked not
         // held, and its contacts decide (they have changed, or the test fails).
