@@ -30,16 +30,10 @@ int jam_run(const jam_options& o) {
                                                     out.push_back({std::move(rec), r});
                                                 });
 
-    write_h5_atomically(o.out, "jam", [&](io::h5_file& f) {
-        if (o.sweep <= 1) {
-            io::write_packing(f, "packing", out.front().first);
-        } else {
-            for (std::size_t k = 0; k < out.size(); ++k)
-                io::write_packing(f, sweep_group(k), out[k].first);
-        }
-    });
-    if (!o.xyz.empty())
-        io::write_extxyz(o.xyz, out.front().first);
+    std::vector<io::packing_record<D, double>> records;
+    for (const auto& e : out)
+        records.push_back(e.first);
+    write_jam_outputs(o.out, o.xyz, records);
 
     if (o.json) {
         nlohmann::json j = to_json(out.front().second);
@@ -98,23 +92,12 @@ int run_jam(std::span<char*> args) {
                            "--out FILE.h5 [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
-        if (o.dim != 2 && o.dim != 3)
-            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
-        if (o.n < 2 || o.n % 2)
-            throw usage_error("--n must be an even number >= 2 (bidisperse), got " +
-                              std::to_string(o.n));
         if (!(o.pressure > 0) || !std::isfinite(o.pressure))
             throw usage_error("--pressure must be positive");
-        finish_boundary_options(o.b, o.dim);
-        finish_minimizer_options(o.m);
+        check_jam_setup(o);
         if (o.sweep < 0 || (o.sweep > 1 && !(o.sweep_max > o.pressure)))
             throw usage_error("--sweep needs K >= 2 and --sweep-max above --pressure");
-        parse_jamming_protocol(o.protocol);
-        if (o.potential == "harmonic")
-            return o.dim == 2 ? jam_run<2, harmonic>(o) : jam_run<3, harmonic>(o);
-        if (o.potential == "hertzian")
-            return o.dim == 2 ? jam_run<2, hertzian>(o) : jam_run<3, hertzian>(o);
-        throw usage_error("--potential must be harmonic or hertzian");
+        return with_dimension_and_potential(o, [&]<int D, class P>() { return jam_run<D, P>(o); });
     });
 }
 

@@ -27,14 +27,7 @@ int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x,
                const io::packing_record<D, double>& rec, const std::string& path) {
     const auto r = elastic::measure(s, x, o.m);
 
-    std::string stored;
-    if (o.store) {
-        update_h5_atomically(o.in, [&](io::h5_file& f) {
-            io::h5_group g = f.open_group(path);
-            write_moduli<D>(g, r);
-        });
-        stored = path + "/" + moduli_group(r.params.method);
-    }
+    const std::string stored = o.store ? store_moduli<D>(o.in, path, r) : std::string();
     if (o.json) {
         nlohmann::json j = to_json(r);
         j["command"] = "moduli";
@@ -59,20 +52,20 @@ int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x,
 int run_moduli(std::span<char*> args) {
     return guarded("moduli", [&] {
         moduli_cli o;
-        std::string method, scheme, def, conv, factor;
+        moduli_names names;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout");
         add_stored_packing_options(opts, o.in, o.path, o.dim);
-        opts.add_options()("method", po::value(&method)->default_value("linear"),
+        opts.add_options()("method", po::value(&names.method)->default_value(names.method),
                            "linear (linear response) | finite (paper: strain, relax, difference)")(
-            "definition", po::value(&def)->default_value("stress"),
+            "definition", po::value(&names.definition)->default_value(names.definition),
             "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)")(
-            "step", po::value(&o.m.finite.gamma)->default_value(1e-9),
-            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
-                                         "finite: forward (paper) | central differences")(
-            "factorisation", po::value(&factor)->default_value("automatic"),
+            "step", po::value(&o.m.finite.gamma)->default_value(1e-9), "finite: strain step gamma")(
+            "scheme", po::value(&names.scheme)->default_value(names.scheme),
+            "finite: forward (paper) | central differences")(
+            "factorisation", po::value(&names.factorisation)->default_value(names.factorisation),
             "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
-            "convention", po::value(&conv)->default_value("paper"),
+            "convention", po::value(&names.convention)->default_value(names.convention),
             "anisotropy convention: paper | engineering")(
             "hessian-eigenvalues", po::value(&o.m.linear.hessian_eigenvalues)->default_value(4),
             "number of smallest Hessian eigenvalues to report")(
@@ -87,21 +80,9 @@ int run_moduli(std::span<char*> args) {
                            "[--tol F] [--json] [--out]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
-        o.m.method = parse_moduli_method(method);
-        o.m.def = parse_definition_option(def);
-        o.m.finite.scheme = parse_scheme(scheme);
-        o.m.conv = parse_convention(conv);
-        o.m.linear.factorisation = parse_factorisation_option(factor);
-        if (!(o.m.finite.gamma > 0) || !std::isfinite(o.m.finite.gamma)) {
-            char text[64];
-            std::snprintf(text, sizeof text, "--step must be a positive strain, got %g",
-                          o.m.finite.gamma);
-            throw usage_error(text);
-        }
+        finish_moduli_options(names, o.m);
         finish_minimizer_options(o.relax);
         o.m.finite.relax = o.relax.choice;
-        if (o.m.linear.hessian_eigenvalues < 0)
-            throw usage_error("--hessian-eigenvalues must be >= 0");
         check_stored_packing_options(o.dim);
 
         // Read everything, then close the file before a possible --out rewrites it.

@@ -148,7 +148,7 @@ int sweep_run(const sweep_options& o) {
 int run_sweep(std::span<char*> args) {
     return guarded("sweep", [&] {
         sweep_options o;
-        std::string method, scheme, def, conv, factor;
+        moduli_names names;
         o.pressure = 1e-7;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
@@ -163,16 +163,17 @@ int run_sweep(std::span<char*> args) {
             "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
                              "jamming protocol: paper | fast")(
             "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
-            "method", po::value(&method)->default_value("linear"),
+            "method", po::value(&names.method)->default_value(names.method),
             "linear (linear response only) | finite (also the paper's finite strains)")(
-            "definition", po::value(&def)->default_value("stress"),
+            "definition", po::value(&names.definition)->default_value(names.definition),
             "definition shown: stress (the paper's) | energy (both are stored)")(
             "step", po::value(&o.mod.finite.gamma)->default_value(1e-9),
-            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
+            "finite: strain step gamma")("scheme",
+                                         po::value(&names.scheme)->default_value(names.scheme),
                                          "finite: forward (paper) | central")(
-            "factorisation", po::value(&factor)->default_value("automatic"),
+            "factorisation", po::value(&names.factorisation)->default_value(names.factorisation),
             "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
-            "convention", po::value(&conv)->default_value("paper"),
+            "convention", po::value(&names.convention)->default_value(names.convention),
             "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
                                                           "output HDF5 file");
         add_minimizer_options(opts, o.m);
@@ -185,33 +186,18 @@ int run_sweep(std::span<char*> args) {
                            "linear|finite] [--boundary pbc|fix|flex] [--shape S] [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
-        o.finite = parse_moduli_method(method) == elastic::method::finite;
-        o.mod.def = parse_definition_option(def);
-        o.mod.finite.scheme = parse_scheme(scheme);
-        o.mod.conv = parse_convention(conv);
-        o.mod.linear.factorisation = parse_factorisation_option(factor);
-        if (o.dim != 2 && o.dim != 3)
-            throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
-        if (o.n < 2 || o.n % 2)
-            throw usage_error("--n must be an even number >= 2 (bidisperse), got " +
-                              std::to_string(o.n));
+        finish_moduli_options(names, o.mod);
+        o.finite = o.mod.method == elastic::method::finite;
         if (o.pressures < 1)
             throw usage_error("--pressures must be >= 1");
         if (!(o.pressure > 0) || !std::isfinite(o.pressure))
             throw usage_error("--pmin must be a positive pressure");
         if (o.pressures > 1 && (!(o.pmax > o.pressure) || !std::isfinite(o.pmax)))
             throw usage_error("--pmax must be above --pmin");
-        if (!(o.mod.finite.gamma > 0) || !std::isfinite(o.mod.finite.gamma))
-            throw usage_error("--step must be a positive strain");
-        finish_boundary_options(o.b, o.dim);
-        finish_minimizer_options(o.m);
+        check_jam_setup(o);
         o.mod.finite.relax = o.m.choice; // finite-strain relaxations use the jamming settings
-        parse_jamming_protocol(o.protocol);
-        if (o.potential == "harmonic")
-            return o.dim == 2 ? sweep_run<2, harmonic>(o) : sweep_run<3, harmonic>(o);
-        if (o.potential == "hertzian")
-            return o.dim == 2 ? sweep_run<2, hertzian>(o) : sweep_run<3, hertzian>(o);
-        throw usage_error("--potential must be harmonic or hertzian");
+        return with_dimension_and_potential(o,
+                                            [&]<int D, class P>() { return sweep_run<D, P>(o); });
     });
 }
 

@@ -646,7 +646,7 @@ int run_tessellate(std::span<char*> args) {
     return guarded("tessellate", [&] {
         tessellate_options o;
         o.relax.name = "newton";
-        std::string method, def, conv, scheme;
+        moduli_names names;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "library", po::value(&o.library)->required()->composing(),
@@ -665,13 +665,14 @@ int run_tessellate(std::span<char*> args) {
             "seed", po::value(&o.seed)->default_value(0), "seed of the freed exterior vertices")(
             "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
             "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
-            "method", po::value(&method)->default_value("linear"),
+            "method", po::value(&names.method)->default_value(names.method),
             "C by linear | finite (the paper's strains)")(
-            "definition", po::value(&def)->default_value("stress"), "stress | energy")(
-            "step", po::value(&o.m.finite.gamma)->default_value(1e-9),
-            "finite: strain step gamma")("scheme", po::value(&scheme)->default_value("forward"),
-                                         "finite: forward (paper) | central differences")(
-            "convention", po::value(&conv)->default_value("paper"),
+            "definition", po::value(&names.definition)->default_value(names.definition),
+            "stress | energy")("step", po::value(&o.m.finite.gamma)->default_value(1e-9),
+                               "finite: strain step gamma")(
+            "scheme", po::value(&names.scheme)->default_value(names.scheme),
+            "finite: forward (paper) | central differences")(
+            "convention", po::value(&names.convention)->default_value(names.convention),
             "anisotropy convention: paper | engineering")(
             "out", po::value(&o.out), "HDF5 file for the tessellation (group 'tessellation')");
         add_minimizer_options(opts, o.relax, "relaxation: ", true);
@@ -687,12 +688,7 @@ int run_tessellate(std::span<char*> args) {
             throw usage_error("--n must lie in 1 .. 256, got " + std::to_string(o.n));
         if (o.free_exterior < 0)
             throw usage_error("--free-exterior must be >= 0");
-        o.m.method = parse_moduli_method(method);
-        o.m.def = parse_definition_option(def);
-        o.m.conv = parse_convention(conv);
-        o.m.finite.scheme = parse_scheme(scheme);
-        if (!(o.m.finite.gamma > 0) || !std::isfinite(o.m.finite.gamma))
-            throw usage_error("--step must be positive");
+        finish_moduli_options(names, o.m);
         finish_minimizer_options(o.relax);
         o.m.finite.relax = o.relax.choice;
         parse_option(voxel_plane_names, "--flex-plane", o.plane_name);
@@ -773,7 +769,7 @@ int run_design(std::span<char*> args) {
             throw usage_error("--candidates must be >= 1; --sample, --top, --free-exterior >= 0");
         if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
             throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");
-        p.goal.conv = parse_convention(conv);
+        p.goal.conv = parse_option(convention_names, "--convention", conv);
         finish_minimizer_options(o.relax);
         p.sim.relax = o.relax.choice;
         const int dim = library_dimension(o.library.front(), o.dim);

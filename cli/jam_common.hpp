@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "boundary_common.hpp"
 #include "granvox/io/packing.hpp"
@@ -27,6 +28,31 @@ struct jam_setup {
     minimizer_options m;
     boundary_options b;
 };
+
+/// Checks and parses the options of o that jam and sweep share (dimension, N, boundary,
+/// minimiser, protocol, potential); a usage error (exit 2) names the option. The Python module
+/// checks its keyword arguments with this same function, so both give the same messages.
+inline void check_jam_setup(jam_setup& o) {
+    if (o.dim != 2 && o.dim != 3)
+        throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+    if (o.n < 2 || o.n % 2)
+        throw usage_error("--n must be an even number >= 2 (bidisperse), got " +
+                          std::to_string(o.n));
+    finish_boundary_options(o.b, o.dim);
+    finish_minimizer_options(o.m);
+    parse_option(jamming_protocol_names, "--protocol", o.protocol);
+    if (o.potential != "harmonic" && o.potential != "hertzian")
+        throw usage_error("--potential must be harmonic or hertzian, got '" + o.potential + "'");
+}
+
+/// Calls f.template operator()<D, Potential>() for the dimension and potential of o (checked).
+template <class F>
+decltype(auto) with_dimension_and_potential(const jam_setup& o, F&& f) {
+    if (o.potential == "harmonic")
+        return o.dim == 2 ? f.template operator()<2, harmonic>()
+                          : f.template operator()<3, harmonic>();
+    return o.dim == 2 ? f.template operator()<2, hertzian>() : f.template operator()<3, hertzian>();
+}
 
 /// The record of the relaxed state (s, x) reached with jamming parameters prm at target p_target.
 template <class Scene>
@@ -142,6 +168,24 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
     } else {
         throw usage_error("--boundary fix and flex are built for the harmonic potential only");
     }
+}
+
+/// Writes the packings of one jam as `granvox jam` does: one packing as group "packing", a
+/// sweep as "sweep/00", "sweep/01", ... of the HDF5 file `out` (written atomically), and, when
+/// `xyz` is not empty, the first packing as extended XYZ.
+template <int D>
+void write_jam_outputs(const std::string& out, const std::string& xyz,
+                       const std::vector<io::packing_record<D, double>>& records) {
+    write_h5_atomically(out, "jam", [&](io::h5_file& f) {
+        if (records.size() == 1) {
+            io::write_packing(f, "packing", records.front());
+        } else {
+            for (std::size_t k = 0; k < records.size(); ++k)
+                io::write_packing(f, sweep_group(k), records[k]);
+        }
+    });
+    if (!xyz.empty())
+        io::write_extxyz(xyz, records.front());
 }
 
 } // namespace granvox::cli

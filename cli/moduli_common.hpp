@@ -16,26 +16,34 @@
 
 namespace granvox::cli {
 
-/// --method: linear | finite.
-inline elastic::method parse_moduli_method(std::string_view s) {
-    return parse_option(elastic::method_names, "--method", s);
-}
+/// The modulus options as given (--method, --definition, --scheme, --convention,
+/// --factorisation: names), parsed by finish_moduli_options.
+struct moduli_names {
+    std::string method = "linear", definition = "stress", scheme = "forward", convention = "paper",
+                factorisation = "automatic";
+};
 
-inline elastic::difference parse_scheme(std::string_view s) {
-    return parse_option(elastic::difference_names, "--scheme", s);
-}
-
-inline elastic::definition parse_definition_option(std::string_view s) {
-    return parse_option(elastic::definition_names, "--definition", s);
-}
-
-/// --factorisation: automatic | simplicial | supernodal (the last only where CHOLMOD is built).
-inline elastic::factorisation parse_factorisation_option(std::string_view s) {
-    const auto f = parse_option(elastic::factorisation_names, "--factorisation", s);
-    if (f == elastic::factorisation::supernodal && !elastic::have_supernodal<double>)
+/// Parses `names` into m and checks m's numbers (--step, --hessian-eigenvalues); a usage error
+/// (exit 2) names the option. moduli, sweep and the Python module all check with it.
+inline void finish_moduli_options(const moduli_names& names, elastic::measure_params<double>& m) {
+    m.method = parse_option(elastic::method_names, "--method", names.method);
+    m.def = parse_option(elastic::definition_names, "--definition", names.definition);
+    m.finite.scheme = parse_option(elastic::difference_names, "--scheme", names.scheme);
+    m.conv = parse_option(convention_names, "--convention", names.convention);
+    m.linear.factorisation =
+        parse_option(elastic::factorisation_names, "--factorisation", names.factorisation);
+    if (m.linear.factorisation == elastic::factorisation::supernodal &&
+        !elastic::have_supernodal<double>)
         throw usage_error("--factorisation supernodal: this granvox was built without CHOLMOD "
                           "(install libsuitesparse-dev and reconfigure)");
-    return f;
+    if (!(m.finite.gamma > 0) || !std::isfinite(m.finite.gamma)) {
+        char text[64];
+        std::snprintf(text, sizeof text, "--step must be a positive strain, got %g",
+                      m.finite.gamma);
+        throw usage_error(text);
+    }
+    if (m.linear.hessian_eigenvalues < 0)
+        throw usage_error("--hessian-eigenvalues must be >= 0");
 }
 
 /// The measurement of one packing as the CLI prints it.
@@ -94,6 +102,18 @@ void update_h5_atomically(const std::string& path, Fill&& fill) {
         throw io::output_error(path,
                                "cannot move " + tmp.string() + " into place: " + ec.message());
     }
+}
+
+/// Stores the outcome r of the packing at group `path` of `file` into that file as
+/// <path>/moduli/<method> (update_h5_atomically); returns the group written.
+template <int D>
+std::string store_moduli(const std::string& file, const std::string& path,
+                         const moduli_outcome<D>& r) {
+    update_h5_atomically(file, [&](io::h5_file& f) {
+        io::h5_group g = f.open_group(path);
+        write_moduli<D>(g, r);
+    });
+    return path + "/" + moduli_group(r.params.method);
 }
 
 } // namespace granvox::cli

@@ -68,8 +68,8 @@ io::packing_record<D, double> read_and_close(io::h5_file& f, const std::string& 
 /// Calls f(scene, x) with the scene and state of record `rec` (group `path` of `file`) and
 /// returns what f returns.
 template <int D, class F>
-int with_packing_scene(const std::string& file, const io::packing_record<D, double>& rec,
-                       const std::string& path, F&& f) {
+auto with_packing_scene(const std::string& file, const io::packing_record<D, double>& rec,
+                        const std::string& path, F&& f) {
     const std::string where = "packing '" + path + "'";
     if (!rec.positions.allFinite() || !rec.radius.allFinite())
         throw io::input_error(file, where + ": non-finite grain position or radius");
@@ -133,7 +133,7 @@ inline void check_stored_packing_options(int dim) {
 /// (`expected`, 0 for either), reads it and closes the file (so that f may rewrite it), then
 /// calls f(scene, x, record, group) with its scene and state (with_packing_scene).
 template <class F>
-int with_stored_packing(const std::string& file, const std::string& path, int expected, F&& f) {
+auto with_stored_packing(const std::string& file, const std::string& path, int expected, F&& f) {
     io::h5_file h(file, io::file_mode::read_only);
     const std::string group = packing_group(h, file, path);
     auto run = [&]<int D>(const io::packing_record<D, double>& rec) {
