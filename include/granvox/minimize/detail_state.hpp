@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "granvox/core/interrupt.hpp"
 #include "granvox/minimize/objective.hpp"
 
 namespace granvox::minimize::detail {
@@ -102,6 +103,7 @@ class evaluated_state {
   private:
     evaluation<T> evaluate(const dof_vector<T>& at, dof_vector<T>& grad) {
         using std::isfinite;
+        check_interrupt(); // core/interrupt.hpp: a hook may cancel here, x untouched
         ++evaluations_;
         evaluation<T> e;
         e.energy = static_cast<T>(p_.energy_gradient(at, grad));

@@ -39,11 +39,12 @@ inline const char* universal_index_definition(int dim) {
     return dim == 2 ? "2 G_V/G_R + K_V/K_R - 3 (2D analogue)" : "5 G_V/G_R + K_V/K_R - 6";
 }
 
-/// The report's fields, appended to `table`: G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_C, A_C_defined,
-/// A_U, A_U_defined, G_V, G_R, K_V, K_R, min_eigenvalue.
-template <class T>
-void append_fields(std::vector<field>& table, const tensor_report<T>& r) {
-    field_writer w(table);
+/// The report's fields, each given to `w` by name, in this order: G_DC, G_AC, B_DC, U_DC, U_AC,
+/// A_G, A_C, A_C_defined, A_U, A_U_defined, G_V, G_R, K_V, K_R, min_eigenvalue. `w` is a
+/// field_writer (append_fields) or any writer with its number(name, v) and flag(name, b), such as
+/// the Python module's, which fills one column per field for a stack of tensors.
+template <class T, class Writer>
+void visit_fields(const tensor_report<T>& r, Writer& w) {
     w.number("G_DC", r.a.G_DC);
     w.number("G_AC", r.a.G_AC);
     w.number("B_DC", r.a.B_DC);
@@ -59,6 +60,13 @@ void append_fields(std::vector<field>& table, const tensor_report<T>& r) {
     w.number("K_V", r.vr.K_V);
     w.number("K_R", r.vr.K_R);
     w.number("min_eigenvalue", r.min_eigenvalue);
+}
+
+/// The report's fields (visit_fields), appended to `table`.
+template <class T>
+void append_fields(std::vector<field>& table, const tensor_report<T>& r) {
+    field_writer w(table);
+    visit_fields(r, w);
 }
 
 } // namespace granvox
