@@ -13,6 +13,7 @@ option(GRANVOX_BUILD_TESTS "Build the unit tests and register them with CTest" $
 option(GRANVOX_BUILD_CLI "Build the granvox command-line tool (cli/)" ${PROJECT_IS_TOP_LEVEL})
 option(GRANVOX_BUILD_EXAMPLES "Build the examples (examples/)" ${PROJECT_IS_TOP_LEVEL})
 option(GRANVOX_BUILD_BENCH "Build the benchmarks (bench/)" ${PROJECT_IS_TOP_LEVEL})
+option(GRANVOX_BUILD_PYTHON "Build the Python module (python/; needs pybind11-dev, python3-dev and numpy)" ${PROJECT_IS_TOP_LEVEL})
 option(GRANVOX_WERROR "Treat warnings as errors in granvox's own targets" OFF)
 option(GRANVOX_WITH_CHOLMOD "Provide granvox::cholmod (CHOLMOD's supernodal factorisation for linear response) where SuiteSparse is installed" ON)
 option(GRANVOX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -52,6 +53,16 @@ if(GRANVOX_BUILD_CLI)
     find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 endif()
 find_package(nlohmann_json 3 REQUIRED)
+# The Python module: pybind11 through CMake's FindPython, for the interpreter that has numpy
+# (Debian's /usr/bin/python3; the python3 first on PATH may be another one without it).
+if(GRANVOX_BUILD_PYTHON)
+    if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+        set(Python_EXECUTABLE /usr/bin/python3)
+    endif()
+    find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG REQUIRED)
+endif()
 
 # ---------------------------------------------------------------------------
 # Generated headers
@@ -151,7 +162,8 @@ if(PROJECT_IS_TOP_LEVEL AND GRANVOX_CLANG_FORMAT)
          "${PROJECT_SOURCE_DIR}/include/*.hpp" "${PROJECT_SOURCE_DIR}/tests/*.cpp"
          "${PROJECT_SOURCE_DIR}/tests/*.hpp" "${PROJECT_SOURCE_DIR}/cli/*.cpp"
          "${PROJECT_SOURCE_DIR}/cli/*.hpp" "${PROJECT_SOURCE_DIR}/examples/*.cpp"
-         "${PROJECT_SOURCE_DIR}/bench/*.cpp")
+         "${PROJECT_SOURCE_DIR}/bench/*.cpp" "${PROJECT_SOURCE_DIR}/python/*.cpp"
+         "${PROJECT_SOURCE_DIR}/python/*.hpp")
     if(_granvox_format_files)
         add_custom_target(format COMMAND "${GRANVOX_CLANG_FORMAT}" -i ${_granvox_format_files}
                           WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}" VERBATIM)
@@ -174,6 +186,9 @@ if(GRANVOX_BUILD_INSTANCES)
 endif()
 if(GRANVOX_BUILD_CLI AND EXISTS "${PROJECT_SOURCE_DIR}/cli/CMakeLists.txt")
     add_subdirectory(cli)
+endif()
+if(GRANVOX_BUILD_PYTHON)
+    add_subdirectory(python)
 endif()
 if(GRANVOX_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt")
     add_subdirectory(examples)

@@ -2,7 +2,8 @@
 # then configure, build and run tests/consumer against it. Fails on any error.
 #
 # Inputs (-D): GRANVOX_BUILD_DIR, CONSUMER_SOURCE_DIR, WORK_DIR, and optionally CONFIG,
-#              GENERATOR, CXX_COMPILER, C_COMPILER.
+#              GENERATOR, CXX_COMPILER, C_COMPILER; PYTHON and PYTHON_DIR (the interpreter and
+#              the module's directory under the prefix) when the Python module was built.
 cmake_minimum_required(VERSION 3.21)
 
 foreach(_var GRANVOX_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR)
@@ -39,6 +40,29 @@ foreach(_f include/granvox/version.hpp share/cmake/granvox/granvoxConfig.cmake
         message(FATAL_ERROR "install/consumer: ${_f} missing from the installed tree")
     endif()
 endforeach()
+
+# 1b. The Python module: installed under the prefix, and imported from there by the interpreter
+#     it was built for (from outside the source and build trees; the ctest environment preloads
+#     the sanitizer runtime where the tree is instrumented).
+if(PYTHON)
+    set(_module_dir "${_prefix}/${PYTHON_DIR}")
+    file(GLOB _module "${_module_dir}/granvox*.so")
+    if(NOT _module)
+        message(FATAL_ERROR "install/consumer: the Python module is missing from ${_module_dir}")
+    endif()
+    execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${_module_dir}"
+                            "${PYTHON}" -c
+                            "import granvox; print(granvox.__file__); print(granvox.anisotropy([[2, 1, 0], [1, 2, 0], [0, 0, 0.5]])['A_G'])"
+                    WORKING_DIRECTORY "${WORK_DIR}" RESULT_VARIABLE _rc OUTPUT_VARIABLE _out
+                    ERROR_VARIABLE _err)
+    file(REAL_PATH "${_module_dir}" _module_dir_real)
+    string(FIND "${_out}" "${_module_dir_real}/" _at)
+    if(NOT _rc EQUAL 0 OR NOT _at EQUAL 0)
+        message(FATAL_ERROR "install/consumer: import granvox from ${_module_dir} failed "
+                            "(${_rc}): ${_out}${_err}")
+    endif()
+    message(STATUS "install/consumer: Python module imported from ${_module_dir}")
+endif()
 
 # 2. Configure the consumer against that prefix only: no user/system package registries, and
 #    with a clean set of flags (nothing of granvox's warnings or sanitizers).

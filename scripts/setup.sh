@@ -12,6 +12,7 @@ packages=(
     libhdf5-dev zlib1g-dev
     doctest-dev nlohmann-json3-dev
     python3-numpy python3-scipy python3-matplotlib python3-h5py
+    pybind11-dev python3-dev python3-pytest
 )
 
 missing=()

@@ -72,3 +72,9 @@ add_library(granvox::instances ALIAS granvox_instances)
 target_link_libraries(granvox_instances PUBLIC granvox::granvox)
 target_compile_definitions(granvox_instances PUBLIC GRANVOX_COMPILED_INSTANCES)
 granvox_target_setup(granvox_instances)
+# The Python module (python/) is a shared library that links these instances, so they are
+# compiled as position-independent code; linked into an executable, the linker still resolves
+# their calls and data directly (x86-64 GOTPCRELX relaxation).
+if(GRANVOX_BUILD_PYTHON)
+    set_target_properties(granvox_instances PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()

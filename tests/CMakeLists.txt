@@ -66,6 +66,37 @@ foreach(_src IN LISTS _granvox_sh_tests)
     list(APPEND _granvox_test_names "${_name}")
 endforeach()
 
+# --- Python: the pytest suites tests/python/test_<name>.py -> ctest "python/<name>", run with
+# the module of this tree (PYTHONPATH) and its CLI (GRANVOX_BIN), which they compare it with. In
+# the sanitizer tree the interpreter is not instrumented: the ASan runtime is preloaded, and
+# leak checking is off (the interpreter keeps its own allocations to the end).
+if(TARGET granvox_python)
+    set(_granvox_py_env ${_granvox_env} "PYTHONPATH=$<TARGET_FILE_DIR:granvox_python>"
+        "PYTHONDONTWRITEBYTECODE=1"
+        "GRANVOX_PYTHON_SITE=${CMAKE_INSTALL_PREFIX}/${GRANVOX_PYTHON_INSTALL_DIR}")
+    if(GRANVOX_SANITIZE)
+        if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+            set(_asan_name libclang_rt.asan-${CMAKE_SYSTEM_PROCESSOR}.so)
+        else()
+            set(_asan_name libasan.so)
+        endif()
+        execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=${_asan_name}
+                        OUTPUT_VARIABLE _asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+        list(APPEND _granvox_py_env "LD_PRELOAD=${_asan_runtime}"
+             "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
+    file(GLOB _granvox_py_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py")
+    foreach(_src IN LISTS _granvox_py_tests)
+        get_filename_component(_stem "${_src}" NAME_WE)
+        string(REGEX REPLACE "^test_" "python/" _name "${_stem}")
+        add_test(NAME "${_name}"
+                 COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${_src}"
+                 WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+        set_tests_properties("${_name}" PROPERTIES
+            ENVIRONMENT "${_granvox_py_env}" TIMEOUT 600 LABELS "python")
+    endforeach()
+endif()
+
 # --- install/consumer: install this build tree into a fresh prefix, then configure, build and
 # run the downstream project tests/consumer against it (it gets none of our warning/sanitizer
 # flags: it is a separate CMake project).
@@ -78,5 +109,10 @@ add_test(NAME install/consumer
             "-DGENERATOR=${CMAKE_GENERATOR}"
             "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
             "-DC_COMPILER=${CMAKE_C_COMPILER}"
+            "-DPYTHON=$<$<TARGET_EXISTS:granvox_python>:${Python_EXECUTABLE}>"
+            "-DPYTHON_DIR=${GRANVOX_PYTHON_INSTALL_DIR}"
             -P "${PROJECT_SOURCE_DIR}/cmake/granvoxInstallTest.cmake")
 set_tests_properties(install/consumer PROPERTIES TIMEOUT 900 LABELS "install")
+if(TARGET granvox_python)
+    set_tests_properties(install/consumer PROPERTIES ENVIRONMENT "${_granvox_py_env}")
+endif()

@@ -1,0 +1,29 @@
+# The Python module `granvox` (pybind11): python/module.cpp (the module, tensors) and
+# python/packing.cpp (granvox.Packing). It links the compiled instances (src/, built as
+# position-independent code for it) and includes the CLI's option headers (cli/), whose checks
+# and messages it shares. Built into <build>/python/, where the tests import it from; installed
+# where the interpreter finds it (GRANVOX_PYTHON_INSTALL_DIR, relative to the install prefix).
+pybind11_add_module(granvox_python MODULE NO_EXTRAS module.cpp packing.cpp)
+set_target_properties(granvox_python PROPERTIES
+    OUTPUT_NAME granvox
+    LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python")
+target_include_directories(granvox_python PRIVATE "${PROJECT_SOURCE_DIR}/cli")
+target_link_libraries(granvox_python PRIVATE granvox::io Boost::program_options)
+granvox_target_setup(granvox_python QUICK)
+
+# Debian's interpreter looks in <prefix>/lib/python3/dist-packages (/usr) and
+# <prefix>/lib/python3.X/dist-packages (/usr/local); others in lib/python3.X/site-packages.
+if(NOT DEFINED GRANVOX_PYTHON_INSTALL_DIR)
+    execute_process(COMMAND "${Python_EXECUTABLE}" -c
+        "import sys; print(int(any(p.endswith('dist-packages') for p in sys.path)))"
+        OUTPUT_VARIABLE _debian OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(_debian)
+        set(_dir "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages")
+    else()
+        set(_dir "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages")
+    endif()
+    set(GRANVOX_PYTHON_INSTALL_DIR "${_dir}" CACHE STRING
+        "Where cmake --install puts the Python module, relative to CMAKE_INSTALL_PREFIX")
+endif()
+install(TARGETS granvox_python LIBRARY DESTINATION "${GRANVOX_PYTHON_INSTALL_DIR}"
+        COMPONENT python)

@@ -1,0 +1,313 @@
+/// @file module.cpp  `import granvox`: the module, its exceptions, and the elastic-tensor part
+/// (anisotropy of stacks of tensors, the crystal database, random tensors).
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "module.hpp"
+
+#include "../cli/random_common.hpp"
+#include "granvox/io/crystal_db.hpp"
+#include "granvox/tensor/report.hpp"
+#include "granvox/version.hpp"
+
+namespace granvox::python {
+
+namespace {
+
+/// The shape of an array as "(a, b, c)".
+std::string shape_text(const py::array& a) {
+    std::ostringstream s;
+    s << '(';
+    for (py::ssize_t k = 0; k < a.ndim(); ++k)
+        s << (k ? ", " : "") << a.shape(k);
+    s << (a.ndim() == 1 ? ",)" : ")");
+    return s.str();
+}
+
+/// Writes the fields of one tensor report (tensor/report.hpp, visit_fields) into entry i of one
+/// array per field, in the order visit_fields gives them.
+struct stack_writer {
+    std::vector<void*> columns;
+    py::ssize_t i = 0;
+    std::size_t next = 0;
+
+    template <class T>
+    void number(const char*, T v) {
+        static_cast<double*>(columns[next++])[i] = double(v);
+    }
+    void flag(const char*, bool v) { static_cast<bool*>(columns[next++])[i] = v; }
+};
+
+/// The names and kinds (flag or number) of the report's fields, in visit_fields order.
+struct field_names {
+    std::vector<std::string> names;
+    std::vector<bool> is_flag;
+    template <class T>
+    void number(const char* n, T) {
+        names.emplace_back(n);
+        is_flag.push_back(false);
+    }
+    void flag(const char* n, bool) {
+        names.emplace_back(n);
+        is_flag.push_back(true);
+    }
+};
+
+template <int D>
+void analyse_stack(const double* C, py::ssize_t count, convention conv, stack_writer& w) {
+    constexpr int V = voigt_size<D>;
+    for (py::ssize_t k = 0; k < count; ++k) {
+        const voigt_matrix<D, double> c =
+            Eigen::Map<const Eigen::Matrix<double, V, V, Eigen::RowMajor>>(C + k * V * V);
+        w.i = k;
+        w.next = 0;
+        visit_fields(analyse<D, double>(c, conv), w);
+    }
+}
+
+py::dict anisotropy_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& C,
+                       const std::string& convention_name) {
+    const convention conv = cli::parse_option(convention_names, "--convention", convention_name);
+    const py::ssize_t nd = C.ndim();
+    const py::ssize_t V = nd >= 2 ? C.shape(nd - 1) : 0;
+    if (nd < 2 || C.shape(nd - 2) != V || (V != 3 && V != 6))
+        throw py::value_error("C must have shape (..., 3, 3) (2D) or (..., 6, 6) (3D), got " +
+                              shape_text(C));
+    std::vector<py::ssize_t> lead(C.shape(), C.shape() + nd - 2);
+    py::ssize_t count = 1;
+    for (const auto s : lead)
+        count *= s;
+    field_names names;
+    visit_fields(tensor_report<double>{}, names);
+    py::dict out;
+    stack_writer w;
+    for (std::size_t f = 0; f < names.names.size(); ++f) {
+        py::array a = names.is_flag[f] ? py::array(py::array_t<bool>(lead))
+                                       : py::array(py::array_t<double>(lead));
+        w.columns.push_back(a.mutable_data());
+        out[py::str(names.names[f])] = a;
+    }
+    const double* data = C.data();
+    released([&] {
+        if (V == 3)
+            analyse_stack<2>(data, count, conv, w);
+        else
+            analyse_stack<3>(data, count, conv, w);
+    });
+    if (lead.empty()) // one tensor: numpy scalars, as numpy's reductions give
+        for (auto item : out)
+            out[item.first] = item.second[py::tuple()];
+    return out;
+}
+
+py::dict read_crystals(const std::string& path) {
+    const auto records = released([&] { return io::read_crystal_db(path); });
+    const auto n = py::ssize_t(records.size());
+    py::array_t<double> C({n, py::ssize_t(6), py::ssize_t(6)}),
+        S({n, py::ssize_t(6), py::ssize_t(6)});
+    py::array_t<std::int64_t> group(n);
+    py::array_t<double> au(n), kv(n), kr(n), gv(n), gr(n);
+    py::list ids, formulas, systems;
+    auto c = C.mutable_unchecked<3>();
+    auto s = S.mutable_unchecked<3>();
+    for (py::ssize_t k = 0; k < n; ++k) {
+        const auto& r = records[std::size_t(k)];
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j) {
+                c(k, i, j) = r.elastic_tensor(i, j);
+                s(k, i, j) = r.compliance_tensor(i, j);
+            }
+        group.mutable_at(k) = r.space_group;
+        au.mutable_at(k) = r.elastic_anisotropy;
+        kv.mutable_at(k) = r.k_voigt;
+        kr.mutable_at(k) = r.k_reuss;
+        gv.mutable_at(k) = r.g_voigt;
+        gr.mutable_at(k) = r.g_reuss;
+        ids.append(r.material_id);
+        formulas.append(r.formula);
+        systems.append(std::string(io::to_string(r.system())));
+    }
+    py::dict d;
+    d["material_id"] = ids;
+    d["formula"] = formulas;
+    d["space_group"] = group;
+    d["crystal_system"] = systems;
+    d["elastic_tensor"] = C;
+    d["compliance_tensor"] = S;
+    d["elastic_anisotropy"] = au;
+    d["K_Voigt"] = kv;
+    d["K_Reuss"] = kr;
+    d["G_Voigt"] = gv;
+    d["G_Reuss"] = gr;
+    return d;
+}
+
+py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, double delta_max,
+                        std::uint64_t seed, const std::string& convention_name,
+                        const std::string& out) {
+    cli::random_options o;
+    o.dim = dim;
+    o.per_delta = per_delta;
+    o.n_delta = deltas;
+    o.dmin = delta_min;
+    o.dmax = delta_max;
+    o.seed = seed;
+    o.conv_name = convention_name;
+    cli::check_random_options(o);
+    auto s = released([&] {
+        auto sample = cli::draw_random_tensors(o);
+        if (!out.empty())
+            cli::write_h5_atomically(out, "random-tensors", [&](io::h5_file& f) {
+                cli::write_random_tensors(f, o, sample);
+            });
+        return sample;
+    });
+    const py::ssize_t K = py::ssize_t(s.delta.size()), M = py::ssize_t(per_delta);
+    py::array_t<bool> stable({K, M});
+    for (py::ssize_t k = 0; k < K * M; ++k)
+        stable.mutable_data()[k] = s.stable[std::size_t(k)] != 0;
+    py::dict d;
+    d["delta"] = py::array_t<double>(K, s.delta.data());
+    d["A_G"] = py::array_t<double>({K, M}, s.A_G.data());
+    d["A_C"] = py::array_t<double>({K, M}, s.A_C.data());
+    d["min_eigenvalue"] = py::array_t<double>({K, M}, s.min_eig.data());
+    d["stable"] = stable;
+    d["seconds_generate"] = s.t_generate;
+    d["seconds_analyse"] = s.t_analyse;
+    return d;
+}
+
+template <int D>
+py::tuple draw_tensors(double delta, long count, std::uint64_t seed) {
+    constexpr int V = voigt_size<D>;
+    py::array_t<double> C({py::ssize_t(count), py::ssize_t(V), py::ssize_t(V)});
+    py::array_t<double> eig(count);
+    py::array_t<bool> stable(count);
+    double* c = C.mutable_data();
+    double* e = eig.mutable_data();
+    bool* st = stable.mutable_data();
+    released([&] {
+        std::mt19937_64 rng(seed);
+        for (long k = 0; k < count; ++k) {
+            const auto r = random_elastic_tensor<D, double>(delta, rng);
+            Eigen::Map<Eigen::Matrix<double, V, V, Eigen::RowMajor>>(c + k * V * V) = r.C;
+            e[k] = r.min_eigenvalue;
+            st[k] = r.stable;
+        }
+    });
+    return py::make_tuple(C, eig, stable);
+}
+
+py::tuple random_elastic_tensors(int dim, double delta, long count, std::uint64_t seed) {
+    if (dim != 2 && dim != 3)
+        throw cli::usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
+    if (!(delta >= 0) || !std::isfinite(delta))
+        throw py::value_error("delta must be a finite number >= 0");
+    if (count < 0)
+        throw py::value_error("count must be >= 0");
+    return dim == 2 ? draw_tensors<2>(delta, count, seed) : draw_tensors<3>(delta, count, seed);
+}
+
+} // namespace
+
+void bind_tensors(py::module_& m) {
+    m.def("anisotropy", &anisotropy_of, py::arg("C"), py::arg("convention") = "engineering",
+          R"doc(Anisotropy measures of one elastic tensor or a stack of them.
+
+C: array of shape (..., 3, 3) (2D; Voigt order xx, yy, xy) or (..., 6, 6) (3D; xx, yy, zz,
+   yz, xz, xy), engineering shear strains; each matrix is symmetrised first.
+convention: "engineering" (the default of `granvox anisotropy`) or "paper" (the paper's
+   shear-probe normalisation, the default of `granvox crystals` and `granvox moduli`).
+
+Returns a dict of arrays of shape C.shape[:-2], one per field of `granvox anisotropy --json`:
+G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_C, A_C_defined (bool), A_U, A_U_defined (bool), G_V, G_R,
+K_V, K_R, min_eigenvalue (numpy scalars for one tensor). The loop runs in C++ without the
+GIL.)doc");
+    m.def("read_crystals", &read_crystals, py::arg("path"),
+          R"doc(The DFT elastic-tensor database of de Jong et al. (2015): gzip or plain pandas-split
+JSON, e.g. data/crystals_2015.json.gz of the repository.
+
+Returns a dict: material_id, formula and crystal_system (lists of str), space_group (int64),
+elastic_tensor and compliance_tensor (n, 6, 6; GPa and 1/GPa, Voigt order xx yy zz yz xz xy),
+elastic_anisotropy (the authors' A^U), K_Voigt, K_Reuss, G_Voigt, G_Reuss (GPa).
+Raises granvox.InputError naming the file and record for a bad or missing file.)doc");
+    m.def(
+        "crystal_system",
+        [](int space_group) {
+            return std::string(io::to_string(io::crystal_system_of(space_group)));
+        },
+        py::arg("space_group"),
+        "The crystal system (\"triclinic\" ... \"cubic\") of an international space-group number "
+        "1..230.");
+    m.def("random_tensors", &random_tensors, py::arg("dim") = 3, py::arg("per_delta") = 10000,
+          py::arg("deltas") = 41, py::arg("delta_min") = 1e-5, py::arg("delta_max") = 1e5,
+          py::arg("seed") = 1, py::arg("convention") = "paper", py::arg("out") = "",
+          R"doc(The random-tensor ensemble of `granvox random-tensors` (paper Appendix E, Fig. 2a):
+per_delta tensors C = C_cubic + delta C_triclinic for each of `deltas` log-spaced deltas from
+delta_min to delta_max, their A_G, A_C, smallest eigenvalue and stability.
+
+Returns a dict: delta (K,), A_G, A_C, min_eigenvalue (K, M) and stable (K, M, bool), and the
+seconds spent generating and analysing. With out="FILE.h5" also writes the file the CLI writes
+(identical datasets). Same options, checks and messages as the CLI.)doc");
+    m.def("random_elastic_tensors", &random_elastic_tensors, py::arg("dim"), py::arg("delta"),
+          py::arg("count") = 1, py::arg("seed") = 1,
+          R"doc(`count` random tensors C = C_cubic + delta C_triclinic (N(0,1) entries, unit
+spectral norm), drawn from one mt19937_64 stream of `seed`.
+
+Returns (C, min_eigenvalue, stable): C of shape (count, V, V) with V = 3 (2D) or 6 (3D).)doc");
+}
+
+} // namespace granvox::python
+
+PYBIND11_MODULE(granvox, m) {
+    namespace gp = granvox::python;
+    namespace py = pybind11;
+    m.doc() = R"doc(granvox: jammed packings of soft frictionless grains and their elasticity.
+
+The same code as the granvox command line (one C++ library), in 2D and 3D:
+
+Elastic tensors
+    anisotropy(C)            A_G, A_C, A^U and the rest, for one tensor or a stack
+    read_crystals(path)      the DFT crystal database (data/crystals_2015.json.gz)
+    random_tensors(...)      the random cubic + triclinic ensemble of the paper
+    random_elastic_tensors   the tensors themselves
+Packings
+    jam(dim, n, pressure)    a jammed bidisperse packing (periodic cell, FIX or FLEX voxel),
+                             or a pressure sweep of them
+    read_packing(path)       a packing (or tessellation) written by the CLI or Packing.save
+    periodic_packing(...)    a packing of your own grains in a periodic cell
+    Packing                  energy, forces, stress, Hessian (scipy.sparse), contacts and
+                             rattlers, minimise, moduli (linear response or finite strain)
+    moduli(path)             `granvox moduli` on a stored packing
+
+Every option has the name of the CLI's (--sweep-max -> sweep_max) and the same default; bad
+values raise ValueError with the CLI's message, bad files granvox.InputError, failed writes
+granvox.OutputError. Long calls release the GIL and stop on Ctrl-C (KeyboardInterrupt).
+Positions are (N, D) numpy views of the packing's state, elastic tensors (V, V) arrays in Voigt
+order, Hessians scipy.sparse.csc_matrix.)doc";
+    m.attr("__version__") = std::string(granvox::version_string);
+
+    static py::exception<granvox::io::input_error> input_error(m, "InputError", PyExc_ValueError);
+    input_error.doc() = "A bad or unreadable input file; the message names the file and place.";
+    static py::exception<granvox::io::output_error> output_error(m, "OutputError", PyExc_OSError);
+    output_error.doc() = "A file that cannot be written; an existing file is left as it was.";
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p)
+                std::rethrow_exception(p);
+        } catch (const granvox::io::output_error& e) {
+            output_error(e.what());
+        } catch (const granvox::io::io_error& e) {
+            input_error(e.what());
+        } catch (const granvox::cli::usage_error& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        } catch (const std::invalid_argument& e) {
+            PyErr_SetString(PyExc_ValueError, e.what());
+        }
+    });
+
+    gp::bind_tensors(m);
+    gp::bind_packings(m);
+}

@@ -1,0 +1,59 @@
+"""Shared fixtures of the Python module's tests: the module from the build tree, the CLI of the
+same tree (GRANVOX_BIN) to compare with, and a helper that runs it."""
+import json
+import os
+import subprocess
+
+import pytest
+
+import granvox  # from <build>/python: ctest sets PYTHONPATH (tests/CMakeLists.txt)
+
+SOURCE = os.environ.get("GRANVOX_SOURCE_DIR",
+                        os.path.dirname(os.path.dirname(os.path.dirname(__file__))))
+
+
+@pytest.fixture(scope="session")
+def gv():
+    return granvox
+
+
+@pytest.fixture(scope="session")
+def cli_bin():
+    path = os.environ.get("GRANVOX_BIN")
+    if not path or not os.path.exists(path):
+        pytest.fail("GRANVOX_BIN must name the CLI of the same build (ctest sets it)")
+    return path
+
+
+class Cli:
+    """Runs `granvox <args>`; json() parses its --json output, fails() its error message."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def run(self, *args):
+        return subprocess.run([self.path, *map(str, args)], capture_output=True, text=True)
+
+    def json(self, *args):
+        r = self.run(*args, "--json")
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout)
+
+    def fails(self, command, *args):
+        """The CLI's message for bad input: stderr without 'granvox <command>: '."""
+        r = self.run(command, *args)
+        assert r.returncode == 2, (r.returncode, r.stderr)
+        prefix = "granvox " + command + ": "
+        line = r.stderr.strip().splitlines()[-1]
+        assert line.startswith(prefix), line
+        return line[len(prefix):]
+
+
+@pytest.fixture(scope="session")
+def cli(cli_bin):
+    return Cli(cli_bin)
+
+
+@pytest.fixture(scope="session")
+def crystals_path():
+    return os.path.join(SOURCE, "data", "crystals_2015.json.gz")

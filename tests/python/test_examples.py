@@ -1,0 +1,45 @@
+"""The Python examples (examples/python/), run small, their output checked against the CLI."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import SOURCE
+
+
+def run(script, *args):
+    r = subprocess.run([sys.executable, os.path.join(SOURCE, "examples", "python", script),
+                        *map(str, args)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_crystal_table_equals_cli(cli, crystals_path):
+    mine = json.loads(run("crystal_table.py", crystals_path, "--json"))
+    ref = cli.json("crystals", crystals_path)
+    assert mine["tensors"] == ref["tensors"] == 1181
+    assert all(mine["counts"].get(k, 0) == v for k, v in ref["counts"].items())
+    for name in ["A_G", "A_C", "A_U"]:
+        assert mine[name]["count"] == ref[name]["count"]
+        assert mine[name]["mean"] == pytest.approx(ref[name]["mean"], rel=1e-12)
+        assert mine[name]["std"] == pytest.approx(ref[name]["std"], rel=1e-12)
+    text = run("crystal_table.py", crystals_path)
+    assert "A_G = 0.1492 +- 0.0934   (paper 0.15 +- 0.09)" in text
+    assert "A_C = 0.0917 +- 0.0813   (paper 0.09 +- 0.08)" in text
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_jam_and_moduli(tmp_path, dim):
+    png = tmp_path / "plane.png"
+    out = run("jam_and_moduli.py", "--dim", dim, "--n", 16, "--pressure", 1e-3, "--seeds", 2,
+              "--plot", png)
+    rows = [line.split() for line in out.splitlines() if not line.startswith("#")]
+    assert len(rows) == 2
+    for seed, ag_l, ac_l, ag_f, ac_f, diff in rows:
+        assert 0 <= float(ag_l) and float(diff) < 1e-3
+        # A_G and A_C are ratios of differences of moduli: they move more than C itself
+        assert float(ag_f) == pytest.approx(float(ag_l), rel=1e-2)
+        assert float(ac_f) == pytest.approx(float(ac_l), rel=1e-2)
+    assert png.stat().st_size > 1000
