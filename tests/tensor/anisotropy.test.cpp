@@ -66,6 +66,53 @@ TEST_CASE_TEMPLATE("any probe strain: closed form equals quadrature", C, GRANVOX
     }
 }
 
+TEST_CASE_TEMPLATE("a small fourth-order part keeps its relative accuracy", C, GRANVOX_DIMS) {
+    // C = isotropic + a second-order part + t H with H fully traceless (the cubic harmonic):
+    // |C_4|^2 must be t^2 |H|^2 to round-off relative to t^2, not to |C - C_iso|^2 (a
+    // difference of squared norms was wrong by 100 % at t = 1e-8 in 2D).
+    constexpr int D = C::D;
+    using T = typename C::T;
+    auto tensor = [](auto&& f) {
+        voigt_matrix<D, T> m;
+        for (int a = 0; a < voigt_size<D>; ++a)
+            for (int b = 0; b < voigt_size<D>; ++b)
+                m(a, b) = f(voigt<D>.pair[a][0], voigt<D>.pair[a][1], voigt<D>.pair[b][0],
+                            voigt<D>.pair[b][1]);
+        return m;
+    };
+    auto delta = [](int i, int j) { return T(i == j); };
+    mat<D, T> h = mat<D, T>::Zero(); // a deviator
+    h(0, 0) = T(0.4);
+    h(1, 1) = T(-0.4);
+    h(0, 1) = h(1, 0) = T(0.25);
+    const voigt_matrix<D, T> base = tensor([&](int i, int j, int k, int l) {
+        return T(1.3) * delta(i, j) * delta(k, l) +
+               T(0.7) * (delta(i, k) * delta(j, l) + delta(i, l) * delta(j, k)) +
+               delta(i, j) * h(k, l) + h(i, j) * delta(k, l);
+    });
+    // H_ijkl = sum_a e_a e_a e_a e_a - (d_ij d_kl + d_ik d_jl + d_il d_jk) / (D + 2): traceless
+    const voigt_matrix<D, T> H = tensor([&](int i, int j, int k, int l) {
+        const T cube = T(i == j && j == k && k == l);
+        const T iso =
+            delta(i, j) * delta(k, l) + delta(i, k) * delta(j, l) + delta(i, l) * delta(j, k);
+        return cube - iso / T(D + 2);
+    });
+    T H2 = 0;
+    for (int a = 0; a < voigt_size<D>; ++a)
+        for (int b = 0; b < voigt_size<D>; ++b)
+            H2 += T(multiplicity<D>(a) * multiplicity<D>(b)) * H(a, b) * H(a, b);
+    CHECK(detail::decompose<D, T>(H).norm2_4 == doctest::Approx(double(H2)).epsilon(1e-14));
+    for (const T t : {T(1), T(1e-4), T(1e-8)}) {
+        const voigt_matrix<D, T> Ct = base + t * H;
+        const auto parts = detail::decompose<D, T>(Ct);
+        CHECK(parts.norm2_4 / (t * t * H2) == doctest::Approx(1.0).epsilon(1e-7));
+        if constexpr (D == 2) { // the 2D shear probe sees C_4 alone: G_AC is linear in t
+            const T g1 = anisotropy<D, T>(base + H).G_AC;
+            CHECK(anisotropy<D, T>(Ct).G_AC / (t * g1) == doctest::Approx(1.0).epsilon(1e-7));
+        }
+    }
+}
+
 TEST_CASE_TEMPLATE("an isotropic tensor gives zero anisotropy", C, GRANVOX_DIMS_SCALARS) {
     constexpr int D = C::D;
     using T = typename C::T;

@@ -93,17 +93,16 @@ template <class T>
 struct harmonic_parts {
     T lambda, mu; ///< isotropic part lambda d_ij d_kl + mu (d_ik d_jl + d_il d_jk)
     T dd, vv, dv; ///< d~:d~, v~:v~, d~:v~
-    T norm2_4;    ///< |A_4|^2 under the full contraction, clamped at 0
+    T norm2_4;    ///< |A_4|^2 under the full contraction
 };
 
 template <int D, class T>
 harmonic_parts<T> decompose(const voigt_matrix<D, T>& A) {
     constexpr int n = voigt_size<D>;
     harmonic_parts<T> h{};
-    T a = 0, b = 0, full = 0;
+    T a = 0, b = 0;
     for (int m = 0; m < n; ++m) {
         for (int k = 0; k < n; ++k) {
-            full += T(multiplicity<D>(m) * multiplicity<D>(k)) * A(m, k) * A(m, k);
             if (m < D && k < D)
                 a += A(m, k); // A_iikk
         }
@@ -136,21 +135,49 @@ harmonic_parts<T> decompose(const voigt_matrix<D, T>& A) {
     const T det = T(D * D * (D - 1) * (D + 2));
     h.lambda = (a * T(D * D + D) - T(2 * D) * b) / det;
     h.mu = (T(D * D) * b - T(D) * a) / det;
-    const T norm2_0 = h.lambda * a + T(2) * h.mu * b;
     h.dd = dev_dot(d, d);
-    T norm2_2;
     if constexpr (D == 3) {
         h.vv = dev_dot(v, v);
         h.dv = dev_dot(d, v);
-        // |A_2|^2 = 2 d~:x + 4 v~:y with x = (5 d~ - 4 v~)/7, y = (3 v~ - 2 d~)/7.
-        norm2_2 = (T(10) * h.dd + T(12) * h.vv - T(16) * h.dv) / T(7);
     } else {
         // In 2D the two traces share one deviator and T2 = 2 T1 on it: A_2 = T1(d~/2).
         h.vv = h.dv = h.dd;
-        norm2_2 = h.dd;
     }
-    using std::max;
-    h.norm2_4 = max(T(0), full - norm2_0 - norm2_2);
+    // |A_4|^2 as the norm of A_4 = A - A_0 - A_2 itself, not as |A|^2 - |A_0|^2 - |A_2|^2: the
+    // difference of squares loses the relative accuracy eps |A|^2 / |A_4|^2 when A_4 is small
+    // (2D G_AC sees only A_4: at |A_4| = 1e-8 |A - A_0| it was wrong by 100 %; anisotropy.test).
+    // A_2 = T1(x) + T2(y), T1(h) = d (x) h + h (x) d, T2(h)_ijkl = d_ik h_jl + d_il h_jk + d_jk
+    // h_il + d_jl h_ik; in 2D A_2 = T1(d~ / 2).
+    auto deviator = [](const voigt_vector<D, T>& p) {
+        mat<D, T> m;
+        for (int i = 0; i < D; ++i)
+            for (int j = 0; j < D; ++j)
+                m(i, j) = p[voigt<D>.index[i][j]];
+        return mat<D, T>(m - mat<D, T>::Identity() * (m.trace() / T(D)));
+    };
+    mat<D, T> x, y = mat<D, T>::Zero();
+    if constexpr (D == 3) {
+        const mat<D, T> dd = deviator(d), vd = deviator(v);
+        x = (T(5) * dd - T(4) * vd) / T(7);
+        y = (T(3) * vd - T(2) * dd) / T(7);
+    } else {
+        x = deviator(d) / T(2);
+    }
+    auto delta = [](int i, int j) { return i == j ? T(1) : T(0); };
+    T n4 = 0;
+    for (int m = 0; m < n; ++m) {
+        const auto [i, j] = voigt<D>.pair[m];
+        for (int k2 = 0; k2 < n; ++k2) {
+            const auto [k, l] = voigt<D>.pair[k2];
+            const T iso = h.lambda * delta(i, j) * delta(k, l) +
+                          h.mu * (delta(i, k) * delta(j, l) + delta(i, l) * delta(j, k));
+            const T second = delta(i, j) * x(k, l) + x(i, j) * delta(k, l) + delta(i, k) * y(j, l) +
+                             delta(i, l) * y(j, k) + delta(j, k) * y(i, l) + delta(j, l) * y(i, k);
+            const T r = A(m, k2) - iso - second;
+            n4 += T(multiplicity<D>(m) * multiplicity<D>(k2)) * r * r;
+        }
+    }
+    h.norm2_4 = n4;
     return h;
 }
 
