@@ -3,7 +3,9 @@
 #
 # Inputs (-D): GRANVOX_BUILD_DIR, CONSUMER_SOURCE_DIR, WORK_DIR, and optionally CONFIG,
 #              GENERATOR, CXX_COMPILER, C_COMPILER; PYTHON and PYTHON_DIR (the interpreter and
-#              the module's directory under the prefix) when the Python module was built.
+#              the module's directory under the prefix) when the Python module was built, and
+#              PYTHON_PRELOAD (the sanitizer runtime the interpreter needs for an instrumented
+#              module; empty otherwise).
 cmake_minimum_required(VERSION 3.21)
 
 foreach(_var GRANVOX_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR)
@@ -42,15 +44,19 @@ foreach(_f include/granvox/version.hpp share/cmake/granvox/granvoxConfig.cmake
 endforeach()
 
 # 1b. The Python module: installed under the prefix, and imported from there by the interpreter
-#     it was built for (from outside the source and build trees; the ctest environment preloads
-#     the sanitizer runtime where the tree is instrumented).
+#     it was built for (from outside the source and build trees; with the sanitizer runtime
+#     preloaded where the tree is instrumented).
 if(PYTHON)
     set(_module_dir "${_prefix}/${PYTHON_DIR}")
     file(GLOB _module "${_module_dir}/granvox*.so")
     if(NOT _module)
         message(FATAL_ERROR "install/consumer: the Python module is missing from ${_module_dir}")
     endif()
-    execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${_module_dir}"
+    set(_preload "")
+    if(PYTHON_PRELOAD)
+        set(_preload "LD_PRELOAD=${PYTHON_PRELOAD}" "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+    execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${_module_dir}" ${_preload}
                             "${PYTHON}" -c
                             "import granvox; print(granvox.__file__); print(granvox.anisotropy([[2, 1, 0], [1, 2, 0], [0, 0, 0.5]])['A_G'])"
                     WORKING_DIRECTORY "${WORK_DIR}" RESULT_VARIABLE _rc OUTPUT_VARIABLE _out

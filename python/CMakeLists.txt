@@ -9,7 +9,9 @@ set_target_properties(granvox_python PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python")
 target_include_directories(granvox_python PRIVATE "${PROJECT_SOURCE_DIR}/cli")
 target_link_libraries(granvox_python PRIVATE granvox::io Boost::program_options)
-granvox_target_setup(granvox_python QUICK)
+# Not QUICK: the scenes' inline members (energy, gradient) compiled here must not be -O0 copies
+# that the linker may pick over the instances' (granvox_target_setup).
+granvox_target_setup(granvox_python)
 
 # Debian's interpreter looks in <prefix>/lib/python3/dist-packages (/usr) and
 # <prefix>/lib/python3.X/dist-packages (/usr/local); others in lib/python3.X/site-packages.

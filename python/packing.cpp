@@ -781,19 +781,20 @@ cell: (D, D), the lattice vectors as columns (D = 2 or 3); radius: (N,); positio
 potential: "harmonic" or "hertzian". The state is a copy of positions.)doc");
     m.def(
         "moduli",
-        [](const std::string& in, const std::string& path, int dim, const std::string& method,
+        [](const std::string& path, const std::string& group, int dim, const std::string& method,
            const std::string& definition, double step, const std::string& scheme,
            const std::string& factorisation, const std::string& convention, int hessian_eigenvalues,
            const std::string& minimizer, double tol, double dt, bool out) {
             const auto prm = measure_params_of(method, definition, step, scheme, factorisation,
                                                convention, hessian_eigenvalues, minimizer, tol, dt);
-            return moduli_py(in, path, dim, prm, out);
+            return moduli_py(path, group, dim, prm, out);
         },
-        py::arg("in_"), py::arg("path") = "", py::arg("dim") = 0, GRANVOX_MODULI_ARGS,
+        py::arg("path"), py::arg("group") = "", py::arg("dim") = 0, GRANVOX_MODULI_ARGS,
         py::arg("out") = false,
-        R"doc(`granvox moduli --json` on the packing stored in file `in_` (group `path`): the same
-dict, the same numbers. out=True stores the result into the file as <path>/moduli/<method>,
-as --out does. The options are Packing.moduli's.)doc");
+        R"doc(`granvox moduli --json` on the packing stored in group `group` of the file `path`
+(--in, --path, --dim of the CLI; as read_packing takes them): the same dict, the same numbers,
+C and the other matrices as arrays. out=True stores the result into the file as
+<group>/moduli/<method>, as --out does. The other options are Packing.moduli's.)doc");
 }
 
 } // namespace granvox::python

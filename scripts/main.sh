@@ -12,7 +12,7 @@ bash scripts/setup.sh
 gen=()
 [[ -f build/CMakeCache.txt ]] || gen=(-G Ninja) # as scripts/test.sh: an existing tree keeps its own
 cmake -S . -B build "${gen[@]}" -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j "$jobs" --target granvox_cli
+cmake --build build -j "$jobs" --target granvox_cli granvox_python
 
 # The CLI's path as CMake knows it (written at configure time), else the conventional place.
 granvox="build/cli/granvox"
@@ -41,3 +41,8 @@ mkdir -p out
 "$granvox" moduli --in out/packing_3d.h5 --method linear --out
 "$granvox" moduli --in out/packing_3d.h5 --method finite --step 1e-9 --out
 "$granvox" sweep --dim 2 --n 64 --seed 1 --protocol fast --out out/moduli_sweep_2d.h5
+# Python (issue 13): the same library from /usr/bin/python3 (the module of build/python): the
+# crystal table, and eight 3D packings with C by both methods in the A_G-A_C plane.
+PYTHONPATH=build/python /usr/bin/python3 examples/python/crystal_table.py data/crystals_2015.json.gz
+PYTHONPATH=build/python /usr/bin/python3 examples/python/jam_and_moduli.py --dim 3 --n 64 \
+    --pressure 1e-4 --seeds 8 --plot out/AG_AC_3d.png

@@ -66,10 +66,12 @@ foreach(_src IN LISTS _granvox_sh_tests)
     list(APPEND _granvox_test_names "${_name}")
 endforeach()
 
+set(_asan_runtime "")
 # --- Python: the pytest suites tests/python/test_<name>.py -> ctest "python/<name>", run with
 # the module of this tree (PYTHONPATH) and its CLI (GRANVOX_BIN), which they compare it with. In
-# the sanitizer tree the interpreter is not instrumented: the ASan runtime is preloaded, and
-# leak checking is off (the interpreter keeps its own allocations to the end).
+# the sanitizer tree the interpreter is not instrumented: the ASan runtime is preloaded, leak
+# checking is off (the interpreter keeps its own allocations to the end) and the quarantine of
+# freed memory small (test_runtime measures the resident memory over 10^4 calls).
 if(TARGET granvox_python)
     set(_granvox_py_env ${_granvox_env} "PYTHONPATH=$<TARGET_FILE_DIR:granvox_python>"
         "PYTHONDONTWRITEBYTECODE=1"
@@ -83,7 +85,7 @@ if(TARGET granvox_python)
         execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=${_asan_name}
                         OUTPUT_VARIABLE _asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
         list(APPEND _granvox_py_env "LD_PRELOAD=${_asan_runtime}"
-             "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+             "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:quarantine_size_mb=16")
     endif()
     file(GLOB _granvox_py_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py")
     foreach(_src IN LISTS _granvox_py_tests)
@@ -111,8 +113,7 @@ add_test(NAME install/consumer
             "-DC_COMPILER=${CMAKE_C_COMPILER}"
             "-DPYTHON=$<$<TARGET_EXISTS:granvox_python>:${Python_EXECUTABLE}>"
             "-DPYTHON_DIR=${GRANVOX_PYTHON_INSTALL_DIR}"
+            "-DPYTHON_PRELOAD=${_asan_runtime}"
             -P "${PROJECT_SOURCE_DIR}/cmake/granvoxInstallTest.cmake")
 set_tests_properties(install/consumer PROPERTIES TIMEOUT 900 LABELS "install")
-if(TARGET granvox_python)
-    set_tests_properties(install/consumer PROPERTIES ENVIRONMENT "${_granvox_py_env}")
-endif()
+

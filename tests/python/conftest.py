@@ -32,7 +32,11 @@ class Cli:
         self.path = path
 
     def run(self, *args):
-        return subprocess.run([self.path, *map(str, args)], capture_output=True, text=True)
+        # Not with the interpreter's preloads: in the sanitizer tree the CLI carries its own
+        # ASan runtime, and a second one preloaded aborts it.
+        env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+        return subprocess.run([self.path, *map(str, args)], capture_output=True, text=True,
+                              env=env)
 
     def json(self, *args):
         r = self.run(*args, "--json")

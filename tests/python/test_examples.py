@@ -43,3 +43,23 @@ def test_jam_and_moduli(tmp_path, dim):
         assert float(ag_f) == pytest.approx(float(ag_l), rel=1e-2)
         assert float(ac_f) == pytest.approx(float(ac_l), rel=1e-2)
     assert png.stat().st_size > 1000
+
+
+def test_every_public_name_has_a_docstring(gv):
+    """help(granvox) reads well: the module, every function, the class, its methods and
+    properties carry a text beyond pybind11's signature line."""
+    assert len(gv.__doc__.splitlines()) > 10
+    def text(obj):
+        doc = (getattr(obj, "__doc__", None) or "").strip().splitlines()
+        return [line for line in doc[1:] if line.strip()] if doc and "(" in doc[0] else doc
+    missing = [n for n in dir(gv) if not n.startswith("_") and callable(getattr(gv, n))
+               and not text(getattr(gv, n))]
+    for n, member in vars(gv.Packing).items():
+        if n.startswith("_") and n != "__init__":
+            continue
+        if isinstance(member, property):
+            if not (member.__doc__ or "").strip():
+                missing.append("Packing." + n)
+        elif callable(member) and not text(member):
+            missing.append("Packing." + n)
+    assert not missing, missing

@@ -125,10 +125,10 @@ def test_jam_bad_options_same_message(gv, cli, tmp_path, bad):
 
 @pytest.fixture(scope="module")
 def stored(gv, tmp_path_factory):
-    """A 2D and a 3D packing file (PBC, N = 16) and a 3D FIX voxel, written by jam."""
+    """2D and 3D packing files (PBC, N = 16) and FIX voxels, written by jam."""
     d = tmp_path_factory.mktemp("stored")
     files = {}
-    for dim, boundary in [(2, "pbc"), (3, "pbc"), (3, "fix")]:
+    for dim, boundary in [(2, "pbc"), (3, "pbc"), (2, "fix"), (3, "fix")]:
         path = str(d / f"{boundary}{dim}.h5")
         gv.jam(**jam_args(dim, 16, boundary), out=path)
         files[(dim, boundary)] = path
@@ -179,14 +179,15 @@ def test_moduli_out_stores_like_cli(gv, cli, stored, tmp_path):
 BAD_MODULI = [dict(method="exact"), dict(definition="strain"), dict(step=0.0),
               dict(step=float("nan")), dict(scheme="backward"), dict(factorisation="qr"),
               dict(convention="voigt"), dict(hessian_eigenvalues=-1), dict(minimizer="cg"),
-              dict(tol=-1.0), dict(dim=4), dict(dim=3), dict(path="sweep/00")]
+              dict(tol=-1.0), dict(dim=4), dict(dim=3), dict(group="sweep/00")]
 
 
 @pytest.mark.parametrize("bad", BAD_MODULI, ids=lambda b: ",".join(f"{k}={v}" for k, v in
                                                                      b.items()))
 def test_moduli_bad_input_same_message(gv, cli, stored, bad):
     path = stored[(2, "pbc")]
-    message = cli.fails("moduli", "--in", path, *cli_args(bad))
+    message = cli.fails("moduli", "--in", path,
+                        *cli_args({("path" if k == "group" else k): v for k, v in bad.items()}))
     with pytest.raises(ValueError) as e:
         gv.moduli(path, **bad)
     assert str(e.value) == message
@@ -264,12 +265,32 @@ def test_periodic_derivatives_against_finite_differences(gv, dim, potential):
     assert np.allclose(s, s.T) and np.trace(s) / dim == pytest.approx(p.pressure(), rel=1e-14)
 
 
+def flexible(gv, stored, dim, tmp_path):
+    """A FIX voxel's packing read back as a FLEX voxel (the same mesh, its rest shape the cell):
+    a flexible-wall scene without the cost of jamming one (granvox.jam(boundary="flex") is
+    compared with the CLI in test_jam_equals_cli)."""
+    import shutil
+    path = tmp_path / f"flex{dim}.h5"
+    shutil.copy(stored[(dim, "fix")], path)
+    with h5py.File(path, "r+") as f:
+        f["packing"].attrs["boundary"] = "flex"
+        f["packing"].attrs["flex_plane"] = "xy"
+    p = gv.read_packing(str(path))
+    assert p.boundary == "flex" and p.free_vertices == 0
+    return p
+
+
 @pytest.mark.parametrize("dim,boundary", [(2, "fix"), (3, "fix"), (2, "flex"), (3, "flex")])
-def test_walled_derivatives_against_finite_differences(gv, dim, boundary):
-    p = gv.jam(**jam_args(dim, 16, boundary, pressure=1e-2))
-    if boundary == "flex":
+def test_walled_derivatives_against_finite_differences(gv, stored, tmp_path, dim, boundary):
+    if boundary == "fix":
+        p = gv.read_packing(stored[(dim, "fix")])
+    else:
+        p = flexible(gv, stored, dim, tmp_path)
         p.set_free([True] * len(p.vertices))
         assert p.free_vertices == len(p.vertices) and p.dof == dim * (16 + len(p.vertices))
+        # off the rest shape, so that the walls' own energy has a gradient too
+        p.state[16 * dim:] += np.random.default_rng(2).normal(scale=1e-3, size=p.dof - 16 * dim)
+    p.positions *= 1.02   # more overlaps, with the walls too
     fd_check(p)
 
 
@@ -291,8 +312,8 @@ def test_positions_are_views_of_the_state(gv):
     assert v.sum() == pytest.approx(x.sum() + 0.0)  # the view keeps the state alive
 
 
-def test_views_survive_a_new_layout(gv):
-    p = gv.jam(**jam_args(2, 16, "flex"))
+def test_views_survive_a_new_layout(gv, stored, tmp_path):
+    p = flexible(gv, stored, 2, tmp_path)
     old = p.state
     n0 = p.dof
     p.set_free([True] * len(p.vertices))

@@ -21,8 +21,8 @@ def test_long_calls_release_the_gil(gv):
 
     def work():
         try:
-            result["packings"] = [gv.jam(dim=2, n=64, pressure=1e-6, protocol="paper", seed=s)
-                                for s in (1, 2)]
+            result["packings"] = [gv.jam(dim=2, n=64, pressure=1e-6, protocol="fast", seed=s)
+                                  for s in (1, 2)]
         finally:
             done.set()
 
@@ -54,8 +54,8 @@ def test_ctrl_c_stops_a_long_call(gv):
 def test_ctrl_c_stops_a_minimisation_and_keeps_the_state(gv):
     p, = [gv.jam(dim=3, n=16, pressure=1e-3, protocol="fast")]
     rng = np.random.default_rng(0)
-    L = (8192 * np.pi / 6 / 0.9) ** (1 / 3)   # phi = 0.9: jammed, forces never vanish
-    big = gv.periodic_packing(np.eye(3) * L, np.full(8192, 0.5), rng.uniform(0, L, (8192, 3)))
+    L = (4096 * np.pi / 6 / 0.9) ** (1 / 3)   # phi = 0.9: jammed, forces never vanish
+    big = gv.periodic_packing(np.eye(3) * L, np.full(4096, 0.5), rng.uniform(0, L, (4096, 3)))
     x0 = big.positions.copy()
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
@@ -74,7 +74,7 @@ def rss_bytes():
 def test_no_reference_or_memory_leak_over_many_calls(gv):
     p = gv.jam(dim=2, n=16, pressure=1e-3, protocol="fast")
     rng = np.random.default_rng(1)
-    big = gv.periodic_packing(np.eye(2) * 80, np.full(4096, 0.5), rng.uniform(0, 80, (4096, 2)))
+    big = gv.periodic_packing(np.eye(2) * 40, np.full(1024, 0.5), rng.uniform(0, 40, (1024, 2)))
     C, _, _ = gv.random_elastic_tensors(3, 0.5, count=8, seed=1)
 
     def calls():
@@ -93,7 +93,7 @@ def test_no_reference_or_memory_leak_over_many_calls(gv):
         except gv.InputError:
             pass
 
-    for _ in range(3000):   # warm up (allocator pools, ASan's quarantine)
+    for _ in range(500):    # warm up (allocator pools; ctest keeps ASan's quarantine small)
         calls()
     gc.collect()
     refs = (sys.getrefcount(p), sys.getrefcount(big), sys.getrefcount(C))
@@ -107,8 +107,8 @@ def test_no_reference_or_memory_leak_over_many_calls(gv):
     tracemalloc.stop()
     assert (sys.getrefcount(p), sys.getrefcount(big), sys.getrefcount(C)) == refs
     assert grown < 1 << 20, grown                    # Python objects: numpy arrays, dicts
-    # C++ memory: big.forces() alone allocates 64 KiB a call, 640 MB if it leaked
-    assert rss_bytes() - rss0 < 64 << 20, rss_bytes() - rss0
+    # C++ memory: big.forces() alone allocates 16 KiB a call, 160 MB if it leaked
+    assert rss_bytes() - rss0 < 32 << 20, rss_bytes() - rss0
 
 
 def test_default_install_dir_is_on_the_interpreter_path():
