@@ -100,9 +100,10 @@ template <int D, class T>
 harmonic_parts<T> decompose(const voigt_matrix<D, T>& A) {
     constexpr int n = voigt_size<D>;
     harmonic_parts<T> h{};
-    T a = 0, b = 0;
+    T a = 0, b = 0, full = 0;
     for (int m = 0; m < n; ++m) {
         for (int k = 0; k < n; ++k) {
+            full += T(multiplicity<D>(m) * multiplicity<D>(k)) * A(m, k) * A(m, k);
             if (m < D && k < D)
                 a += A(m, k); // A_iikk
         }
@@ -135,19 +136,30 @@ harmonic_parts<T> decompose(const voigt_matrix<D, T>& A) {
     const T det = T(D * D * (D - 1) * (D + 2));
     h.lambda = (a * T(D * D + D) - T(2 * D) * b) / det;
     h.mu = (T(D * D) * b - T(D) * a) / det;
+    const T norm2_0 = h.lambda * a + T(2) * h.mu * b;
     h.dd = dev_dot(d, d);
+    T norm2_2;
     if constexpr (D == 3) {
         h.vv = dev_dot(v, v);
         h.dv = dev_dot(d, v);
+        // |A_2|^2 = 2 d~:x + 4 v~:y with x = (5 d~ - 4 v~)/7, y = (3 v~ - 2 d~)/7.
+        norm2_2 = (T(10) * h.dd + T(12) * h.vv - T(16) * h.dv) / T(7);
     } else {
         // In 2D the two traces share one deviator and T2 = 2 T1 on it: A_2 = T1(d~/2).
         h.vv = h.dv = h.dd;
+        norm2_2 = h.dd;
     }
-    // |A_4|^2 as the norm of A_4 = A - A_0 - A_2 itself, not as |A|^2 - |A_0|^2 - |A_2|^2: the
-    // difference of squares loses the relative accuracy eps |A|^2 / |A_4|^2 when A_4 is small
-    // (2D G_AC sees only A_4: at |A_4| = 1e-8 |A - A_0| it was wrong by 100 %; anisotropy.test).
-    // A_2 = T1(x) + T2(y), T1(h) = d (x) h + h (x) d, T2(h)_ijkl = d_ik h_jl + d_il h_jk + d_jk
-    // h_il + d_jl h_ik; in 2D A_2 = T1(d~ / 2).
+    // |A_4|^2 = |A|^2 - |A_0|^2 - |A_2|^2 by orthogonality. The difference of squares carries an
+    // error eps |A|^2: relative to |A_4|^2 below 1e-12 when |A_4|^2 > 1e-3 |A|^2 (the common
+    // case, 150 flops in 3D); else A_4 is formed entry by entry (below, 3x the cost). At
+    // |A_4| = 1e-8 |A - A_0| the difference alone was wrong by 100 % (2D G_AC sees only A_4).
+    const T by_difference = full - norm2_0 - norm2_2;
+    if (by_difference > T(1e-3) * full) {
+        h.norm2_4 = by_difference;
+        return h;
+    }
+    // A_4 = A - A_0 - A_2 itself, A_2 = T1(x) + T2(y), T1(h) = d (x) h + h (x) d, T2(h)_ijkl = d_ik
+    // h_jl + d_il h_jk + d_jk h_il + d_jl h_ik; in 2D A_2 = T1(d~ / 2).
     auto deviator = [](const voigt_vector<D, T>& p) {
         mat<D, T> m;
         for (int i = 0; i < D; ++i)
