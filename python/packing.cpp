@@ -148,6 +148,21 @@ py::dict result_dict(const minimize::result<double>& r) {
     return d;
 }
 
+/// dU/dx at the state of st, over every degree of freedom.
+template <class St>
+Eigen::VectorXd gradient_of(St& st) {
+    Eigen::VectorXd g(st.scene.dof());
+    st.scene.energy_gradient(*st.x, g);
+    return g;
+}
+
+/// The state of st measured as `granvox jam` reports a packing (no iterations, no time).
+template <class St>
+cli::packing_report report_now(St& st) {
+    const Eigen::VectorXd g = gradient_of(st);
+    return cli::report_of(st.scene, *st.x, g.size() ? g.cwiseAbs().maxCoeff() : 0.0, 0, 0.0);
+}
+
 /// The record of state st as it is now: positions, radii, cell, vertices, and the measured
 /// results (phi, pressure, energy, max_force, contacts, rattlers, isostatic_contacts).
 template <class St>
@@ -169,10 +184,7 @@ auto current_record(St& st) {
     } else {
         rec.cell = st.scene.boundary().cell();
     }
-    Eigen::VectorXd g(st.scene.dof());
-    st.scene.energy_gradient(x, g);
-    const cli::packing_report r =
-        cli::report_of(st.scene, x, g.size() ? g.cwiseAbs().maxCoeff() : 0.0, 0, 0.0);
+    const cli::packing_report r = report_now(st);
     rec.results["phi"] = r.phi;
     rec.results["pressure"] = r.pressure;
     rec.results["energy"] = r.energy;
@@ -547,8 +559,7 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             "gradient",
             [](packing& p) {
                 return p.run([](auto& st) {
-                    Eigen::VectorXd g(st.scene.dof());
-                    st.scene.energy_gradient(*st.x, g);
+                    Eigen::VectorXd g = gradient_of(st);
                     const auto size = py::ssize_t(g.size());
                     return adopt(std::move(g), {size});
                 });
@@ -558,8 +569,7 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             "forces",
             [](packing& p) {
                 return p.run([](auto& st) {
-                    Eigen::VectorXd g(st.scene.dof());
-                    st.scene.energy_gradient(*st.x, g);
+                    Eigen::VectorXd g = gradient_of(st);
                     g = -g;
                     g.conservativeResize(st.scene.grain_dof());
                     return adopt(std::move(g),
@@ -613,12 +623,8 @@ excess_contacts, zero_modes.)doc")
         .def(
             "report",
             [](packing& p) {
-                const nlohmann::json j = p.run([](auto& st) {
-                    Eigen::VectorXd g(st.scene.dof());
-                    st.scene.energy_gradient(*st.x, g);
-                    return cli::to_json(cli::report_of(
-                        st.scene, *st.x, g.size() ? g.cwiseAbs().maxCoeff() : 0.0, 0, 0.0));
-                });
+                const nlohmann::json j =
+                    p.run([](auto& st) { return cli::to_json(report_now(st)); });
                 return to_python(j);
             },
             "The state measured as `granvox jam --json` reports it: N, phi, pressure, energy, "

@@ -39,7 +39,11 @@ def forces_overhead(gv, dim, n, calls):
     x = np.random.default_rng(1).uniform(0, L, (n, dim))
     p = gv.periodic_packing(L * np.eye(dim), r, x)
     p.forces()
-    py = median_time(lambda: [p.forces() for _ in range(calls)]) / calls
+
+    def loop():
+        for _ in range(calls):   # each result dropped before the next call, as in a minimiser
+            p.forces()
+    py = median_time(loop) / calls
     cpp = statistics.median(p._time_gradient(calls) for _ in range(5))
     return {"dim": dim, "N": n, "python_us": 1e6 * py, "cpp_us": 1e6 * cpp,
             "overhead_us": 1e6 * (py - cpp), "ratio": py / cpp}
@@ -68,22 +72,27 @@ def main():
                   f"{r['overhead_us']:12.2f} {r['ratio']:6.2f}")
 
     print(f"# anisotropy of {args.tensors} tensors: granvox.anisotropy vs numpy closed forms")
+    print("# granvox and numpy 'all': the 15 fields (measures, Voigt-Reuss with C^-1, smallest")
+    print("# eigenvalue); numpy '7': G_DC ... A_C only")
     print(f"# {'D':>2} {'convention':>11} {'granvox s':>10} {'numpy s':>10} {'numpy/granvox':>14}"
-          f" {'max rel diff A_G, A_C':>22}")
+          f" {'numpy 7 s':>10} {'max rel diff A_G, A_C':>22}")
     for dim in (2, 3):
         C, _, _ = gv.random_elastic_tensors(dim, 1.0, count=args.tensors, seed=1)
         for conv in ("paper", "engineering"):
             t_g = median_time(lambda: gv.anisotropy(C, convention=conv), 3)
             t_n = median_time(lambda: anisotropy_numpy.anisotropy(C, convention=conv), 3)
+            t_7 = median_time(lambda: anisotropy_numpy.anisotropy(
+                C, convention=conv, voigt_reuss=False, eigenvalues=False), 3)
             a = gv.anisotropy(C, convention=conv)
             b = anisotropy_numpy.anisotropy(C, convention=conv)
             diff = max(float(np.nanmax(np.abs(a[k] - b[k]) / np.abs(a[k]))) for k in ("A_G",
                                                                                     "A_C"))
             out["anisotropy"].append({"dim": dim, "convention": conv, "tensors": args.tensors,
                                       "granvox_s": t_g, "numpy_s": t_n, "ratio": t_n / t_g,
+                                      "numpy_measures_only_s": t_7,
                                       "max_rel_diff": diff})
             print(f"  {dim:2d} {conv:>11} {t_g:10.3f} {t_n:10.3f} {t_n / t_g:14.2f} "
-                  f"{diff:22.2e}")
+                  f"{t_7:10.3f} {diff:22.2e}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=2)
