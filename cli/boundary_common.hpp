@@ -135,12 +135,24 @@ void mesh_fields(io::packing_record<Walls::dim, double>& rec, const Walls& w) {
     }
 }
 
-/// The boundary fields of a packing record of scene s in state x.
+/// The boundary name of Scene's records: "pbc", "fix" or "flex".
 template <class Scene>
-void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scene& s,
-                         const Eigen::VectorXd& x, const boundary_options& b) {
+constexpr const char* boundary_name() {
+    if constexpr (!Scene::has_vertices)
+        return "pbc";
+    else if constexpr (Scene::boundary_type::flexible)
+        return "flex";
+    else
+        return "fix";
+}
+
+/// The boundary fields of a packing record that scene s in state x gives: the boundary name, the
+/// cell, and for walls the lattice, voxel grains, vertices, free vertices, wall form and mesh.
+template <class Scene>
+void set_state_fields(io::packing_record<Scene::dim, double>& rec, const Scene& s,
+                      const Eigen::VectorXd& x) {
+    rec.boundary = boundary_name<Scene>();
     if constexpr (Scene::has_vertices) {
-        rec.boundary = Scene::boundary_type::flexible ? "flex" : "fix";
         // A tessellation's frame is n times its voxels' edge matrix (walls::tessellation).
         const auto& mesh = s.boundary().mesh();
         rec.lattice = mesh.lattice;
@@ -154,12 +166,21 @@ void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scen
         for (const bool f : s.boundary().free())
             rec.free_vertices.push_back(f ? 1 : 0);
         rec.wall_form = std::string(wall_form_names.name(s.boundary().form()));
-        rec.flex_plane = Scene::boundary_type::flexible ? b.plane_name : "";
-        rec.shape = b.angles.empty() ? b.shape_name : "angles";
         mesh_fields(rec, s.boundary());
     } else {
-        rec.boundary = "pbc";
         rec.cell = s.boundary().cell();
+    }
+}
+
+/// The boundary fields of a packing record of scene s in state x made with options b
+/// (set_state_fields, and for walls the FLEX plane and the shape name).
+template <class Scene>
+void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scene& s,
+                         const Eigen::VectorXd& x, const boundary_options& b) {
+    set_state_fields(rec, s, x);
+    if constexpr (Scene::has_vertices) {
+        rec.flex_plane = Scene::boundary_type::flexible ? b.plane_name : "";
+        rec.shape = b.angles.empty() ? b.shape_name : "angles";
     }
 }
 

@@ -114,16 +114,6 @@ constexpr bool is_flexible() {
         return false;
 }
 
-template <class Scene>
-constexpr const char* boundary_name() {
-    if constexpr (!Scene::has_vertices)
-        return "pbc";
-    else if constexpr (Scene::boundary_type::flexible)
-        return "flex";
-    else
-        return "fix";
-}
-
 /// The minimiser options (--minimizer, --tol, --dt, --max-iterations), checked as the CLI does.
 cli::minimizer_options minimizer_of(const std::string& name, double tol, double dt,
                                     long max_iterations) {
@@ -174,16 +164,8 @@ auto current_record(St& st) {
     const Eigen::Index n = st.scene.size();
     rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, n);
     rec.radius = st.scene.radius();
-    rec.boundary = boundary_name<Scene>();
     rec.potential = std::string(Scene::potential_type::name());
-    if constexpr (Scene::has_vertices) {
-        rec.vertices = st.scene.vertex_positions(x);
-        rec.free_vertices.clear();
-        for (const bool f : st.scene.boundary().free())
-            rec.free_vertices.push_back(f ? 1 : 0);
-    } else {
-        rec.cell = st.scene.boundary().cell();
-    }
+    cli::set_state_fields(rec, st.scene, x);
     const cli::packing_report r = report_now(st);
     rec.results["phi"] = r.phi;
     rec.results["pressure"] = r.pressure;
@@ -442,7 +424,7 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             "boundary",
             [](const packing& p) {
                 return p.peek([](const auto& st) {
-                    return std::string(boundary_name<std::decay_t<decltype(st.scene)>>());
+                    return std::string(cli::boundary_name<std::decay_t<decltype(st.scene)>>());
                 });
             },
             "\"pbc\" (periodic cell), \"fix\" (fixed walls) or \"flex\" (flexible walls).")
@@ -733,7 +715,8 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             return p.peek([](const auto& st) {
                 using Scene = std::decay_t<decltype(st.scene)>;
                 return "<granvox.Packing " + std::to_string(Scene::dim) + "D " +
-                       boundary_name<Scene>() + " " + std::string(Scene::potential_type::name()) +
+                       cli::boundary_name<Scene>() + " " +
+                       std::string(Scene::potential_type::name()) +
                        " N=" + std::to_string(st.scene.size()) + ">";
             });
         });
