@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/io/scene_record.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
 
@@ -106,129 +107,16 @@ mat<D, double> voxel_shape_matrix(const boundary_options& b) {
     return voxel_cell<D, double>(a);
 }
 
-/// The mesh of walls w as the record's integer tables.
-template <class Walls>
-void mesh_fields(io::packing_record<Walls::dim, double>& rec, const Walls& w) {
-    constexpr int D = Walls::dim;
-    const auto& m = w.mesh();
-    rec.facets.resize(Eigen::Index(m.facets.size()), D);
-    rec.facet_face.resize(Eigen::Index(m.facets.size()));
-    for (std::size_t k = 0; k < m.facets.size(); ++k) {
-        for (int c = 0; c < D; ++c)
-            rec.facets(Eigen::Index(k), c) = m.facets[k].v[std::size_t(c)];
-        rec.facet_face[Eigen::Index(k)] = m.facets[k].face;
-    }
-    rec.edges.resize(Eigen::Index(m.edges.size()), 2);
-    rec.springs.resize(Eigen::Index(m.edges.size()));
-    for (std::size_t k = 0; k < m.edges.size(); ++k) {
-        rec.edges(Eigen::Index(k), 0) = m.edges[k].a;
-        rec.edges(Eigen::Index(k), 1) = m.edges[k].b;
-        if constexpr (Walls::flexible)
-            rec.springs[Eigen::Index(k)] = w.shape().spring[k] ? 1 : 0;
-        else
-            rec.springs[Eigen::Index(k)] = 0;
-    }
-    rec.hinges.resize(Eigen::Index(m.hinges.size()), 4);
-    for (std::size_t k = 0; k < m.hinges.size(); ++k) {
-        const auto& h = m.hinges[k];
-        rec.hinges.row(Eigen::Index(k)) << h.a, h.b, h.c, h.d;
-    }
-}
-
-/// The boundary name of Scene's records: "pbc", "fix" or "flex".
-template <class Scene>
-constexpr const char* boundary_name() {
-    if constexpr (!Scene::has_vertices)
-        return "pbc";
-    else if constexpr (Scene::boundary_type::flexible)
-        return "flex";
-    else
-        return "fix";
-}
-
-/// The boundary fields of a packing record that scene s in state x gives: the boundary name, the
-/// cell, and for walls the lattice, voxel grains, vertices, free vertices, wall form and mesh.
-template <class Scene>
-void set_state_fields(io::packing_record<Scene::dim, double>& rec, const Scene& s,
-                      const Eigen::VectorXd& x) {
-    rec.boundary = boundary_name<Scene>();
-    if constexpr (Scene::has_vertices) {
-        // A tessellation's frame is n times its voxels' edge matrix (walls::tessellation).
-        const auto& mesh = s.boundary().mesh();
-        rec.lattice = mesh.lattice;
-        rec.cell = s.boundary().geometry().cell() / double(mesh.lattice);
-        rec.voxel_grains.clear();
-        if (mesh.lattice > 1)
-            for (const auto& c : mesh.cells)
-                rec.voxel_grains.push_back(c.grain_end - c.grain_begin);
-        rec.vertices = s.vertex_positions(x);
-        rec.free_vertices.clear();
-        for (const bool f : s.boundary().free())
-            rec.free_vertices.push_back(f ? 1 : 0);
-        rec.wall_form = std::string(wall_form_names.name(s.boundary().form()));
-        mesh_fields(rec, s.boundary());
-    } else {
-        rec.cell = s.boundary().cell();
-    }
-}
-
 /// The boundary fields of a packing record of scene s in state x made with options b
-/// (set_state_fields, and for walls the FLEX plane and the shape name).
+/// (io::set_state_fields, and for walls the FLEX plane and the shape name).
 template <class Scene>
 void set_boundary_fields(io::packing_record<Scene::dim, double>& rec, const Scene& s,
                          const Eigen::VectorXd& x, const boundary_options& b) {
-    set_state_fields(rec, s, x);
+    io::set_state_fields(rec, s, x);
     if constexpr (Scene::has_vertices) {
         rec.flex_plane = Scene::boundary_type::flexible ? b.plane_name : "";
         rec.shape = b.angles.empty() ? b.shape_name : "angles";
     }
-}
-
-/// Walls of the kind of Scene rebuilt from a record: the mesh of its voxel or tessellation
-/// (`cell`, a voxel's edge matrix at rest, and `lattice`), the stored vertex positions, every
-/// vertex held. Throws input_error on a record that does not fit (another mesh or vertex count,
-/// unknown form or plane).
-template <class Walls>
-Walls walls_of(const io::packing_record<Walls::dim, double>& rec, const std::string& file) {
-    constexpr int D = Walls::dim;
-    const auto form = [&] {
-        try {
-            return wall_form_names.parse(rec.wall_form);
-        } catch (const std::invalid_argument&) {
-            throw io::input_error(file, "unknown wall_form '" + rec.wall_form + "'");
-        }
-    }();
-    if (!(rec.cell.determinant() > 0))
-        throw io::input_error(file, "the voxel cell has a non-positive determinant");
-    Walls w = [&] {
-        if (rec.lattice == 1)
-            return Walls::voxel(rec.cell, form);
-        const std::vector<int> grains(rec.voxel_grains.begin(), rec.voxel_grains.end());
-        return Walls::tessellation(rec.cell, int(rec.lattice), grains, form);
-    }();
-    if (rec.vertices.cols() != w.mesh().vertices())
-        throw io::input_error(file, "the mesh has " + std::to_string(w.mesh().vertices()) +
-                                        " vertices; the packing stores " +
-                                        std::to_string(rec.vertices.cols()));
-    w.vertices() = rec.vertices;
-    io::packing_record<D, double> mesh;
-    mesh_fields(mesh, w);
-    const auto same = [](const auto& a, const auto& b) {
-        return a.rows() == b.rows() && a.cols() == b.cols() && a == b;
-    };
-    if (!same(mesh.facets, rec.facets) || !same(mesh.facet_face, rec.facet_face) ||
-        !same(mesh.edges, rec.edges) || !same(mesh.hinges, rec.hinges))
-        throw io::input_error(file, "the stored mesh is not the one of its cell and lattice ("
-                                    "another topology)");
-    if constexpr (Walls::flexible) {
-        try {
-            w.shape() =
-                wall_shape<D, double>::flex(w.mesh(), voxel_plane_names.parse(rec.flex_plane));
-        } catch (const std::invalid_argument&) {
-            throw io::input_error(file, "unknown flex_plane '" + rec.flex_plane + "'");
-        }
-    }
-    return w;
 }
 
 } // namespace granvox::cli

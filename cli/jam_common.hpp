@@ -61,10 +61,7 @@ record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_
           const packing_report& r, double p_target) {
     constexpr int D = Scene::dim;
     io::packing_record<D, double> rec;
-    rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, o.n);
-    rec.radius = s.radius();
     set_boundary_fields(rec, s, x, o.b);
-    rec.potential = std::string(Scene::potential_type::name());
     rec.seed = o.seed;
     rec.protocol_name = std::string(to_string(prm.protocol));
     rec.protocol = {

@@ -76,8 +76,7 @@ auto with_packing_scene(const std::string& file, const io::packing_record<D, dou
     if (rec.potential != "harmonic" && rec.potential != "hertzian")
         throw io::input_error(file, where + ": unknown potential '" + rec.potential +
                                         "' (expected harmonic or hertzian)");
-    const Eigen::Index n = rec.radius.size();
-    Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(rec.positions.data(), D * n);
+    Eigen::VectorXd x = io::grain_state(rec);
     if (rec.boundary == "pbc") {
         if (!(rec.cell.determinant() > 0))
             throw io::input_error(file, where + ": cell with det <= 0");
@@ -99,10 +98,10 @@ auto with_packing_scene(const std::string& file, const io::packing_record<D, dou
     if (rec.boundary == "fix") {
         if (any_free)
             throw io::input_error(file, where + ": fixed walls with free vertices");
-        fixed_scene<D> s(walls_of<fixed_walls<D>>(rec, file), rec.radius);
+        fixed_scene<D> s(io::walls_of<fixed_walls<D>>(rec, file), rec.radius);
         return f(s, x);
     }
-    flexible_scene<D> s(walls_of<flexible_walls<D>>(rec, file), rec.radius);
+    flexible_scene<D> s(io::walls_of<flexible_walls<D>>(rec, file), rec.radius);
     if (any_free) {
         std::vector<bool> mask;
         for (const auto v : rec.free_vertices)

@@ -157,15 +157,8 @@ cli::packing_report report_now(St& st) {
 /// results (phi, pressure, energy, max_force, contacts, rattlers, isostatic_contacts).
 template <class St>
 auto current_record(St& st) {
-    using Scene = decltype(st.scene);
-    constexpr int D = Scene::dim;
     auto rec = st.rec;
-    const Eigen::VectorXd& x = *st.x;
-    const Eigen::Index n = st.scene.size();
-    rec.positions = Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, n);
-    rec.radius = st.scene.radius();
-    rec.potential = std::string(Scene::potential_type::name());
-    cli::set_state_fields(rec, st.scene, x);
+    io::set_state_fields(rec, st.scene, *st.x);
     const cli::packing_report r = report_now(st);
     rec.results["phi"] = r.phi;
     rec.results["pressure"] = r.pressure;
@@ -424,7 +417,7 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             "boundary",
             [](const packing& p) {
                 return p.peek([](const auto& st) {
-                    return std::string(cli::boundary_name<std::decay_t<decltype(st.scene)>>());
+                    return std::string(io::boundary_name<std::decay_t<decltype(st.scene)>>());
                 });
             },
             "\"pbc\" (periodic cell), \"fix\" (fixed walls) or \"flex\" (flexible walls).")
@@ -715,7 +708,7 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             return p.peek([](const auto& st) {
                 using Scene = std::decay_t<decltype(st.scene)>;
                 return "<granvox.Packing " + std::to_string(Scene::dim) + "D " +
-                       cli::boundary_name<Scene>() + " " +
+                       io::boundary_name<Scene>() + " " +
                        std::string(Scene::potential_type::name()) +
                        " N=" + std::to_string(st.scene.size()) + ">";
             });
