@@ -1,4 +1,27 @@
-# Example programs: physics computations on the library API (documented in docs/).
+# Example programs: physics computations on the library API (docs/EXAMPLES.md).
+
+# The numbered series, a tutorial read in order: each one task, 2D and 3D from one template, run
+# small by the test examples/series (tests/examples/series.test.sh) with its numbers checked.
+# 00_tour is the README's library section (the test examples/readme checks that it is).
+# 04 instantiates the heavy templates for its own scene (a new potential); the others call the
+# compiled instances, so they compile at -O0 in the check tree (QUICK).
+set(_granvox_series
+    00_tour 01_anisotropy 02_periodic_packing 03_elastic_tensor 04_custom_policies 05_walls
+    06_tessellation)
+foreach(_ex IN LISTS _granvox_series)
+    add_executable(${_ex} ${_ex}.cpp)
+    target_link_libraries(${_ex} PRIVATE granvox::granvox)
+    if(_ex MATCHES "^0[123]_")
+        target_link_libraries(${_ex} PRIVATE granvox::io)
+    endif()
+    if(_ex STREQUAL "04_custom_policies")
+        granvox_target_setup(${_ex})
+    else()
+        granvox_target_setup(${_ex} QUICK)
+    endif()
+endforeach()
+
+# Research programs: the ensembles behind the paper's figures (tools/*_figures.sh run them).
 add_executable(pbc_ensemble pbc_ensemble.cpp)
 target_link_libraries(pbc_ensemble PRIVATE granvox::granvox)
 granvox_target_setup(pbc_ensemble)

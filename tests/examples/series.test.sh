@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# The numbered example series (examples/0*.cpp, docs/EXAMPLES.md), each run small in 2D and 3D
+# and its numbers checked: against known answers, against an independent route the example
+# computes, and across examples and the CLI where two compute the same thing.
+set -u
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/common.sh"
+ex="$(dirname "$bin")/../examples"
+
+# run NAME ARGS...: the example's output into $tmp/NAME.out (exit 0 expected)
+run() {
+    local name=$1; shift
+    if [ ! -x "$ex/$name" ]; then bad "examples/$name not built next to $bin"; return 1; fi
+    if "$ex/$name" "$@" > "$tmp/$name.out" 2> "$tmp/$name.err"; then ok
+    else bad "$name $* exited $?: $(cat "$tmp/$name.err")"; return 1; fi
+}
+# check NAME PYTHON: assertions over v[D][quantity] (lines "<D>D <quantity> <value>") and the
+# finite-strain table rows f[D] (lines "<D>D step <scheme> gamma <g> error <e> ...") (dicts of scheme, gamma, error, ...)
+check() {
+    if $py - "$tmp/$1.out" "$2" <<'PY'
+import sys, math, re
+v = {2: {}, 3: {}}
+f = {2: [], 3: []}
+for line in open(sys.argv[1]):
+    m = re.match(r'^([23])D (.*\S)\s+(\S+)$', line.rstrip('\n'))
+    if not m:
+        continue
+    d, rest = int(m.group(1)), m.group(2) + ' ' + m.group(3)
+    if rest.startswith('step '):
+        t = rest.split()
+        f[d].append({'scheme': t[1], **{t[k]: float(t[k + 1]) for k in range(2, len(t) - 1, 2)}})
+    else:
+        v[d][m.group(2)] = float(m.group(3))
+ns = {'v': v, 'f': f, 'math': math}
+for cond in sys.argv[2].split(';'):
+    cond = cond.strip()
+    if not cond:
+        continue
+    for d in (2, 3):
+        ns['D'], ns['x'] = d, v[d]
+        try:
+            good = eval(cond, ns)
+        except KeyError as e:
+            sys.exit(f'{d}D: no quantity {e} in the output')
+        if not good:
+            sys.exit(f'{d}D: {cond} fails; values: {v[d]}')
+PY
+    then ok; else bad "$1 output"; fi
+}
+
+# --- 00: the README's tour (output "<D>D cubic tensor: A_G ..." lines, its own format)
+if run 00_tour; then
+    $py - "$tmp/00_tour.out" <<'PY' && ok || bad "00_tour output"
+import sys, re
+out = open(sys.argv[1]).read()
+for d in (2, 3):
+    kv = lambda tag: dict(re.findall(r'(\w+) (\S+)', re.search(rf'^{d}D {tag}: (.*)$', out, re.M).group(1)))
+    p, m = kv('packing'), kv('moduli')
+    assert p['jammed'] == '1' and abs(float(p['p']) / 1e-2 - 1) < 1e-3, p
+    assert float(p['max_force']) <= 1e-14 and int(p['contacts']) >= int(p['isostatic']), p
+    assert m['lr_ok'] == '1' and float(m['C11']) > 0 and float(m['A_G']) > 0, m
+PY
+    # the cubic tensor's A_G through the CLI, another front end of the same library
+    printf '2.3 1.1 1.1 0 0 0 1.1 2.3 1.1 0 0 0 1.1 1.1 2.3 0 0 0 0 0 0 0.4 0 0 0 0 0 0 0.4 0 0 0 0 0 0 0.4\n' \
+        | "$bin" anisotropy --convention paper --json - > "$tmp/cubic.json" && ok || bad "anisotropy"
+    ag=$(sed -n 's/^3D cubic tensor: A_G \([^ ]*\).*/\1/p' "$tmp/00_tour.out")
+    json_check "$tmp/cubic.json" "abs(j['tensors'][0]['A_G'] - $ag) < 1e-6"
+fi
+
+# --- 01: conventions, isotropy, rotations, closed forms against quadrature, crystals
+if run 01_anisotropy "$src/data/crystals_2015.json.gz" 200; then
+    check 01_anisotropy "
+        abs(x['cubic A_G engineering/paper'] - 1) < 1e-12;
+        abs(x['cubic G_DC paper/engineering'] - 4) < 1e-12;
+        abs(x['cubic A_C paper/engineering'] - 0.5) < 1e-12;
+        abs(x['isotropic A_G']) < 1e-12 and abs(x['isotropic A_C']) < 1e-12;
+        abs(x['isotropic G_DC / mu (engineering)'] - 1) < 1e-12;
+        x['triclinic: rotated vs original'] < 1e-12;
+        x['closed form vs quadrature (max)'] < 1e-9;
+        x['cubic A_G'] == v[2]['cubic A_G'] if D == 2 else abs(x['cubic A_G'] - 0.1091089451) < 1e-9;
+        D == 2 or abs(x['Fe (mp-13) A^U'] / x['Fe (mp-13) A^U database'] - 1) < 1e-6;
+        D == 2 or abs(x['W (mp-91) A^U'] / x['W (mp-91) A^U database'] - 1) < 1e-6;
+        x['unstable: smallest eigenvalue'] < 0 and x['unstable: G_DC'] < 0 and x['unstable: A_G'] < 0;
+        (x['W (mp-91) A_G'] if D == 3 else x['W (mp-91) xy plane A_G']) < 0.05;
+        (x['Fe (mp-13) A_G'] if D == 3 else x['Fe (mp-13) xy plane A_G']) > 0.1"
+    ag0=$(sed -n 's/^2D cubic tensor: A_G \([^ ]*\).*/\1/p' "$tmp/00_tour.out")
+    ag1=$(sed -n 's/^2D cubic A_G  *\([0-9.e+-]*\)$/\1/p' "$tmp/01_anisotropy.out")
+    $py -c "import sys; sys.exit(0 if abs($ag0 - $ag1) < 1e-6 else 1)" && ok || bad "00 and 01 differ on the cubic tensor: $ag0 $ag1"
+    expect 2 "crystals|cannot open" "$ex/01_anisotropy" "$tmp/missing.json.gz"
+fi
+
+# --- 02: jamming, force balance, contacts, files; then `granvox moduli` reads the files
+mkdir -p "$tmp/p"
+if run 02_periodic_packing "$tmp/p" 32 1e-2 3; then
+    check 02_periodic_packing "
+        abs(x['pressure / target'] - 1) < 1e-3;
+        x['max force'] <= 1e-14;
+        x['excess contacts'] >= 0 and x['contacts'] == x['isostatic contacts'] + x['excess contacts'];
+        x['read back identical'] == 1;
+        0.5 < x['packing fraction'] < 0.95;
+        abs(x['pressure'] - 1e-2) < 1e-5"
+    for d in 2 3; do
+        [ -s "$tmp/p/packing_${d}d.xyz" ] && ok || bad "no packing_${d}d.xyz"
+        "$bin" moduli --in "$tmp/p/packing_${d}d.h5" --json > "$tmp/m$d.json" && ok || bad "moduli of 02's ${d}D file"
+    done
+    expect 2 "PRESSURE" "$ex/02_periodic_packing" "$tmp/p" 31
+fi
+
+# --- 03: linear response against finite strain; the definitions; the CLI's C is the same
+if run 03_elastic_tensor "$tmp/p"; then
+    check 03_elastic_tensor "
+        x['max force'] <= 1e-14 and x['linear response ok'] == 1;
+        x['C without them: difference'] == 0;
+        x['C^S - C^E vs prediction'] < 1e-9;
+        x['C^S asymmetry'] < 5e-2;
+        all(r['ok'] == 1 for r in f[D]) and len(f[D]) == 8;
+        [r['error'] for r in f[D] if r['scheme'] == 'forward' and r['gamma'] == 1e-7][0] < 1e-4;
+        [r['error'] for r in f[D] if r['scheme'] == 'central' and r['gamma'] == 1e-5][0] < 1e-5;
+        [r['error'] for r in f[D] if r['scheme'] == 'forward' and r['gamma'] == 1e-9][0] < 1e-3"
+    for d in 2 3; do
+        c11=$(sed -n "s/^${d}D C^S_11  *\(.*\)$/\1/p" "$tmp/03_elastic_tensor.out")
+        json_check "$tmp/m$d.json" "abs(j['C_stress'][0][0] / $c11 - 1) < 1e-9"
+    done
+    expect 2 "no such file" "$ex/03_elastic_tensor" "$tmp/nowhere"
+fi
+
+# --- 04: a new potential and a new minimiser, each checked against an independent route
+if run 04_custom_policies 16 1e-2 2; then
+    check 04_custom_policies "
+        x['potential d1 vs differences'] < 1e-5 and x['potential d2 vs differences'] < 1e-5;
+        abs(x['potential d2(0) * 72 eps'] - 1) < 1e-12;
+        x['scene gradient vs differences'] < 1e-5 and x['scene Hessian vs differences'] < 1e-5;
+        x['quadratic converged'] == 1 and x['quadratic |x - c|'] < 1e-12;
+        abs(x['jammed: pressure / target'] - 1) < 1e-3 and x['jammed: max force'] <= 1e-14;
+        x['linear response ok'] == 1 and x['finite strain ok'] == 1;
+        x['C^S finite vs linear'] < 1e-5 and x['C^E finite vs linear'] < 1e-5"
+fi
+
+# --- 05: FIX and FLEX voxels
+if run 05_walls 12 1e-2 2; then
+    check 05_walls "
+        abs(x['FIX pressure / target'] - 1) < 1e-3 and x['FIX max force'] <= 1e-14;
+        x['FIX wall contacts'] > 0 and x['FIX contacts'] >= x['FIX isostatic contacts'];
+        x['FIX state size / (D N)'] == 1 and x['FIX linear response ok'] == 1;
+        x['FIX C^S finite vs linear'] < 1e-6;
+        x['FLEX vertices in the state'] == 2 ** D;
+        abs(x['FLEX pressure / target'] - 1) < 1e-3 and x['FLEX max force'] <= 1e-14;
+        x['FLEX vertex distance from fit'] < 0.05 and x['FLEX linear response ok'] == 1;
+        0.8 < x['FLEX volume / FIX volume'] < 1.2;
+        all(math.isfinite(x[k]) for k in ('FIX A_G', 'FLEX A_G', 'PBC A_G'))"
+fi
+
+# --- 06: tessellations reproduce their voxels (homogeneous) and the voxel mean (layers)
+if run 06_tessellation 6 10 2; then
+    check 06_tessellation "
+        x['library packings'] == 2 and x['free vertices'] >= 1;
+        x['grains in the tessellation'] == 6 * 2 ** D;
+        x['max force after relaxation'] <= 1e-14;
+        x['homogeneous |C_tess - C_vox|/|C_vox|'] < 1e-9;
+        x['layered relaxed'] == 1;
+        x['layered unjammed'] == 1 or x['layered |C_tess - C_mean|/|C_mean|'] < 0.2"
+fi
+
+echo "series: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
