@@ -2,9 +2,10 @@
 
 # The numbered series, a tutorial read in order: each one task, 2D and 3D from one template, run
 # small by the test examples/series (tests/examples/series.test.sh) with its numbers checked.
-# 00_tour is the README's library section (the test examples/readme checks that it is).
-# 04 instantiates the heavy templates for its own scene (a new potential); the others call the
-# compiled instances, so they compile at -O0 in the check tree (QUICK).
+# 00_tour is the README's library section (the test examples/readme checks that it is). Not
+# QUICK: their hot loops run in the compiled instances, but an -O0 copy of an inline Eigen or
+# scene function the example also uses wins at link time over the instances' own, and the series
+# then ran 142 s instead of 30 s in the check tree (docs/BENCHMARKS.md, "Compile time and CI").
 set(_granvox_series
     00_tour 01_anisotropy 02_periodic_packing 03_elastic_tensor 04_custom_policies 05_walls
     06_tessellation)
@@ -14,11 +15,7 @@ foreach(_ex IN LISTS _granvox_series)
     if(_ex MATCHES "^0[123]_")
         target_link_libraries(${_ex} PRIVATE granvox::io)
     endif()
-    if(_ex STREQUAL "04_custom_policies")
-        granvox_target_setup(${_ex})
-    else()
-        granvox_target_setup(${_ex} QUICK)
-    endif()
+    granvox_target_setup(${_ex})
 endforeach()
 
 # Research programs: the ensembles behind the paper's figures (tools/*_figures.sh run them).

@@ -136,7 +136,7 @@ if run 04_custom_policies 16 1e-2 2; then
 fi
 
 # --- 05: FIX and FLEX voxels
-if run 05_walls 12 1e-2 2; then
+if run 05_walls 8 1e-2 2; then
     check 05_walls "
         abs(x['FIX pressure / target'] - 1) < 1e-3 and x['FIX max force'] <= 1e-14;
         x['FIX wall contacts'] > 0 and x['FIX contacts'] >= x['FIX isostatic contacts'];
