@@ -24,6 +24,7 @@
 #include "granvox/packing/tessellate.hpp"
 #include "granvox/tensor/report.hpp"
 #include "moduli_common.hpp"
+#include "progress.hpp"
 
 namespace granvox::cli {
 
@@ -443,35 +444,29 @@ moduli_target target_of(const std::string& text) {
     return t;
 }
 
-/// The progress of a search on one line of stderr, rewritten in place (a terminal only, unless
-/// --progress always); a new line per stage.
+/// The progress of a search on one status line of stderr (a terminal only, unless --progress
+/// always); a new line per stage.
 class progress_line {
   public:
-    explicit progress_line(bool on) : on_(on) {}
-    ~progress_line() { finish(); }
-    progress_line(const progress_line&) = delete;
-    progress_line& operator=(const progress_line&) = delete;
+    explicit progress_line(bool on) : line_(on) {}
 
     void operator()(const design_progress& p) {
-        if (!on_)
+        if (!line_.on())
             return;
         if (p.stage != stage_) {
-            finish();
+            line_.finish();
             stage_ = std::string(p.stage);
         }
-        std::fprintf(stderr, "\rgranvox design: %-11s %5ld/%-5ld best %-12.6g %8ld evaluated",
-                     stage_.c_str(), p.step, p.steps, p.best, p.evaluations);
-        std::fflush(stderr);
-        open_ = true;
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "granvox design: %-11s %5ld/%-5ld best %-12.6g %8ld evaluated",
+                      stage_.c_str(), p.step, p.steps, p.best, p.evaluations);
+        line_.show(text);
     }
-    void finish() {
-        if (open_)
-            std::fputc('\n', stderr);
-        open_ = false;
-    }
+    void finish() { line_.finish(); }
 
   private:
-    bool on_, open_ = false;
+    status_line line_;
     std::string stage_;
 };
 
