@@ -14,6 +14,7 @@ int run_crystals(std::span<char*> args);
 int run_design(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
 int run_rearrangements(std::span<char*> args);
+int run_run(std::span<char*> args);
 int run_jam(std::span<char*> args);
 int run_minimize(std::span<char*> args);
 int run_moduli(std::span<char*> args);
@@ -47,6 +48,8 @@ const std::array commands{
     command{"rearrangements",
             "the smallest compression and shear that change a packing's contacts (paper Fig. 3)",
             granvox::cli::run_rearrangements},
+    command{"run", "an ensemble from one configuration file into one crash-safe HDF5 store",
+            granvox::cli::run_run},
     command{"sweep", "jam, compress through K pressures and store each packing with its moduli",
             granvox::cli::run_sweep},
     command{"tessellate",

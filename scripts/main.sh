@@ -46,3 +46,7 @@ mkdir -p out
 PYTHONPATH=build/python /usr/bin/python3 examples/python/crystal_table.py data/crystals_2015.json.gz
 PYTHONPATH=build/python /usr/bin/python3 examples/python/jam_and_moduli.py --dim 3 --n 64 \
     --pressure 1e-4 --seeds 8 --plot out/AG_AC_3d.png
+# Ensembles (issue 15): the embedded default configuration of `granvox run` (2D PBC, N = 16, 32,
+# 64, 8 seeds, 9 pressures from 1e-6 to 1e-2, C by linear response at each) into one store.
+rm -rf out/run_2d.h5 out/run_2d.h5.parts
+"$granvox" run --out out/run_2d.h5 --threads "$jobs"
