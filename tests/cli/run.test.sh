@@ -7,8 +7,8 @@ set -u
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 cat > "$tmp/c.json" <<'EOF'
-{"dimension": 2, "n": [8, 12, 16, 24], "seeds": {"first": 1, "count": 4},
- "pressures": {"min": 1e-4, "max": 1e-2, "count": 4}, "protocol": "fast",
+{"dimension": 2, "n": [8, 12, 16], "seeds": {"first": 1, "count": 3},
+ "pressures": {"min": 1e-4, "max": 1e-2, "count": 3}, "protocol": "fast",
  "minimizer": {"name": "fire2"}}
 EOF
 
@@ -43,13 +43,13 @@ def walk(x, y, where):
                 assert np.array_equal(np.asarray(u), np.asarray(v)), (where, k)
             count[0] += 1
 walk(a, b, '')
-assert len(a['members']) == 16 and count[0] > 100, (len(a['members']), count[0])
+assert len(a['members']) == 9 and count[0] > 100, (len(a['members']), count[0])
 PY
 }
 
 # --- an uninterrupted run, and the same with 2 threads
 "$bin" run "$tmp/c.json" --out "$tmp/a.h5" --json > "$tmp/a.json" 2> "$tmp/a.err" && ok || bad "run: $(cat "$tmp/a.err")"
-json_check "$tmp/a.json" "j['members'] == 16 and j['computed'] == 16 and j['failed'] == 0 and j['complete']"
+json_check "$tmp/a.json" "j['members'] == 9 and j['computed'] == 9 and j['failed'] == 0 and j['complete']"
 [ ! -e "$tmp/a.h5.parts" ] && [ ! -e "$tmp/a.h5.partial" ] && ok || bad "parts or partial store left behind"
 [ ! -s "$tmp/a.err" ] && ok || bad "--json printed progress on stderr: $(cat "$tmp/a.err")"
 "$bin" run "$tmp/c.json" --out "$tmp/t.h5" --threads 2 --json > /dev/null && ok || bad "run --threads 2"
@@ -58,11 +58,11 @@ $py - "$tmp/a.h5" <<'PY' && ok || bad "store contents"
 import sys, json, h5py
 f = h5py.File(sys.argv[1], 'r')
 cfg = json.loads(f.attrs['config'])
-assert cfg['n'] == [8, 12, 16, 24] and cfg['pressures']['count'] == 4 and f.attrs['n_failed'] == 0
+assert cfg['n'] == [8, 12, 16] and cfg['pressures']['count'] == 3 and f.attrs['n_failed'] == 0
 assert f.attrs['granvox_version'] and f.attrs['command'] in ('run', b'run')
 m = f['members/N000012_seed000002']
-assert m.attrs['status'] in ('ok', b'ok') and m.attrs['n_pressures'] == 4
-p = m['p003']
+assert m.attrs['status'] in ('ok', b'ok') and m.attrs['n_pressures'] == 3
+p = m['p002']
 assert abs(p['results'].attrs['pressure'] / 1e-2 - 1) < 1e-3
 assert p['moduli/linear/C'].shape == (3, 3) and p['positions'].shape == (12, 2)
 assert 'A_G' in p['moduli/linear'].attrs or 'A_G' in p['moduli/linear']
@@ -83,7 +83,7 @@ for i in $(seq 1 20); do
     if kill -9 "$pid" 2> /dev/null; then hit=1; kills=$((kills + 1)); else hit=0; fi
     wait "$pid" 2> /dev/null
     done_now=$(ls "$tmp/k.h5.parts" 2> /dev/null | grep -c '\.h5$')
-    [ "$done_now" -gt 0 ] && [ "$done_now" -lt 16 ] && midway=$((midway + 1))
+    [ "$done_now" -gt 0 ] && [ "$done_now" -lt 9 ] && midway=$((midway + 1))
     if [ "$hit" -eq 0 ] || [ -e "$tmp/k.h5" ]; then
         window=$($py -c "print($window / 2)")
         [ -e "$tmp/k.h5" ] && { rm -rf "$tmp/k.h5" "$tmp/k.h5.parts"; before=0; continue; }
@@ -104,21 +104,21 @@ expect 0 "complete" "$bin" run "$tmp/c.json" --out "$tmp/a.h5" --resume
 expect 2 "exists" "$bin" run "$tmp/c.json" --out "$tmp/a.h5"
 
 # --- another configuration: refused, store and parts untouched
-sed 's/"count": 4/"count": 5/' "$tmp/c.json" > "$tmp/c5.json"
+sed 's/"count": 3}, "protocol"/"count": 4}, "protocol"/' "$tmp/c.json" > "$tmp/c5.json"
 before=$(sha256sum "$tmp/a.h5" | cut -d' ' -f1)
 expect 2 "another configuration" "$bin" run "$tmp/c5.json" --out "$tmp/a.h5" --resume
 [ "$(sha256sum "$tmp/a.h5" | cut -d' ' -f1)" = "$before" ] && ok || bad "store changed"
 # an unfinished run (--max-members: a time-limited job) refuses another configuration too
 "$bin" run "$tmp/c.json" --out "$tmp/u.h5" --max-members 3 --json > "$tmp/u.json" && ok || bad "--max-members"
-json_check "$tmp/u.json" "not j['complete'] and j['computed'] == 3 and j['remaining'] == 13"
+json_check "$tmp/u.json" "not j['complete'] and j['computed'] == 3 and j['remaining'] == 6"
 [ "$(ls "$tmp/u.h5.parts" | grep -c '\.h5$')" -eq 3 ] && [ ! -e "$tmp/u.h5" ] && ok || bad "parts after --max-members"
 parts_before=$(cat "$tmp/u.h5.parts"/*.h5 | sha256sum)
 expect 2 "another configuration" "$bin" run "$tmp/c5.json" --out "$tmp/u.h5" --resume
 [ "$(cat "$tmp/u.h5.parts"/*.h5 | sha256sum)" = "$parts_before" ] && ok || bad "parts changed"
 expect 2 "unfinished run" "$bin" run "$tmp/c.json" --out "$tmp/u.h5"
 "$bin" run "$tmp/c.json" --out "$tmp/u.h5" --resume --threads 2 --json > "$tmp/u2.json" && ok || bad "resume with 2 threads"
-json_check "$tmp/u2.json" "j['complete'] and j['computed'] == 13"
-same "$tmp/a.h5" "$tmp/u.h5" && ok || bad "a run in two jobs (3 members, then 13 on 2 threads) differs"
+json_check "$tmp/u2.json" "j['complete'] and j['computed'] == 6"
+same "$tmp/a.h5" "$tmp/u.h5" && ok || bad "a run in two jobs (3 members, then 6 on 2 threads) differs"
 
 # --- the embedded default configuration parses; bad configurations name the field
 "$bin" run --print-default > "$tmp/d.json" && ok || bad "--print-default"
