@@ -22,8 +22,6 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -34,9 +32,9 @@
 
 #include <unistd.h>
 
-#include "jam_common.hpp"
-#include "moduli_common.hpp"
+#include "granvox/io/crystal_db.hpp"
 #include "progress.hpp"
+#include "sweep_common.hpp"
 
 namespace granvox::cli {
 
@@ -264,8 +262,7 @@ struct member {
 /// What one member produced: a packing and its moduli at each pressure, or why it failed.
 template <int D>
 struct member_result {
-    std::vector<io::packing_record<D, double>> records;
-    std::vector<moduli_outcome<D>> linear, finite;
+    std::vector<sweep_entry<D>> entries;
     std::string failure; ///< empty when every pressure was reached
 };
 
@@ -275,19 +272,10 @@ member_result<D> compute_member(const run_config& c, const member& m) {
     o.n = m.n;
     o.seed = m.seed;
     o.pressure = c.pmin;
-    elastic::measure_params<double> lin = c.mod, fin = c.mod;
-    lin.method = elastic::method::linear;
-    fin.method = elastic::method::finite;
     member_result<D> r;
     try {
-        jam_and_sweep<D, Potential>(o, c.pressures, c.pmax,
-                                    [&](auto& s, const Eigen::VectorXd& x,
-                                        io::packing_record<D, double> rec, const packing_report&) {
-                                        r.records.push_back(std::move(rec));
-                                        r.linear.push_back(elastic::measure(s, x, lin));
-                                        if (c.mod.method == elastic::method::finite)
-                                            r.finite.push_back(elastic::measure(s, x, fin));
-                                    });
+        measured_sweep<D, Potential>(o, c.pressures, c.pmax, c.mod,
+                                     [&](sweep_entry<D> e) { r.entries.push_back(std::move(e)); });
     } catch (const std::runtime_error& e) { // a jamming or sweep step failed: recorded as such
         r.failure = e.what();
     }
@@ -312,15 +300,9 @@ void write_member(const fs::path& file, const run_config& c, const member& m,
         g.set_attribute("seed", std::int64_t(m.seed));
         g.set_attribute("status", r.failure.empty() ? "ok" : "failed");
         g.set_attribute("diagnosis", r.failure);
-        g.set_attribute("n_pressures", std::int64_t(r.records.size()));
-        for (std::size_t k = 0; k < r.records.size(); ++k) {
-            const std::string name = pressure_group(k);
-            io::write_packing(f, "member/" + name, r.records[k]);
-            io::h5_group p = g.open_group(name);
-            write_moduli<D>(p, r.linear[k]);
-            if (k < r.finite.size())
-                write_moduli<D>(p, r.finite[k]);
-        }
+        g.set_attribute("n_pressures", std::int64_t(r.entries.size()));
+        for (std::size_t k = 0; k < r.entries.size(); ++k)
+            write_sweep_entry<D>(f, "member/" + pressure_group(k), r.entries[k]);
     });
 }
 
@@ -561,10 +543,8 @@ int run_run(std::span<char*> args) {
             throw usage_error("--threads must be in 1 ... 1024, got " + std::to_string(ro.threads));
         std::string text = default_config, source = "the default configuration";
         if (!ro.config_file.empty()) {
-            std::ifstream in(ro.config_file, std::ios::binary);
-            if (!in)
-                throw io::input_error(ro.config_file, "cannot open");
-            text.assign(std::istreambuf_iterator<char>(in), {});
+            // The reader of the crystal database: missing file, directory and read errors named.
+            text = io::detail::read_binary_file(ro.config_file);
             source = ro.config_file;
         }
         const run_config c = parse_config(text, source);

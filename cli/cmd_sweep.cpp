@@ -8,8 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "jam_common.hpp"
-#include "moduli_common.hpp"
+#include "sweep_common.hpp"
 
 namespace granvox::cli {
 
@@ -23,24 +22,9 @@ struct sweep_options : jam_setup {
     elastic::measure_params<double> mod;
 };
 
-template <int D>
-struct sweep_entry {
-    io::packing_record<D, double> record;
-    packing_report report;
-    double target = 0;
-    moduli_outcome<D> linear;
-    std::optional<moduli_outcome<D>> finite;
-
-    /// What the one-line summary shows: finite when asked, else linear.
-    const moduli_outcome<D>& shown() const { return finite ? *finite : linear; }
-};
-
 template <int D, class Potential>
 int sweep_run(const sweep_options& o) {
     std::vector<sweep_entry<D>> entries;
-    elastic::measure_params<double> lin = o.mod, fin = o.mod;
-    lin.method = elastic::method::linear;
-    fin.method = elastic::method::finite;
     const auto t0 = std::chrono::steady_clock::now();
     if (!o.json)
         std::printf(
@@ -54,32 +38,23 @@ int sweep_run(const sweep_options& o) {
             std::string(to_string(o.mod.def)).c_str(), std::string(to_string(o.mod.conv)).c_str(),
             o.n, "k", "p", "phi", "contacts", "rattlers", "pN^2", "G_DC", "A_G", "A_C",
             "min_eig(C)", o.finite ? "  finite_vs_linear" : "");
-    jam_and_sweep<D, Potential>(
-        o, o.pressures, o.pmax,
-        [&](auto& s, const Eigen::VectorXd& x, io::packing_record<D, double> rec,
-            const packing_report& rep) {
-            sweep_entry<D> e;
-            e.target = rec.protocol.at("target_pressure");
-            e.record = std::move(rec);
-            e.report = rep;
-            e.linear = elastic::measure(s, x, lin);
-            if (o.finite)
-                e.finite = elastic::measure(s, x, fin);
-            if (!o.json) {
-                const auto& r = e.shown();
-                std::printf("  %3zu %13.6e %13.10f %8ld %8ld %11.4e %12.6e %12.6e %12.6e %13.6e",
-                            entries.size(), rep.pressure, rep.phi, rep.contacts, rep.rattlers,
-                            rep.pressure * double(o.n) * double(o.n), r.report.a.G_DC,
-                            r.report.a.A_G, r.report.a.A_C, r.eigenvalues()[0]);
-                if (e.finite)
-                    std::printf("  %.3e", e.finite->finite_vs_linear);
-                for (const auto& f : r.flags)
-                    std::printf("  [%s]", f.c_str());
-                std::printf("\n");
-                std::fflush(stdout);
-            }
-            entries.push_back(std::move(e));
-        });
+    measured_sweep<D, Potential>(o, o.pressures, o.pmax, o.mod, [&](sweep_entry<D> e) {
+        if (!o.json) {
+            const auto& r = e.shown();
+            const packing_report& rep = e.report;
+            std::printf("  %3zu %13.6e %13.10f %8ld %8ld %11.4e %12.6e %12.6e %12.6e %13.6e",
+                        entries.size(), rep.pressure, rep.phi, rep.contacts, rep.rattlers,
+                        rep.pressure * double(o.n) * double(o.n), r.report.a.G_DC, r.report.a.A_G,
+                        r.report.a.A_C, r.eigenvalues()[0]);
+            if (e.finite)
+                std::printf("  %.3e", e.finite->finite_vs_linear);
+            for (const auto& f : r.flags)
+                std::printf("  [%s]", f.c_str());
+            std::printf("\n");
+            std::fflush(stdout);
+        }
+        entries.push_back(std::move(e));
+    });
 
     write_h5_atomically(o.out, "sweep", [&](io::h5_file& f) {
         f.set_attribute("dimension", std::int64_t(D));
@@ -93,14 +68,8 @@ int sweep_run(const sweep_options& o) {
         f.set_attribute("definition", to_string(o.mod.def));
         f.set_attribute("convention", to_string(o.mod.conv));
         f.set_attribute("methods", o.finite ? "linear finite" : "linear");
-        for (std::size_t k = 0; k < entries.size(); ++k) {
-            const std::string name = sweep_group(k);
-            io::write_packing(f, name, entries[k].record);
-            io::h5_group g = f.open_group(name);
-            write_moduli<D>(g, entries[k].linear);
-            if (entries[k].finite)
-                write_moduli<D>(g, *entries[k].finite);
-        }
+        for (std::size_t k = 0; k < entries.size(); ++k)
+            write_sweep_entry<D>(f, sweep_group(k), entries[k]);
     });
 
     if (o.json) {
