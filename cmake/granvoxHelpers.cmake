@@ -7,8 +7,17 @@ set(GRANVOX_WARNING_FLAGS
     -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
     -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 
+# AddressSanitizer, and of UndefinedBehaviorSanitizer the checks ASan does not already make:
+# integer overflow, shifts, division by zero, float-to-int overflow, array bounds, bool/enum
+# values, missing returns, unreachable code. Its memory checks (null, object-size,
+# pointer-overflow, alignment) and vptr are left out: ASan finds the memory errors they would,
+# a misaligned Eigen object cannot arise with C++17's aligned new, granvox has no polymorphic
+# class hierarchy, and those five checks cost 60 % more compile time at -O1 (a test translation
+# unit: 16.5 s plain, 23 s ASan, 25 s with these checks, 40 s with all of -fsanitize=undefined;
+# docs/BENCHMARKS.md, "Compile time and CI").
 set(GRANVOX_SANITIZER_FLAGS
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize=null,object-size,pointer-overflow,alignment,vptr
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
 
 # The sanitizers go on every target built in this project's directories (compile + link), so
 # that nothing in the build is half-instrumented. Downstream projects never see them.
