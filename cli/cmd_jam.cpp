@@ -45,6 +45,7 @@ int jam_run(const jam_options& o) {
         j["boundary"] = o.b.kind_name;
         j["target_pressure"] = o.pressure;
         j["minimisations"] = jr.steps;
+        j["longest_stagnation"] = jr.longest_stagnation; // of the first jamming (stall test)
         j["out"] = o.out;
         if (o.sweep > 1) {
             nlohmann::json sw = nlohmann::json::array();

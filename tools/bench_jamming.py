@@ -2,10 +2,13 @@
 """Cost of one jammed packing: paper protocol against the fast protocol.
 
 usage: /usr/bin/python3 tools/bench_jamming.py GRANVOX_BIN [--ns 64,128,256,512,1024]
-       [--pressures 1e-7,1e-2] [--dims 2,3] [--seeds 1] [--json OUT.json]
+       [--pressures 1e-7,1e-2] [--dims 2,3] [--seeds 1] [--protocols paper,fast] [--json OUT.json]
 
 Runs `granvox jam --protocol paper|fast` for every (D, N, p_t, seed) and prints a table of wall
-time, minimisations and FIRE iterations, and the packing fraction and excess contacts reached.
+time, minimisations and FIRE iterations, the packing fraction and excess contacts reached, the
+final max force and the longest run of FIRE steps without progress in any minimisation (what
+the stall test compares with its window, docs/BENCHMARKS.md "Stall test"). A jamming that
+fails (a stalled minimisation included) is printed with its message and kept in the JSON.
 """
 import argparse
 import json
@@ -22,6 +25,7 @@ def main():
     ap.add_argument("--pressures", default="1e-7,1e-2")
     ap.add_argument("--dims", default="2,3")
     ap.add_argument("--seeds", default="1")
+    ap.add_argument("--protocols", default="paper,fast")
     ap.add_argument("--json")
     a = ap.parse_args()
     rows = []
@@ -30,16 +34,25 @@ def main():
             for p in a.pressures.split(","):
                 for n in a.ns.split(","):
                     for seed in a.seeds.split(","):
-                        for proto in ("paper", "fast"):
+                        for proto in a.protocols.split(","):
                             out = os.path.join(tmp, "j.h5")
                             cmd = [a.bin, "jam", "--dim", d, "--n", n, "--pressure", p, "--seed", seed,
                                    "--protocol", proto, "--out", out, "--json"]
-                            j = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+                            r = subprocess.run(cmd, capture_output=True, text=True)
+                            head = f"D={d} N={n:>5} p={p:>6} seed={seed} {proto:5s}:"
+                            if r.returncode != 0:
+                                rows.append({"dimension": int(d), "n": int(n), "pressure": float(p),
+                                             "seed": int(seed), "protocol": proto, "failed": r.stderr.strip()})
+                                print(f"{head} FAILED: {r.stderr.strip()[:300]}", flush=True)
+                                continue
+                            j = json.loads(r.stdout)
                             j["protocol"] = proto
                             rows.append(j)
-                            print(f"D={d} N={n:>5} p={p:>6} seed={seed} {proto:5s}: {j['seconds']:8.2f} s "
+                            print(f"{head} {j['seconds']:8.2f} s "
                                   f"{j['minimisations']:6d} minimisations {j['iterations']:9d} iterations "
-                                  f"phi={j['phi']:.6f} excess={j['excess_contacts']}", flush=True)
+                                  f"phi={j['phi']:.6f} excess={j['excess_contacts']} "
+                                  f"max_force={j['max_force']:.2e} "
+                                  f"longest_stagnation={j['longest_stagnation']}", flush=True)
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=1)

@@ -1029,22 +1029,61 @@ TEST_CASE_TEMPLATE("FIRE 2.0 stops after N_P_negative_max uphill steps in a row"
     CHECK(fire2(w, x, prm).stat == status::max_iterations);
 }
 
-TEST_CASE("FIRE: opt-in stagnation stop at the round-off limit (double)") {
+TEST_CASE_TEMPLATE("contract: every minimiser stops as stalled at the round-off limit, with "
+                   "its default stall test, long before the cap",
+                   M, GRANVOX_MINIMIZERS) {
     // 256 grains, |x| up to 96: one ulp of a position (1.4e-14) moves a force by more than
-    // 1e-14, so the criterion is out of reach in double; with max_stagnation the run ends as
-    // stalled instead of running to the cap. (Double only: that floor is the spacing of
+    // 1e-14, so the criterion is out of reach in double (the 2D N = 4096 jamming that ran 1e7
+    // FIRE steps at max force 2.8e-14 met the same floor). Each minimiser must end as stalled
+    // with a diagnosis, never at the iteration cap. (Double only: that floor is the spacing of
     // doubles at |x| = 96.)
+    CAPTURE(M::name);
     problems::contact_ring<double> ring(256, 192);
     dof_vector<double> x = ring.start(0.2, 11);
-    fire2_params<double> prm;
-    prm.max_stagnation = 5000;
-    prm.max_iterations = 1'000'000;
-    const auto r = fire2(ring, x, prm);
-    CHECK(r.stat == status::stalled);
+    typename M::template params<double> prm;
+    prm.max_iterations = 10'000'000;
+    const auto r = M::minimize(ring, x, prm);
     CAPTURE(r.diagnosis);
-    CHECK(r.diagnosis.find("no progress in 5001 iterations") == 0);
     CHECK(r.max_force < 1e-12);
-    CHECK(r.iterations < 200'000);
+    CHECK(r.iterations < 500'000);
+    if constexpr (std::is_same_v<M, newton_policy>) {
+        // Damped Newton, whose steps solve for the balance of every bond at once, finds a
+        // representable state below the criterion here (max force 7.1e-15): converged, and
+        // otherwise stalled, never the cap.
+        CHECK((r.stat == status::converged || r.stat == status::stalled));
+        if (r.stat == status::converged)
+            return;
+    }
+    CHECK(r.stat == status::stalled);
+    CHECK(r.max_force > prm.force_tol);
+    CHECK(r.longest_stagnation > 0);
+    if (r.diagnosis.find("stalled: no progress in ") == 0) // the stall test ended it
+        CHECK(r.longest_stagnation == prm.max_stagnation + 1);
+    if constexpr (!std::is_same_v<M, newton_policy>) {
+        // Its window, stated in the parameters, is what ends it: a window of 0 disables the
+        // test, and then the cap does (FIRE's uphill-step limit and L-BFGS's line search may
+        // not end a run at this floor).
+        dof_vector<double> y = ring.start(0.2, 11);
+        prm.max_stagnation = 0;
+        prm.max_iterations = r.iterations + 2000;
+        const auto capped = M::minimize(ring, y, prm);
+        if (r.diagnosis.find("stalled: no progress in ") == 0)
+            CHECK(capped.stat == status::max_iterations);
+    }
+}
+
+TEST_CASE("stall test: progress is a new lowest max force or an energy decrease beyond noise") {
+    detail::stagnation<double> s;
+    s.reset(1.0, 1e-3);
+    CHECK(s.stagnant(1.0, 1e-3, 1e-12) == 1);         // neither lower
+    CHECK(s.stagnant(1.0 - 1e-13, 2e-3, 1e-12) == 2); // energy lower, but within the noise
+    CHECK(s.stagnant(1.0, 0.9e-3, 1e-12) == 0);       // a new lowest max force
+    CHECK(s.stagnant(1.0, 1e-3, 1e-12) == 1);
+    CHECK(s.stagnant(1.0 - 1e-11, 1e-3, 1e-12) == 0); // an energy decrease beyond the noise
+    CHECK(s.stagnant(1.0, 1e-3, 1e-12) == 1);
+    CHECK(s.stagnant(1.0, 1e-3, 1e-12) == 2);
+    CHECK(s.longest() == 2);
+    CHECK(s.diagnosis(7).find("stalled: no progress in 2 iterations") == 0);
 }
 
 // ---------------------------------------------------------------------------------------------

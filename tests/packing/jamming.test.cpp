@@ -63,6 +63,59 @@ TEST_CASE_TEMPLATE("the same seed gives the same packing bit for bit", C, GRANVO
     CHECK(a.x != c.x);
 }
 
+TEST_CASE_TEMPLATE("centre(): each grain's image nearest the origin, the same state", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // A triclinic cell, grains placed over nine cells around the origin and beyond.
+    mat<D, double> h = 7.5 * mat<D, double>::Identity();
+    h(0, 1) = 2.0;
+    const Eigen::VectorXd r = bidisperse_radii<double>(16);
+    periodic_scene<D, harmonic, double> s(periodic<D, double>(h), r);
+    Eigen::VectorXd x = random_positions<D, double>(mat<D, double>(3.0 * h), 16, 5);
+    x.array() -= 1.5 * h(0, 0);
+    Eigen::VectorXd y = x, gx(s.dof()), gy(s.dof());
+    s.centre(y);
+    const mat<D, double> inv = h.inverse();
+    for (int k = 0; k < 16; ++k) {
+        const vec<D, double> f = inv * y.segment<D>(D * k);
+        CHECK(f.minCoeff() >= -0.5 - 1e-12);
+        CHECK(f.maxCoeff() < 0.5 + 1e-12);
+        // moved by a lattice vector
+        const vec<D, double> n = inv * (x.segment<D>(D * k) - y.segment<D>(D * k));
+        CHECK((n - n.array().round().matrix()).cwiseAbs().maxCoeff() < 1e-12);
+    }
+    CHECK(s.energy_gradient(y, gy) == doctest::Approx(s.energy_gradient(x, gx)).epsilon(1e-12));
+    CHECK((gx - gy).cwiseAbs().maxCoeff() < 1e-12);
+    const Eigen::VectorXd z = y;
+    s.centre(y); // already centred: untouched, bit for bit
+    CHECK(y == z);
+}
+
+TEST_CASE_TEMPLATE("jam() relaxes in centred coordinates: 1e-14 from a start far from the origin",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // The same start shifted by 4096 cell vectors along each axis: at |x| ~ 4096 L the spacing of
+    // doubles is ~1e-11, so max force 1e-14 is out of reach unless jam() moves the grains to
+    // their images near the origin first.
+    jamming_params<double> prm;
+    prm.protocol = jamming_protocol::fast;
+    prm.target_pressure = 1e-4;
+    const auto r = bidisperse_radii<double>(16);
+    const auto box = cube_for_fraction<D, double>(r, prm.phi_start);
+    periodic_scene<D, harmonic, double> s(box, r);
+    Eigen::VectorXd x = random_positions<D, double>(box, 16, 3);
+    x.array() += 4096.0 * box.cell()(0, 0);
+    const auto res = jam(s, x, prm);
+    CAPTURE(res.diagnosis);
+    REQUIRE(res.converged);
+    Eigen::VectorXd g(s.dof());
+    s.energy_gradient(x, g);
+    CHECK(g.cwiseAbs().maxCoeff() <= 1e-14);
+    CHECK(x.cwiseAbs().maxCoeff() <= 0.5 * s.boundary().cell()(0, 0) + 1.0);
+    CHECK(res.longest_stagnation > 0);
+    CHECK(res.minimizer_status == minimize::status::converged);
+}
+
 TEST_CASE_TEMPLATE("a higher target pressure gives a denser packing with more contacts", C,
                    GRANVOX_DIMS) {
     constexpr int D = C::D;

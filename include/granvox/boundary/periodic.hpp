@@ -71,6 +71,19 @@ class periodic {
         return h_ * s;
     }
 
+    /// The periodic image of r with fractional coordinates in [-1/2, 1/2): r - H n with
+    /// n = floor(s + 1/2). r itself, bit for bit, when it is already there (n = 0).
+    vec<D, T> centred(const vec<D, T>& r) const {
+        using std::floor;
+        const vec<D, T> s = inv_ * r;
+        vec<D, T> n;
+        for (int a = 0; a < D; ++a)
+            n[a] = floor(s[a] + T(1) / T(2));
+        if (n.isZero())
+            return r;
+        return r - h_ * n;
+    }
+
     /// Every pair of grains may interact (neighbour/verlet_list.hpp).
     static constexpr bool interacts(int, int) { return true; }
 

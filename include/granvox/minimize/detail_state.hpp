@@ -20,6 +20,51 @@ struct evaluation {
     bool finite = true;
 };
 
+/// The stall test every minimiser shares: counts the iterations since the last progress, a new
+/// lowest max |g_i| or an energy below the lowest one by more than noise |U|, and keeps the
+/// longest such run (reported in result::longest_stagnation, so that a window can be chosen
+/// from measurements).
+template <class T>
+class stagnation {
+  public:
+    void reset(T energy, T max_force) {
+        energy_ = energy;
+        force_ = max_force;
+        count_ = 0;
+    }
+
+    /// Records one iteration; returns the number of iterations in a row without progress.
+    long stagnant(T energy, T max_force, T noise) {
+        using std::abs;
+        bool progress = false;
+        if (max_force < force_) {
+            force_ = max_force;
+            progress = true;
+        }
+        if (energy < energy_ - noise * abs(energy_)) {
+            energy_ = energy;
+            progress = true;
+        }
+        count_ = progress ? 0 : count_ + 1;
+        longest_ = count_ > longest_ ? count_ : longest_;
+        return count_;
+    }
+
+    long longest() const { return longest_; }
+
+    std::string diagnosis(long iteration) const {
+        return "stalled: no progress in " + std::to_string(count_) +
+               " iterations (no new lowest max force, no energy decrease beyond round-off) at "
+               "iteration " +
+               std::to_string(iteration) + ": lowest max force " + fmt(force_) +
+               ", lowest energy " + fmt(energy_) + " (round-off limit of the objective?)";
+    }
+
+  private:
+    T energy_ = 0, force_ = 0;
+    long count_ = 0, longest_ = 0;
+};
+
 /// x is the caller's vector and always holds the last finite state; g = dU/dx there. A trial
 /// point xt (with gradient gt) is evaluated, then adopted with adopt(), which swaps the buffers.
 /// The destructor gives the caller back its own buffer (one copy, at the end), so that x keeps
@@ -53,6 +98,7 @@ class evaluated_state {
     /// if there is nothing to do (non-finite start, or already max |g_i| <= force_tol).
     std::optional<result<T>> start(T force_tol) {
         const auto e0 = evaluate_current();
+        stag_.reset(e0.energy, e0.grad.max_abs);
         if (!e0.finite)
             return finish(status::non_finite, 0, non_finite_diagnosis(0, e0.energy, e0.grad.bad));
         if (e0.grad.max_abs <= force_tol)
@@ -75,6 +121,17 @@ class evaluated_state {
 
     long evaluations() const { return evaluations_; }
 
+    /// The stall test after an iteration (adopted or not): true when more than window
+    /// iterations in a row made no progress (window 0: never).
+    bool stalled(long window, T noise) {
+        return stag_.stagnant(current.energy, current.grad.max_abs, noise) > window && window > 0;
+    }
+
+    /// The result for a stall detected at the given iteration.
+    result<T> finish_stalled(long iteration) const {
+        return finish(status::stalled, iteration, stag_.diagnosis(iteration));
+    }
+
     /// A result at the current state.
     result<T> finish(status s, long iterations, std::string diagnosis = {}) const {
         result<T> r;
@@ -83,6 +140,7 @@ class evaluated_state {
         r.evaluations = evaluations_;
         r.energy = current.energy;
         r.max_force = current.grad.max_abs;
+        r.longest_stagnation = stag_.longest();
         r.diagnosis = std::move(diagnosis);
         return r;
     }
@@ -113,42 +171,9 @@ class evaluated_state {
     }
 
     P& p_;
+    stagnation<T> stag_;
     const T* own_data_;
     long evaluations_ = 0;
-};
-
-/// Counts the iterations since the last progress: a new lowest max |g_i|, or an energy below the
-/// lowest one by more than noise |U|.
-template <class T>
-class stagnation {
-  public:
-    stagnation(T energy, T max_force) : energy_(energy), force_(max_force) {}
-
-    /// Records one iteration; returns the number of iterations in a row without progress.
-    long stagnant(T energy, T max_force, T noise) {
-        using std::abs;
-        bool progress = false;
-        if (max_force < force_) {
-            force_ = max_force;
-            progress = true;
-        }
-        if (energy < energy_ - noise * abs(energy_)) {
-            energy_ = energy;
-            progress = true;
-        }
-        count_ = progress ? 0 : count_ + 1;
-        return count_;
-    }
-
-    std::string diagnosis(long iteration) const {
-        return "no progress in " + std::to_string(count_) + " iterations at iteration " +
-               std::to_string(iteration) + ": lowest max force " + fmt(force_) +
-               ", lowest energy " + fmt(energy_) + " (round-off limit of the objective?)";
-    }
-
-  private:
-    T energy_, force_;
-    long count_ = 0;
 };
 
 } // namespace granvox::minimize::detail

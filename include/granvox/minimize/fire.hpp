@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,9 +39,14 @@ struct fire2_params {
     long N_P_negative_max =
         2000;                  ///< stop (stalled) after this many P <= 0 steps in a row; 0: never
     bool initial_delay = true; ///< no dt decrease / alpha reset in the first N_delay steps
-    /// Not in the paper, off by default: stop (stalled) after this many steps in a row without a
-    /// new lowest max |g_i| or energy, e.g. when round-off keeps max |g_i| above force_tol.
-    long max_stagnation = 0;
+    /// The stall test (not in the paper): stop (stalled) after more than this many steps in a
+    /// row without a new lowest max |g_i| and without an energy decrease beyond energy_noise |U|,
+    /// e.g. when round-off keeps max |g_i| above force_tol; 0: never. FIRE's max force is not
+    /// monotone: the longest such run in healthy jammings is measured in docs/BENCHMARKS.md
+    /// ("Stall test"), and the window is far above it.
+    long max_stagnation = 50'000;
+    /// Round-off allowance of the stall test's energy comparison, relative to |U| (as L-BFGS).
+    T energy_noise = T(1024) * std::numeric_limits<T>::epsilon();
     long max_iterations = 10'000'000; ///< cap on MD steps (= gradient evaluations - 1)
     T force_tol = T(1e-14);           ///< converged when max_i |dU/dx_i| <= force_tol
 };
@@ -48,16 +54,17 @@ struct fire2_params {
 /// Parameters of the original FIRE; the defaults are those of Bitzek et al. (2006).
 template <class T>
 struct fire_params {
-    T dt0 = T(1) / 20;                ///< initial time step (see fire2_params::dt0)
-    T dt_max_ratio = 10;              ///< dt_max = dt_max_ratio dt0
-    long N_min = 5;                   ///< P > 0 steps before dt may grow
-    T f_inc = T(11) / 10;             ///< dt <- min(dt f_inc, dt_max)
-    T f_dec = T(1) / 2;               ///< dt <- dt f_dec when P <= 0
-    T alpha_start = T(1) / 10;        ///< initial mixing, restored when P <= 0
-    T f_alpha = T(99) / 100;          ///< alpha <- alpha f_alpha together with a dt increase
-    long max_stagnation = 0;          ///< as fire2_params::max_stagnation (not in the paper)
-    long max_iterations = 10'000'000; ///< cap on MD steps
-    T force_tol = T(1e-14);           ///< converged when max_i |dU/dx_i| <= force_tol
+    T dt0 = T(1) / 20;            ///< initial time step (see fire2_params::dt0)
+    T dt_max_ratio = 10;          ///< dt_max = dt_max_ratio dt0
+    long N_min = 5;               ///< P > 0 steps before dt may grow
+    T f_inc = T(11) / 10;         ///< dt <- min(dt f_inc, dt_max)
+    T f_dec = T(1) / 2;           ///< dt <- dt f_dec when P <= 0
+    T alpha_start = T(1) / 10;    ///< initial mixing, restored when P <= 0
+    T f_alpha = T(99) / 100;      ///< alpha <- alpha f_alpha together with a dt increase
+    long max_stagnation = 50'000; ///< as fire2_params::max_stagnation (not in the paper)
+    T energy_noise = T(1024) * std::numeric_limits<T>::epsilon(); ///< as fire2_params
+    long max_iterations = 10'000'000;                             ///< cap on MD steps
+    T force_tol = T(1e-14); ///< converged when max_i |dU/dx_i| <= force_tol
 };
 
 namespace detail {
@@ -75,6 +82,8 @@ void validate(const fire2_params<T>& q) {
     require(q.f_inc >= 1 && q.f_dec > 0 && q.f_dec <= 1, who, "need f_inc >= 1, 0 < f_dec <= 1");
     require(q.alpha0 >= 0 && q.alpha0 <= 1 && q.f_alpha > 0 && q.f_alpha <= 1, who,
             "need 0 <= alpha0 <= 1, 0 < f_alpha <= 1");
+    require(q.energy_noise >= 0 && std::isfinite(q.energy_noise), who,
+            "energy_noise must be >= 0 and finite");
     require(q.force_tol >= 0, who, "force_tol must be >= 0");
 }
 
@@ -88,6 +97,8 @@ void validate(const fire_params<T>& q) {
     require(q.f_inc >= 1 && q.f_dec > 0 && q.f_dec < 1, who, "need f_inc >= 1, 0 < f_dec < 1");
     require(q.alpha_start >= 0 && q.alpha_start <= 1 && q.f_alpha > 0 && q.f_alpha <= 1, who,
             "need 0 <= alpha_start <= 1, 0 < f_alpha <= 1");
+    require(q.energy_noise >= 0 && std::isfinite(q.energy_noise), who,
+            "energy_noise must be >= 0 and finite");
     require(q.force_tol >= 0, who, "force_tol must be >= 0");
 }
 
@@ -166,19 +177,17 @@ T kick_mix_drift(dof_vector<T>& v, const dof_vector<T>& x, const dof_vector<T>& 
 }
 
 /// The end of every FIRE step, shared by fire2 and fire_original: evaluates the trial point st.xt,
-/// adopts it when finite and tests convergence (max_i |g_i| <= force_tol) and, if max_stagnation
-/// > 0, stagnation. Returns the result to stop with, or nothing to go on with the next step.
-template <objective P, class T = typename P::scalar>
-std::optional<result<T>> end_step(evaluated_state<P>& st, stagnation<T>& stag, long i, T force_tol,
-                                  long max_stagnation) {
+/// adopts it when finite and tests convergence (max_i |g_i| <= force_tol) and the stall test.
+/// Returns the result to stop with, or nothing to go on with the next step.
+template <objective P, class Params, class T = typename P::scalar>
+std::optional<result<T>> end_step(evaluated_state<P>& st, long i, const Params& prm) {
     if (!st.evaluate_trial().finite)
         return st.finish_non_finite(i);
     st.adopt();
-    if (st.current.grad.max_abs <= force_tol)
+    if (st.current.grad.max_abs <= prm.force_tol)
         return st.finish(status::converged, i);
-    if (max_stagnation > 0 &&
-        stag.stagnant(st.current.energy, st.current.grad.max_abs, T(0)) > max_stagnation)
-        return st.finish(status::stalled, i, stag.diagnosis(i));
+    if (st.stalled(prm.max_stagnation, prm.energy_noise))
+        return st.finish_stalled(i);
     return std::nullopt;
 }
 
@@ -221,7 +230,6 @@ result<typename P::scalar> fire2(P& p, dof_vector<typename P::scalar>& x,
     dof_vector<T> v = dof_vector<T>::Zero(x.size());
     if (auto done = st.start(prm.force_tol))
         return std::move(*done);
-    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
 
     const T dt_max = prm.dt_max_ratio * prm.dt0, dt_min = prm.dt_min_ratio * prm.dt0;
     T dt = prm.dt0, alpha = prm.alpha0;
@@ -257,7 +265,7 @@ result<typename P::scalar> fire2(P& p, dof_vector<typename P::scalar>& x,
         vv = detail::kick_mix_drift(v, st.x, st.g, st.xt, dt, alpha, power, vv,
                                     st.current.grad.norm, uphill);
 
-        if (auto done = detail::end_step(st, stag, i, prm.force_tol, prm.max_stagnation))
+        if (auto done = detail::end_step(st, i, prm))
             return std::move(*done);
     }
     return st.finish(status::max_iterations, prm.max_iterations,
@@ -289,7 +297,6 @@ result<typename P::scalar> fire_original(P& p, dof_vector<typename P::scalar>& x
     dof_vector<T> v = dof_vector<T>::Zero(x.size());
     if (auto done = st.start(prm.force_tol))
         return std::move(*done);
-    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
 
     const T dt_max = prm.dt_max_ratio * prm.dt0;
     T dt = prm.dt0, alpha = prm.alpha_start;
@@ -316,7 +323,7 @@ result<typename P::scalar> fire_original(P& p, dof_vector<typename P::scalar>& x
         v.noalias() -= dt * st.g;
         st.xt.noalias() = st.x + dt * v;
 
-        if (auto done = detail::end_step(st, stag, i, prm.force_tol, prm.max_stagnation))
+        if (auto done = detail::end_step(st, i, prm))
             return std::move(*done);
     }
     return st.finish(status::max_iterations, prm.max_iterations,

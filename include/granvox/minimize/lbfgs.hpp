@@ -208,7 +208,6 @@ result<typename P::scalar> lbfgs(P& p, dof_vector<typename P::scalar>& x,
         return std::move(*done);
 
     int count = 0, head = 0; // pairs stored; slot of the next pair
-    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
     for (long it = 1; it <= prm.max_iterations; ++it) {
         const char* lbfgs_failure = nullptr;
         detail::line_report ls{detail::line_outcome::failed};
@@ -262,9 +261,8 @@ result<typename P::scalar> lbfgs(P& p, dof_vector<typename P::scalar>& x,
             st.current.grad.max_abs <= prm.force_tol)
             return st.finish(status::converged, it);
 
-        if (prm.max_stagnation > 0 && stag.stagnant(st.current.energy, st.current.grad.max_abs,
-                                                    prm.energy_noise) > prm.max_stagnation)
-            return st.finish(status::stalled, it, stag.diagnosis(it));
+        if (st.stalled(prm.max_stagnation, prm.energy_noise))
+            return st.finish_stalled(it);
 
         // New pair: xt, gt now hold the previous point.
         S.col(head) = st.x - st.xt;

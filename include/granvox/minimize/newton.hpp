@@ -128,7 +128,6 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
     dof_vector<T> d(n), hd(n);
     T mu_trust = 0; // the damping the gain ratio asks for (relative to the scale of H)
     T nu = 2;
-    detail::stagnation<T> stag(st.current.energy, st.current.grad.max_abs);
     for (long it = 1; it <= prm.max_iterations; ++it) {
         Eigen::SparseMatrix<T> H = p.hessian(st.x);
         H.makeCompressed(); // coeffs() below: the stored entries and nothing else
@@ -235,9 +234,8 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
         st.adopt();
         if (st.current.grad.max_abs <= prm.force_tol)
             return st.finish(status::converged, it);
-        if (prm.max_stagnation > 0 && stag.stagnant(st.current.energy, st.current.grad.max_abs,
-                                                    prm.energy_noise) > prm.max_stagnation)
-            return st.finish(status::stalled, it, stag.diagnosis(it));
+        if (st.stalled(prm.max_stagnation, prm.energy_noise))
+            return st.finish_stalled(it);
     }
     return st.finish(status::max_iterations, prm.max_iterations,
                      "max force " + detail::fmt(st.current.grad.max_abs) + " after " +

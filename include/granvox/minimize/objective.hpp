@@ -47,8 +47,11 @@ enum class status {
     converged,      ///< max_i |g_i| <= force_tol
     max_iterations, ///< the iteration cap was reached first
     non_finite,     ///< the objective returned a NaN or infinite energy or gradient component
-    stalled,        ///< no further progress possible (FIRE: too many uphill steps in a row;
-                    ///< L-BFGS: line search failed, also after a steepest-descent retry)
+    stalled,        ///< no further progress possible: the stall test (no new lowest max |g_i|
+                    ///< and no energy decrease beyond round-off in max_stagnation iterations,
+                    ///< every minimiser), or FIRE: too many uphill steps in a row; L-BFGS: line
+                    ///< search failed, also after a steepest-descent retry; Newton: no step
+                    ///< lowers U or max |g_i|
 };
 
 /// Name of a status, as printed in logs.
@@ -73,9 +76,12 @@ struct result {
     /// Steps taken (FIRE: MD steps; L-BFGS: accepted line searches); for non_finite, the step
     /// whose evaluation failed (not applied to x).
     long iterations = 0;
-    long evaluations = 0;  ///< calls of energy_gradient, the initial one included
-    T energy = 0;          ///< U at the returned x
-    T max_force = 0;       ///< max_i |g_i| at the returned x
+    long evaluations = 0; ///< calls of energy_gradient, the initial one included
+    T energy = 0;         ///< U at the returned x
+    T max_force = 0;      ///< max_i |g_i| at the returned x
+    /// The longest run of iterations without progress (no new lowest max |g_i|, no energy
+    /// decrease beyond round-off): what the stall test (max_stagnation) compares with its window.
+    long longest_stagnation = 0;
     std::string diagnosis; ///< a human sentence when not converged, empty otherwise
 
     /// stat == status::converged.

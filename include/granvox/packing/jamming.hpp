@@ -3,6 +3,7 @@
 /// (paper Sec. II A), and a faster protocol that reaches the same states with fewer steps.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -53,6 +54,11 @@ struct jamming_params {
     /// in 3D for this bidisperse mixture).
     T fast_phi_start_2d = T(0.005), fast_phi_start_3d = T(0.005);
     long max_steps = 200000; ///< cap on protocol steps (minimisations)
+    /// Relax the images nearest the origin (scene::centre) from the start: the force criterion
+    /// 1e-14 stays reachable in large boxes. Off where the caller compares contacts by their
+    /// image shifts across calls (packing/rearrangements.hpp: a grain moved to another image
+    /// would change its contacts' keys).
+    bool centre = true;
     jamming_protocol protocol = jamming_protocol::paper;
     minimize::choice<T> minimiser; ///< the relaxation after every step (overload of jam below)
 };
@@ -64,7 +70,13 @@ struct jamming_result {
     T phi = 0, pressure = 0, energy = 0, max_force = 0;
     long steps = 0;                ///< minimisations performed
     long minimizer_iterations = 0; ///< summed over all minimisations
-    std::string diagnosis;         ///< why it stopped, when not converged
+    /// The longest run without progress in any minimisation (the stall test's measure,
+    /// minimize::result::longest_stagnation).
+    long longest_stagnation = 0;
+    /// How the last minimisation ended: converged, or why the protocol stopped (stalled:
+    /// the minimiser's stall test or another stop for lack of progress).
+    minimize::status minimizer_status = minimize::status::converged;
+    std::string diagnosis; ///< why it stopped, when not converged
 };
 
 /// Bidisperse radii: N/2 small (diameter 1) and N/2 large (diameter 1.4), small first.
@@ -134,14 +146,23 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     if (!(pt > T(0)))
         throw std::invalid_argument("target pressure must be positive");
     const T alpha = T(scene.pair().potential().exponent());
+    // In a periodic cell, relax the images nearest the origin (scene::centre): with |x| at most
+    // half the box the spacing of doubles is half or less of that at the far corner, so the
+    // force criterion 1e-14 stays reachable in large boxes. The compressions below scale about
+    // the origin and keep the grains centred.
+    if (prm.centre)
+        scene.centre(x);
     auto relax = [&]() -> bool {
         const auto r = minimize(scene, x);
         ++out.steps;
         out.minimizer_iterations += r.iterations;
+        out.longest_stagnation = std::max(out.longest_stagnation, r.longest_stagnation);
         out.energy = r.energy;
         out.max_force = r.max_force;
-        if (r.stat != decltype(r.stat)::converged) {
-            out.diagnosis = "minimisation " + std::to_string(out.steps) + " failed: " + r.diagnosis;
+        out.minimizer_status = r.stat;
+        if (r.stat != minimize::status::converged) {
+            out.diagnosis = "minimisation " + std::to_string(out.steps) + " " +
+                            std::string(minimize::to_string(r.stat)) + ": " + r.diagnosis;
             return false;
         }
         out.pressure = scene.pressure(x);

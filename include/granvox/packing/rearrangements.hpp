@@ -132,6 +132,7 @@ jamming_params<T> pressure_approach(const minimize::choice<T>& relax, T target, 
     jp.target_pressure = target;
     jp.tolerance = tolerance;
     jp.fast_growth = std::min(T(1e-2), growth);
+    jp.centre = false; // the contacts are compared by image shift with the original state's
     return jp;
 }
 

@@ -334,6 +334,20 @@ class scene {
         boundary_.deform(F);
     }
 
+    /// Moves every grain to its periodic image nearest the origin (fractional coordinates in
+    /// [-1/2, 1/2)): the same state, U, forces and stress unchanged, with the smallest |x|. The
+    /// spacing of doubles grows with |x| (1.4e-14 for 64 <= |x| < 128, the box side of 2D
+    /// N = 4096), and there one ulp of a position moves a force by more than the criterion
+    /// 1e-14; centred, the largest |x| is half the box. A grain already there keeps its
+    /// coordinates bit for bit. Nothing to do without images: walls stay where they are.
+    void centre(dof_vector& x) const {
+        check_size(x);
+        if constexpr (Boundary::has_images)
+            for (Eigen::Index k = 0; k < size(); ++k)
+                x.template segment<D>(D * k) =
+                    boundary_.centred(vec<D, T>(x.template segment<D>(D * k)));
+    }
+
     /// A change of the unit of length by f: every position, the cell or the walls and their rest
     /// shape (radii unchanged). Equivalent to growing the grains by 1/f.
     void dilate(dof_vector& x, T f) {
