@@ -67,10 +67,13 @@ int run_moduli(std::span<char*> args) {
             "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
             "convention", po::value(&names.convention)->default_value(names.convention),
             "anisotropy convention: paper | engineering")(
-            "hessian-eigenvalues", po::value(&o.m.linear.hessian_eigenvalues)->default_value(4),
-            "number of smallest Hessian eigenvalues to report")(
-            "out", po::bool_switch(&o.store),
-            "store the result into the input file as <path>/moduli/<method>");
+            "balance-tol", po::value(&o.m.balance_tol)->default_value(o.m.balance_tol),
+            "flag the packing (not ok) when its max |dU/dx| exceeds this: linear response holds "
+            "at force balance only")(
+            "hessian-eigenvalues", po::value(&o.m.linear.hessian_eigenvalues)->default_value(0),
+            "number of smallest Hessian eigenvalues to report (a diagnostic; costs several "
+            "times C)")("out", po::bool_switch(&o.store),
+                        "store the result into the input file as <path>/moduli/<method>");
         add_minimizer_options(opts, o.relax, "finite: ");
         po::positional_options_description pos;
         po::variables_map vm;

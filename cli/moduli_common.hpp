@@ -42,6 +42,8 @@ inline void finish_moduli_options(const moduli_names& names, elastic::measure_pa
                       m.finite.gamma);
         throw usage_error(text);
     }
+    if (!(m.balance_tol > 0) || !std::isfinite(m.balance_tol))
+        throw usage_error("--balance-tol must be a positive force");
     if (m.linear.hessian_eigenvalues < 0)
         throw usage_error("--hessian-eigenvalues must be >= 0");
 }

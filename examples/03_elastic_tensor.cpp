@@ -72,15 +72,16 @@ void run(const std::string& dir) {
     const auto lr = elastic::linear_response(scene, x);
     put<D>("linear response ok", double(lr.ok));
     put<D>("rattlers", double(lr.rattlers));
-    put<D>("smallest Hessian eigenvalue", lr.hessian_eigenvalues.at(0));
     put<D>("linear response seconds", lr.seconds_total);
-    // Most of that time goes to the four smallest Hessian eigenvalues (Lanczos iterations with
-    //    the factorisation), a diagnostic of stability; C itself costs a fraction of it:
-    elastic::linear_response_params<double> no_eigenvalues;
-    no_eigenvalues.hessian_eigenvalues = 0;
-    const auto lq = elastic::linear_response(scene, x, no_eigenvalues);
-    put<D>("seconds without eigenvalues", lq.seconds_total);
-    put<D>("C without them: difference", relative_difference(lq.C_stress, lr.C_stress));
+    // The smallest Hessian eigenvalues are a diagnostic of stability, off by default: the
+    //    factorisation's negative pivots already say whether H has a negative direction. Asked
+    //    for, four of them (Lanczos iterations with the factorisation) cost several times C:
+    elastic::linear_response_params<double> with_eigenvalues;
+    with_eigenvalues.hessian_eigenvalues = 4;
+    const auto lq = elastic::linear_response(scene, x, with_eigenvalues);
+    put<D>("smallest Hessian eigenvalue", lq.hessian_eigenvalues.at(0));
+    put<D>("seconds with four eigenvalues", lq.seconds_total);
+    put<D>("C with them: difference", relative_difference(lq.C_stress, lr.C_stress));
     put<D>("C^S_11", lr.C_stress(0, 0));
     put<D>("C^S_xyxy", lr.C_stress(voigt_size<D> - 1, voigt_size<D> - 1));
 

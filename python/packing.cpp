@@ -380,7 +380,7 @@ py::dict contacts_dict(const contact_network<D, double>& c) {
 #define GRANVOX_MODULI_ARGS                                                                        \
     py::arg("method") = "linear", py::arg("definition") = "stress", py::arg("step") = 1e-9,        \
     py::arg("scheme") = "forward", py::arg("factorisation") = "automatic",                         \
-    py::arg("convention") = "paper", py::arg("hessian_eigenvalues") = 4,                           \
+    py::arg("convention") = "paper", py::arg("hessian_eigenvalues") = 0,                           \
     py::arg("minimizer") = "fire2", py::arg("tol") = 1e-14, py::arg("dt") = 0.05
 
 } // namespace

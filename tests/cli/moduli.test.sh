@@ -17,7 +17,22 @@ for d in 2 3; do
     m=$((d == 2 ? 3 : 6))
     json_check "$tmp/l$d.json" "j['method']=='linear' and j['definition']=='stress' and j['dimension']==$d and j['N']==$n and len(j['C'])==$m and all(len(r)==$m for r in j['C']) and j['C']==j['C_stress'] and j['path']=='packing' and j['stored'] is None and j['convention']=='paper'"
     json_check "$tmp/l$d.json" "all(abs(j['C_energy'][a][b]-j['C_energy'][b][a])<=1e-12*abs(j['C_energy'][0][0]) for a in range($m) for b in range($m))"
-    json_check "$tmp/l$d.json" "j['eigenvalues']==sorted(j['eigenvalues']) and len(j['hessian_eigenvalues'])==4 and j['hessian_eigenvalues'][0]>0 and j['linear_response_ok'] and j['zero_pivots']==0 and j['negative_pivots']==0 and j['rattlers']>=0 and j['contacts']>0 and j['seconds']>=0"
+    json_check "$tmp/l$d.json" "j['eigenvalues']==sorted(j['eigenvalues']) and j['hessian_eigenvalues']==[] and j['linear_response_ok'] and j['zero_pivots']==0 and j['negative_pivots']==0 and j['rattlers']>=0 and j['contacts']>0 and j['seconds']>=0 and j['ok'] and j['max_force']<=1e-14 and j['balance_tolerance']==1e-12"
+    # the Hessian's smallest eigenvalues on request (none by default: a diagnostic)
+    "$bin" moduli --in "$tmp/j$d.h5" --hessian-eigenvalues 4 --json > "$tmp/h$d.json" && ok || bad "moduli --hessian-eigenvalues $d"
+    json_check "$tmp/h$d.json" "len(j['hessian_eigenvalues'])==4 and j['hessian_eigenvalues']==sorted(j['hessian_eigenvalues']) and j['hessian_eigenvalues'][0]>0 and j['C']==json.load(open('$tmp/l$d.json'))['C']"
+    # off force balance: every coordinate moved by up to 1e-3 is flagged and not ok
+    cp "$tmp/j$d.h5" "$tmp/o$d.h5"
+    $py - "$tmp/o$d.h5" <<'PY'
+import h5py, numpy, sys
+with h5py.File(sys.argv[1], 'r+') as f:
+    x = f['packing/positions']
+    x[...] = x[...] + 1e-3 * numpy.random.default_rng(3).uniform(-1, 1, x.shape)
+PY
+    "$bin" moduli --in "$tmp/o$d.h5" --json > "$tmp/o$d.json" && ok || bad "moduli off balance $d"
+    json_check "$tmp/o$d.json" "not j['ok'] and j['max_force']>1e-5 and any(f.startswith('off force balance: max |dU/dx| = ') for f in j['flags'])"
+    "$bin" moduli --in "$tmp/o$d.h5" --balance-tol 1 --json > "$tmp/o1$d.json" && ok || bad "moduli --balance-tol $d"
+    json_check "$tmp/o1$d.json" "not any(f.startswith('off force balance') for f in j['flags']) and j['balance_tolerance']==1"
     json_check "$tmp/l$d.json" "(j['negative_eigenvalues']>0)==any('boundary-stabilised' in f for f in j['flags']) and (j['negative_eigenvalues']>0)==(j['eigenvalues'][0]<0)"
     json_check "$tmp/l$d.json" "all(k in j for k in ('A_G','A_C','A_U','G_DC','B_DC','min_eigenvalue','asymmetry_stress','factorisation_note')) and j['min_eigenvalue']==j['eigenvalues'][0] and j['voigt_order']==$([ $d = 2 ] && echo "['xx','yy','xy']" || echo "['xx','yy','zz','yz','xz','xy']")"
     json_check "$tmp/f$d.json" "j['method']=='finite' and j['scheme']=='central' and j['step']==1e-6 and j['relaxations']==2*$m and j['finite_strain_ok'] and j['worst_force']<=1e-14 and j['finite_vs_linear']<1e-5"
@@ -105,6 +120,7 @@ expect 2 "not an HDF5 file" "$bin" moduli --in "$tmp/junk.h5"
 expect 2 "no packing" "$bin" moduli --in "$tmp/rt.h5"
 expect 2 "no packing group 'sweep/00'" "$bin" moduli --in "$tmp/j3.h5" --path sweep/00
 expect 2 "not a packing" "$bin" moduli --in "$tmp/j3.h5" --path packing/results
+expect 2 "--balance-tol must be a positive force" "$bin" moduli --in "$tmp/j3.h5" --balance-tol 0
 expect 2 "dimension 3.*--dim 2" "$bin" moduli --in "$tmp/j3.h5" --dim 2 --out
 expect 2 "--method" "$bin" moduli --in "$tmp/j3.h5" --method exact --out
 expect 2 "--definition" "$bin" moduli --in "$tmp/j3.h5" --definition strain --out

@@ -23,7 +23,9 @@ TEST_CASE_TEMPLATE("without CHOLMOD: supernodal is refused, automatic is simplic
     REQUIRE(a.ok);
     CHECK(a.factorisation == "simplicial");
     CHECK(a.factorisation_note.empty());
-    CHECK(a.hessian_eigenvalues.size() == 4);
+    CHECK(a.hessian_eigenvalues.empty()); // none by default
+    prm.hessian_eigenvalues = 4;
+    CHECK(elastic::linear_response(j.scene, j.x, prm).hessian_eigenvalues.size() == 4);
     prm.factorisation = elastic::factorisation::supernodal;
     CHECK_THROWS_AS(elastic::linear_response(j.scene, j.x, prm), std::invalid_argument);
 }

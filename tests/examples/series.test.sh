@@ -109,7 +109,7 @@ fi
 if run 03_elastic_tensor "$tmp/p"; then
     check 03_elastic_tensor "
         x['max force'] <= 1e-14 and x['linear response ok'] == 1;
-        x['C without them: difference'] == 0;
+        x['C with them: difference'] == 0 and x['smallest Hessian eigenvalue'] > 0;
         x['C^S - C^E vs prediction'] < 1e-9;
         x['C^S asymmetry'] < 5e-2;
         all(r['ok'] == 1 for r in f[D]) and len(f[D]) == 8;

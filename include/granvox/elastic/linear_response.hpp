@@ -47,8 +47,12 @@ namespace granvox::elastic {
 template <class T>
 struct linear_response_params {
     bool remove_rattlers = true;
-    /// Number of smallest non-trivial Hessian eigenvalues to report (0: none).
-    int hessian_eigenvalues = 4;
+    /// Number of smallest non-trivial Hessian eigenvalues to report; 0 (the default): none. A
+    /// diagnostic, not needed for C or its checks: the factorisation already counts negative
+    /// and zero pivots (a packing that is not a minimum, or unjammed, is not ok without them),
+    /// and the Lanczos iterations cost several times C itself (3D N = 64: 4.2 ms with four,
+    /// 0.44 ms without; examples/03_elastic_tensor.cpp).
+    int hessian_eigenvalues = 0;
     /// A pivot d of LDL^T is counted as zero when |d| <= pivot_tol max|d|.
     T pivot_tol = T(64) * std::numeric_limits<T>::epsilon();
     /// The factorisation of H (elastic/factorisation.hpp). supernodal throws

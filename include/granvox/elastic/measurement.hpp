@@ -9,6 +9,7 @@
 ///   io::write_fields(group, elastic::fields(m));  // granvox/io/fields.hpp
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -66,6 +67,12 @@ struct measure_params {
     finite_strain_params<T> finite;      ///< method finite: step, scheme, relaxation
     convention conv = convention::paper; ///< of the anisotropy measures
     linear_response_params<T> linear;    ///< factorisation, Hessian eigenvalues
+    /// Linear response (and the finite strain's first relaxations) hold at force balance only:
+    /// a state whose max |dU/dx| exceeds this is flagged and not ok. 100 times the relaxation
+    /// tolerance of the minimisers, 1e-14: a packing relaxed by granvox, or read back from its
+    /// files, passes; one moved by round-off of a text format with fewer than 17 digits, or by
+    /// hand, does not.
+    T balance_tol = T(1e-12);
 };
 
 /// An eigenvalue of C counts as negative below -negative_eigenvalue_tol max |eigenvalue|.
@@ -84,6 +91,7 @@ struct measurement {
     long negative_eigenvalues = 0;                            ///< of C(params.def)
     T finite_vs_linear = std::numeric_limits<T>::quiet_NaN(); ///< |C_f - C_l| / |C_l|
     T pressure = 0, phi = 0;
+    T max_force = 0; ///< max |dU/dx| of the state measured (force balance)
     long n = 0;
     std::vector<std::string> flags; ///< what went wrong or is unusual, one sentence each
     bool ok = true;                 ///< no step failed (a negative eigenvalue is not a failure)
@@ -112,6 +120,23 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     r.n = long(s.size());
     r.pressure = s.pressure(x);
     r.phi = s.packing_fraction(x);
+    {
+        typename Scene::dof_vector g(s.dof());
+        s.energy_gradient(x, g);
+        using std::abs, std::isfinite;
+        for (Eigen::Index i = 0; i < g.size(); ++i) // NaN, if any, is kept (and not ok)
+            r.max_force = isfinite(g[i]) ? std::max(r.max_force, T(abs(g[i])))
+                                         : std::numeric_limits<T>::quiet_NaN();
+        if (!(r.max_force <= prm.balance_tol)) { // NaN too
+            char text[256];
+            std::snprintf(text, sizeof text,
+                          "off force balance: max |dU/dx| = %.3e > %.1e; C by linear response "
+                          "holds at force balance only (relax the packing first)",
+                          double(r.max_force), double(prm.balance_tol));
+            r.ok = false;
+            r.flags.push_back(text);
+        }
+    }
 
     r.linear = linear_response(s, x, prm.linear);
     if (!r.linear.ok) {
@@ -186,6 +211,8 @@ std::vector<field> fields(const measurement<D, T>& r) {
     w.count("N", r.n);
     w.number("pressure", r.pressure);
     w.number("phi", r.phi);
+    w.number("max_force", r.max_force);
+    w.number("balance_tolerance", p.balance_tol);
     w.matrix("C", r.C());
     w.matrix("C_energy", r.C_energy);
     w.matrix("C_stress", r.C_stress);
