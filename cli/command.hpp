@@ -2,6 +2,7 @@
 /// error handling (exit 2 for bad input or usage), and text/JSON output.
 #pragma once
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +16,9 @@
 #include <type_traits>
 #include <variant>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
@@ -138,17 +142,84 @@ inline void print_fields(const std::vector<field>& table) {
 
 /// Creates the HDF5 file `path` with the root attributes granvox_version and command, lets
 /// `fill` write the rest, and only then moves it into place: the file is written to
-/// `path.partial` and renamed, so a failed run leaves an existing `path` untouched.
+/// `path.partial` and renamed, so a failed write leaves an existing `path` untouched and no
+/// partial file behind.
+///
+/// The writing happens in a child process (fork), the parent waiting for it. HDF5 1.10 does not
+/// survive a write the disk refuses: after one, closing the file double-frees inside the library
+/// (H5Ocopy of a chunked dataset) or crashes at exit (measured with `ulimit -f`,
+/// tests/cli/run.test.sh). In the child the failure ends only the child; the parent, whose
+/// HDF5 state never saw the file, reports it (io::output_error with the child's message, or
+/// the signal that ended it) and goes on. The file is closed (flushed) before the child
+/// reports success: HDF5 writes its metadata and cached chunks at close, where a full disk
+/// shows. `fill` must not change the parent's state (it runs in the child's copy).
 template <class Fill>
 void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill) {
     const std::filesystem::path target(path), tmp(path + ".partial");
-    {
-        io::h5_file f(tmp, io::file_mode::create);
-        f.set_attribute("granvox_version", version_string);
-        f.set_attribute("command", command);
-        fill(f);
-    }
     std::error_code ec;
+    int channel[2];
+    if (::pipe(channel) != 0)
+        throw io::output_error(path, "cannot write: no pipe for the writer process");
+    std::fflush(nullptr); // nothing buffered is written twice
+    const pid_t child = ::fork();
+    if (child < 0) {
+        ::close(channel[0]);
+        ::close(channel[1]);
+        throw io::output_error(path, "cannot write: fork failed");
+    }
+    if (child == 0) { // the writer: report, then _exit (no atexit handlers: HDF5's may crash)
+        ::close(channel[0]);
+        std::string failure;
+        try {
+            io::h5_file f(tmp, io::file_mode::create);
+            f.set_attribute("granvox_version", version_string);
+            f.set_attribute("command", command);
+            fill(f);
+            f.close();
+        } catch (const std::exception& e) {
+            failure = e.what();
+            if (failure.empty())
+                failure = "write failed";
+        } catch (...) {
+            failure = "write failed";
+        }
+        std::size_t done = 0;
+        while (done < failure.size()) {
+            const ssize_t n = ::write(channel[1], failure.data() + done, failure.size() - done);
+            if (n <= 0)
+                break;
+            done += std::size_t(n);
+        }
+        ::close(channel[1]);
+        ::_exit(failure.empty() ? 0 : 1);
+    }
+    ::close(channel[1]);
+    std::string failure;
+    char buffer[512];
+    for (ssize_t n; (n = ::read(channel[0], buffer, sizeof buffer)) != 0;) {
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            break;
+        failure.append(buffer, std::size_t(n));
+    }
+    ::close(channel[0]);
+    int status = 0;
+    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+    const bool written = WIFEXITED(status) && WEXITSTATUS(status) == 0 && failure.empty();
+    if (!written) {
+        std::filesystem::remove(tmp, ec);
+        if (failure.empty())
+            failure = WIFSIGNALED(status)
+                          ? "the HDF5 library crashed writing it (signal " +
+                                std::to_string(WTERMSIG(status)) + "): is the disk full?"
+                          : "the writer process failed";
+        const std::string prefix = tmp.string() + ": ";
+        if (failure.rfind(prefix, 0) == 0)
+            failure = tmp.filename().string() + ": " + failure.substr(prefix.size());
+        throw io::output_error(path, failure);
+    }
     std::filesystem::rename(tmp, target, ec);
     if (ec)
         throw io::output_error(path,

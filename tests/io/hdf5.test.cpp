@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -348,6 +351,104 @@ TEST_CASE("h5: read_write reopens a file and adds to it; close() and moves") {
     CHECK(file.read_vector<double>("first") == std::vector<double>{1});
     CHECK(file.read_vector<double>("second") == std::vector<double>{2});
     CHECK(file.attribute_string("note") == "added");
+}
+
+/// The file's bytes, and the same bytes written back.
+std::string file_bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+void put_bytes(const std::filesystem::path& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+TEST_CASE("h5: checksums on metadata and data: a damaged file is refused, never misread") {
+    const temp_path path(".h5");
+    std::vector<double> x(500);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        x[i] = 1234.5 + static_cast<double>(i); // a byte pattern found again below
+    }
+    const std::string marker = "attribute-value-marker-3f9c";
+    {
+        h5_file file(path.path(), file_mode::create);
+        file.write_dataset("x", x);
+        file.create_group("g").set_attribute("note", marker);
+        for (int k = 0; k < 12; ++k) { // past 8 attributes: dense storage (fractal heap, B-tree)
+            file.set_attribute("a" + std::to_string(k), std::int64_t(k));
+        }
+    }
+    {
+        const h5_file file(path.path(), file_mode::read_only);
+        H5F_info2_t info;
+        REQUIRE(H5Fget_info2(file.id(), &info) >= 0);
+        CHECK(info.super.version >= 2); // the 1.8+ format: checksummed superblock and headers
+        const auto dataset = file.open_dataset("x");
+        const hid_t dcpl = H5Dget_create_plist(dataset.id());
+        bool fletcher = false;
+        for (int k = 0; k < H5Pget_nfilters(dcpl); ++k) {
+            unsigned flags = 0;
+            std::size_t n = 0;
+            unsigned config = 0;
+            fletcher |= H5Pget_filter2(dcpl, static_cast<unsigned>(k), &flags, &n, nullptr, 0,
+                                       nullptr, &config) == H5Z_FILTER_FLETCHER32;
+        }
+        H5Pclose(dcpl);
+        CHECK(fletcher);
+        CHECK(file.read_vector<double>("x") == x);
+        CHECK(file.attribute_names().size() == 12);
+    }
+    const std::string whole = file_bytes(path.path());
+    const auto damage = [&](std::size_t at) {
+        std::string bytes = whole;
+        bytes[at] = static_cast<char>(bytes[at] ^ 0x10);
+        put_bytes(path.path(), bytes);
+    };
+    SUBCASE("a changed byte in the data") {
+        std::string pattern(sizeof(double), '\0');
+        std::memcpy(pattern.data(), &x[200], sizeof(double));
+        const std::size_t at = whole.find(pattern);
+        REQUIRE(at != std::string::npos);
+        damage(at + 3);
+        const h5_file file(path.path(), file_mode::read_only);
+        const std::string text = input_error_text([&] { (void)file.read_vector<double>("x"); });
+        CAPTURE(text);
+        CHECK(contains(text, "Fletcher32"));
+    }
+    SUBCASE("a changed byte in an object header (a group's attribute)") {
+        const std::size_t at = whole.find(marker);
+        REQUIRE(at != std::string::npos);
+        damage(at + 5);
+        const std::string text = input_error_text([&] {
+            const h5_file file(path.path(), file_mode::read_only);
+            (void)file.open_group("g").attribute_string("note");
+        });
+        CAPTURE(text);
+        CHECK(contains(text, "checksum"));
+    }
+    SUBCASE("every single changed byte of the file: refused or read back unchanged") {
+        // Damage each byte in turn (a stride keeps it quick): a read either fails with an
+        // input_error or returns exactly what was written (the byte was unused: padding, free
+        // space). Never different numbers, never a crash.
+        long refused = 0, unchanged = 0;
+        for (std::size_t at = 0; at < whole.size(); at += 7) {
+            damage(at);
+            try {
+                const h5_file file(path.path(), file_mode::read_only);
+                const auto y = file.read_vector<double>("x");
+                const auto note = file.open_group("g").attribute_string("note");
+                const auto names = file.attribute_names();
+                CAPTURE(at);
+                CHECK(y == x);
+                CHECK(note == marker);
+                CHECK(names.size() == 12);
+                ++unchanged;
+            } catch (const input_error&) {
+                ++refused;
+            }
+        }
+        MESSAGE("damaged bytes refused: " << refused << ", harmless: " << unchanged);
+        CHECK(refused > unchanged);
+    }
 }
 
 TEST_CASE("h5: deflate compression is lossless, chunked and smaller") {

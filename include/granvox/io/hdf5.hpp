@@ -45,12 +45,15 @@ enum class file_mode {
 
 /// Storage options of a written dataset.
 ///
-/// deflate_level 0 stores the data contiguously; 1..9 stores it chunked, byte-shuffled and
-/// gzip-compressed (lossless). Compression is skipped for scalars and for datasets with no
-/// elements. chunk is the chunk shape (same rank as the data, each entry in 1..extent); empty
-/// chooses one of at most 1 MiB that keeps trailing dimensions whole where possible. Prefer
-/// write_options::deflate(...) to designated initializers, on which g++ 12 -Wextra warns about the
-/// omitted member.
+/// Every dataset with elements and a rank of at least 1 is stored chunked with the Fletcher-32
+/// checksum filter, so that a damaged file is refused on reading ("data error detected by
+/// Fletcher32 checksum") instead of read as numbers; the metadata carry checksums of their own
+/// (h5_file creates files in the HDF5 1.10 format). deflate_level 0 stores the data
+/// uncompressed; 1..9 byte-shuffles and gzip-compresses it (lossless). Compression is skipped
+/// for scalars and for datasets with no elements. chunk is the chunk shape (same rank as the data,
+/// each entry in 1..extent); empty chooses one of at most 1 MiB that keeps trailing dimensions
+/// whole where possible. Prefer write_options::deflate(...) to designated initializers, on which
+/// g++ 12 -Wextra warns about the omitted member.
 struct write_options {
     int deflate_level = 0;          ///< 0 (none) or 1..9
     std::vector<std::size_t> chunk; ///< chunk shape, or empty for automatic
@@ -318,9 +321,13 @@ inline std::string child_path(hid_t location, std::string_view path) {
 
 /// Whether `path` names an existing object below `location`; checks each component in turn, so
 /// missing intermediate groups give false rather than an HDF5 error.
-inline bool path_exists(hid_t location, std::string_view path) {
+/// Whether the object at `path` is there: absent, present, or named by a link but unreadable
+/// (a damaged file: HDF5 reports a failed checksum; its error stays on the stack for the message).
+enum class path_state { absent, present, unreadable };
+
+inline path_state state_of(hid_t location, std::string_view path) {
     if (path.empty() || path == "." || path == "/") {
-        return true;
+        return path_state::present;
     }
     std::string prefix = path.front() == '/' ? "/" : "";
     std::size_t pos = 0;
@@ -332,23 +339,35 @@ inline bool path_exists(hid_t location, std::string_view path) {
                 prefix += '/';
             }
             prefix += path.substr(pos, end - pos);
-            if (H5Lexists(location, prefix.c_str(), H5P_DEFAULT) <= 0) {
-                return false;
+            const htri_t link = H5Lexists(location, prefix.c_str(), H5P_DEFAULT);
+            if (link < 0) {
+                return path_state::unreadable;
+            }
+            if (link == 0) {
+                return path_state::absent;
             }
         }
         pos = end + 1;
     }
-    return H5Oexists_by_name(location, prefix.c_str(), H5P_DEFAULT) > 0;
+    const htri_t object = H5Oexists_by_name(location, prefix.c_str(), H5P_DEFAULT);
+    return object < 0 ? path_state::unreadable
+                      : (object > 0 ? path_state::present : path_state::absent);
 }
 
-/// The HDF5 kind (H5I_GROUP, H5I_DATASET, ...) of the object at `path`, or H5I_BADID when absent.
+inline bool path_exists(hid_t location, std::string_view path) {
+    return state_of(location, path) == path_state::present;
+}
+
+/// The HDF5 kind (H5I_GROUP, H5I_DATASET, ...) of the object at `path`; H5I_BADID when absent,
+/// H5I_UNINIT when it is there but cannot be read (a damaged file).
 inline H5I_type_t kind_at(hid_t location, std::string_view path) {
-    if (!path_exists(location, path)) {
-        return H5I_BADID;
+    const path_state state = state_of(location, path);
+    if (state != path_state::present) {
+        return state == path_state::absent ? H5I_BADID : H5I_UNINIT;
     }
     const std::string p(path);
     const handle object(H5Oopen(location, p.c_str(), H5P_DEFAULT), &H5Oclose);
-    return object.valid() ? H5Iget_type(object.get()) : H5I_BADID;
+    return object.valid() ? H5Iget_type(object.get()) : H5I_UNINIT;
 }
 
 /// A link-creation property list that creates missing intermediate groups.
@@ -832,6 +851,10 @@ class h5_group : public h5_object {
     [[nodiscard]] h5_group open_group(std::string_view path) const {
         const detail::error_scope scope;
         const H5I_type_t kind = detail::kind_at(id(), path);
+        if (kind == H5I_UNINIT) {
+            throw input_error(file_name(), "cannot read '" + detail::child_path(id(), path) +
+                                               "': the file is damaged" + scope.suffix());
+        }
         if (kind != H5I_GROUP) {
             throw input_error(file_name(), "no group '" + detail::child_path(id(), path) + "'" +
                                                (kind == H5I_DATASET ? " (it is a dataset)" : ""));
@@ -859,6 +882,10 @@ class h5_group : public h5_object {
     [[nodiscard]] h5_dataset open_dataset(std::string_view path) const {
         const detail::error_scope scope;
         const H5I_type_t kind = detail::kind_at(id(), path);
+        if (kind == H5I_UNINIT) {
+            throw input_error(file_name(), "cannot read '" + detail::child_path(id(), path) +
+                                               "': the file is damaged" + scope.suffix());
+        }
         if (kind != H5I_DATASET) {
             throw input_error(file_name(), "no dataset '" + detail::child_path(id(), path) + "'" +
                                                (kind == H5I_GROUP ? " (it is a group)" : ""));
@@ -899,7 +926,8 @@ class h5_group : public h5_object {
         if (options.deflate_level < 0 || options.deflate_level > 9) {
             throw std::invalid_argument("granvox::io: deflate_level must be in 0..9");
         }
-        const bool compress = options.deflate_level > 0 && !shape.empty() && count != 0;
+        const bool chunked = !shape.empty() && count != 0; // a chunk needs rank >= 1, elements
+        const bool compress = options.deflate_level > 0 && chunked;
         if (compress && !options.chunk.empty()) {
             bool ok = options.chunk.size() == shape.size();
             for (std::size_t i = 0; ok && i < shape.size(); ++i) {
@@ -917,19 +945,22 @@ class h5_group : public h5_object {
         }
         const detail::handle space = detail::make_space(shape);
         const detail::handle dcpl(H5Pcreate(H5P_DATASET_CREATE), &H5Pclose);
-        if (compress) {
+        if (chunked) {
             const std::vector<std::size_t> chunk =
                 options.chunk.empty() ? detail::auto_chunk(shape, sizeof(T)) : options.chunk;
             const std::vector<hsize_t> dims(chunk.begin(), chunk.end());
-            if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) {
+            if (compress && H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) {
                 throw output_error(file_name(), "cannot write '" + where +
                                                     "': the HDF5 library has no deflate filter");
             }
+            // The checksum last: it covers the stored (compressed) bytes.
             if (H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()) < 0 ||
-                H5Pset_shuffle(dcpl.get()) < 0 ||
-                H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate_level)) < 0) {
-                throw output_error(file_name(),
-                                   "cannot set compression of '" + where + "'" + scope.suffix());
+                (compress &&
+                 (H5Pset_shuffle(dcpl.get()) < 0 ||
+                  H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate_level)) < 0)) ||
+                H5Pset_fletcher32(dcpl.get()) < 0) {
+                throw output_error(file_name(), "cannot set the storage filters of '" + where +
+                                                    "'" + scope.suffix());
             }
         }
         const std::string p(path);
@@ -1061,8 +1092,12 @@ class h5_file : public h5_group {
     /// output_error when HDF5 reports a failure; afterwards valid() is false.
     void close() {
         const std::string name = file_name();
+        const detail::error_scope scope;
         if (close_now() < 0) {
-            throw output_error(name, "error closing HDF5 file");
+            const std::string why = scope.suffix();
+            throw output_error(name, "error closing HDF5 file (its last writes failed: a full "
+                                     "disk?)" +
+                                         why);
         }
     }
 
@@ -1071,7 +1106,18 @@ class h5_file : public h5_group {
         const std::string name = path.string();
         const detail::error_scope scope;
         if (mode == file_mode::create) {
-            detail::handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+            // The HDF5 1.10 file format (superblock version 3, version-2 object headers): its
+            // metadata carry checksums, so a damaged header or attribute table is refused when
+            // read instead of misread (the original format's tables have none; an HDF5 1.10
+            // library crashed iterating a corrupted one). 1.10, not 1.8: its index of a dataset
+            // stored as one chunk is a few bytes where 1.8's is a B-tree node (the files of
+            // `granvox run` were 2.5 times larger). h5py and every HDF5 from 1.10 on read it.
+            const detail::handle fapl(H5Pcreate(H5P_FILE_ACCESS), &H5Pclose);
+            if (!fapl.valid() ||
+                H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST) < 0) {
+                throw output_error(name, "cannot set the HDF5 file format" + scope.suffix());
+            }
+            detail::handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
                                 &H5Fclose);
             if (!file.valid()) {
                 throw output_error(name, "cannot create HDF5 file" + scope.suffix());
