@@ -17,6 +17,7 @@ option(GRANVOX_BUILD_PYTHON "Build the Python module (python/; needs pybind11-de
 option(GRANVOX_WERROR "Treat warnings as errors in granvox's own targets" OFF)
 option(GRANVOX_WITH_CHOLMOD "Provide granvox::cholmod (CHOLMOD's supernodal factorisation for linear response) where SuiteSparse is installed" ON)
 option(GRANVOX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GRANVOX_FUZZ "Build the fuzz harnesses (fuzz/; Clang's libFuzzer, with the sanitizers): tools/fuzz.sh" OFF)
 option(GRANVOX_QUICK_TESTS "Compile the tests marked QUICK (they run in seconds unoptimised) and the benchmarks at -O0: the check tree of scripts/test.sh" OFF)
 
 # Default to an optimised build (no -march=native, no -ffast-math: CI may run on another CPU
@@ -198,6 +199,9 @@ if(GRANVOX_BUILD_BENCH AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")
 endif()
 if(GRANVOX_BUILD_TESTS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt")
     add_subdirectory(tests)
+endif()
+if(GRANVOX_FUZZ)
+    add_subdirectory(fuzz)
 endif()
 
 # Where the CLI binary landed, for scripts/main.sh (whatever cli/ sets as its output directory).

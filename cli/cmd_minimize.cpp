@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "granvox/io/matrix_lines.hpp"
+#include "grain_lines.hpp"
 #include "packing_common.hpp"
 
 namespace granvox::cli {
@@ -14,26 +14,8 @@ namespace {
 template <int D>
 int minimize_config(const std::vector<io::number_line>& lines, const std::string& name, double L,
                     const minimizer_options& m, bool json) {
-    const int n = int(lines.size());
-    Eigen::VectorXd x(D * n), r(n);
-    for (int k = 0; k < n; ++k) {
-        const auto& v = lines[std::size_t(k)].values;
-        // The periodic image in [-L/2, L/2): the same configuration, but with |x| <= L/2 the
-        // spacing of doubles near the largest coordinate is half that near L, so forces resolve
-        // to 1e-14 also in large boxes (2D N = 4096 has L = 74, where the spacing near 74 is
-        // 1.4e-14). For a start in [0, L) the shift x - L is exact (Sterbenz).
-        for (int a = 0; a < D; ++a) {
-            const double c = v[std::size_t(a)];
-            x[D * k + a] = c - L * std::floor(c / L + 0.5);
-        }
-        r[k] = v[D];
-        if (!(r[k] > 0))
-            throw io::input_error(name, lines[std::size_t(k)].line, "radius must be positive");
-        if (2 * r[k] >= L)
-            throw io::input_error(name, lines[std::size_t(k)].line,
-                                  "grain diameter " + std::to_string(2 * r[k]) +
-                                      " does not fit in the box of side " + std::to_string(L));
-    }
+    const auto [x0, r] = grains_from_lines<D>(lines, name, L);
+    Eigen::VectorXd x = x0;
     periodic_scene<D, harmonic, double> s(periodic<D, double>::cube(L), r);
     const auto t0 = std::chrono::steady_clock::now();
     const auto res = minimize::run(s, x, m.choice);
@@ -87,19 +69,7 @@ int run_minimize(std::span<char*> args) {
             throw usage_error("--dim must be 2 or 3");
         io::input_file in(init);
         const auto lines = io::read_number_lines(in.stream(), in.name());
-        if (lines.size() < 2)
-            throw io::input_error(in.name(),
-                                  "need at least 2 grains, found " + std::to_string(lines.size()));
-        const std::size_t cols = lines.front().values.size();
-        if (dim == 0)
-            dim = cols == 3 ? 2 : cols == 4 ? 3 : 0;
-        for (const auto& l : lines)
-            if (l.values.size() != std::size_t(dim + 1) || dim == 0)
-                throw io::input_error(
-                    in.name(), l.line,
-                    "expected " +
-                        (dim ? std::to_string(dim + 1) : std::string("3 (x y r) or 4 (x y z r)")) +
-                        " numbers, found " + std::to_string(l.values.size()));
+        dim = grain_lines_dimension(lines, in.name(), dim);
         const bool json = vm.count("json") > 0;
         return dim == 2 ? minimize_config<2>(lines, in.name(), L, m, json)
                         : minimize_config<3>(lines, in.name(), L, m, json);

@@ -12,9 +12,10 @@
 /// the same numbers as an uninterrupted one, bit for bit (timings aside). A store or parts of
 /// another configuration are refused (exit 2) and left untouched.
 ///
-/// Threads (`--threads K`): members are handed out one at a time (dynamic balancing: sizes
-/// differ by 100x); each is computed by one thread and written under a lock (the HDF5 library
-/// is not thread-safe), so the results do not depend on K.
+/// Threads (`--threads K`) and MPI ranks (`mpirun -np K granvox run`): members are handed out
+/// one at a time (dynamic balancing: sizes differ by 100x; member_queue.hpp); each is computed by
+/// one thread and written under a lock (the HDF5 library is not thread-safe), each rank writing
+/// its own parts, so the results do not depend on the threads or ranks.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -33,7 +34,9 @@
 #include <unistd.h>
 
 #include "granvox/io/crystal_db.hpp"
+#include "member_queue.hpp"
 #include "progress.hpp"
+#include "run_config.hpp"
 #include "sweep_common.hpp"
 
 namespace granvox::cli {
@@ -41,212 +44,6 @@ namespace granvox::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// The embedded default configuration: `granvox run` without CONFIG (the README's main job).
-constexpr const char* default_config = R"({
-  "dimension": 2,
-  "boundary": "pbc",
-  "potential": "harmonic",
-  "n": [16, 32, 64],
-  "seeds": {"first": 1, "count": 8},
-  "pressures": {"min": 1e-6, "max": 1e-2, "count": 9},
-  "protocol": "fast",
-  "minimizer": {"name": "fire2", "tol": 1e-14, "dt": 0.05},
-  "moduli": {"method": "linear", "definition": "stress", "convention": "paper"},
-  "out": "run.h5"
-})";
-
-/// A configuration, checked: what every member is made from.
-struct run_config {
-    jam_setup setup;    ///< dim, potential, protocol, minimiser, boundary (n, seed: per member)
-    std::vector<int> n; ///< grain numbers
-    std::uint64_t first_seed = 1;
-    int seeds = 1;
-    double pmin = 0, pmax = 0;
-    int pressures = 1;
-    elastic::measure_params<double> mod;
-    std::string out;       ///< store path from the file ("out"), if any
-    std::string canonical; ///< the configuration with every default filled in, "out" left out
-};
-
-/// Reads the configuration fields of one JSON object, each checked, and refuses unknown ones.
-class config_reader {
-  public:
-    config_reader(const nlohmann::json& j, std::string file, std::string prefix = "")
-        : j_(j), file_(std::move(file)), prefix_(std::move(prefix)) {
-        if (!j_.is_object())
-            fail(prefix_.empty() ? "the configuration" : "field '" + prefix_ + "'",
-                 "must be a JSON object");
-    }
-
-    [[noreturn]] void fail(const std::string& what, const std::string& why) const {
-        throw io::input_error(file_, what + " " + why);
-    }
-    std::string field(const std::string& key) const { return "field '" + prefix_ + key + "'"; }
-
-    const nlohmann::json* find(const std::string& key) {
-        seen_.insert(key);
-        const auto it = j_.find(key);
-        return it == j_.end() ? nullptr : &*it;
-    }
-    std::string text(const std::string& key, const std::string& fallback) {
-        const auto* v = find(key);
-        if (!v)
-            return fallback;
-        if (!v->is_string())
-            fail(field(key), "must be a string, got " + v->dump());
-        return v->get<std::string>();
-    }
-    template <class E, std::size_t K>
-    std::string choice(const std::string& key, const enum_names<E, K>& names,
-                       const std::string& fallback) {
-        const std::string s = text(key, fallback);
-        try {
-            names.parse(s);
-        } catch (const std::invalid_argument&) {
-            fail(field(key), "must be " + names.expected() + ", got '" + s + "'");
-        }
-        return s;
-    }
-    long integer(const std::string& key, long fallback, long lo, long hi) {
-        const auto* v = find(key);
-        if (!v)
-            return fallback;
-        if (!v->is_number_integer())
-            fail(field(key), "must be an integer, got " + v->dump());
-        const long x = v->get<long>();
-        if (x < lo || x > hi)
-            fail(field(key), "must be in " + std::to_string(lo) + " ... " + std::to_string(hi) +
-                                 ", got " + std::to_string(x));
-        return x;
-    }
-    double positive(const std::string& key, double fallback) {
-        const auto* v = find(key);
-        if (!v)
-            return fallback;
-        if (!v->is_number() || !std::isfinite(v->get<double>()) || !(v->get<double>() > 0))
-            fail(field(key), "must be a positive finite number, got " + v->dump());
-        return v->get<double>();
-    }
-    config_reader object(const std::string& key) {
-        const auto* v = find(key);
-        static const nlohmann::json empty = nlohmann::json::object();
-        return config_reader(v ? *v : empty, file_, prefix_ + key + ".");
-    }
-    const nlohmann::json& json() const { return j_; }
-    /// Refuses fields that were not asked for (misspelt names would otherwise be ignored).
-    void finish() const {
-        for (const auto& [key, value] : j_.items())
-            if (!seen_.count(key)) {
-                std::string known;
-                for (const auto& k : seen_)
-                    known += (known.empty() ? "" : ", ") + k;
-                fail(field(key), "is not a configuration field (known here: " + known + ")");
-            }
-    }
-
-  private:
-    const nlohmann::json& j_;
-    std::string file_, prefix_;
-    std::set<std::string> seen_;
-};
-
-/// Parses and checks a configuration; io::input_error (exit 2) names the file and the field.
-run_config parse_config(const std::string& text, const std::string& file) {
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-        throw io::input_error(file, std::string("invalid JSON: ") + e.what());
-    }
-    config_reader r(j, file);
-    run_config c;
-    jam_setup& o = c.setup;
-    o.dim = int(r.integer("dimension", 2, 2, 3));
-    o.b.kind_name = r.choice("boundary", boundary_kind_names, "pbc");
-    o.b.shape_name = r.choice("shape", voxel_shape_names, "cubic");
-    o.potential = r.text("potential", "harmonic");
-    if (o.potential != "harmonic" && o.potential != "hertzian")
-        r.fail(r.field("potential"), "must be harmonic or hertzian, got '" + o.potential + "'");
-    if (o.b.kind_name != "pbc" && o.potential != "harmonic")
-        r.fail(r.field("potential"),
-               "must be harmonic with walls (boundary " + o.b.kind_name + ")");
-    if (o.b.kind_name == "pbc" && o.b.shape_name != "cubic")
-        r.fail(r.field("shape"), "describes voxels (boundary fix or flex)");
-    if (o.dim == 2 && o.b.shape_name != "cubic")
-        r.fail(r.field("shape"), "must be cubic in 2D");
-    o.protocol = r.choice("protocol", jamming_protocol_names, "fast");
-    {
-        const auto* v = r.find("n");
-        if (!v || !v->is_array() || v->empty())
-            r.fail(r.field("n"), "must be a non-empty list of grain numbers, e.g. [16, 32]");
-        for (const auto& e : *v) {
-            if (!e.is_number_integer() || e.get<long>() < 2 || e.get<long>() % 2 ||
-                e.get<long>() > 1'000'000)
-                r.fail(r.field("n"), "must hold even integers from 2 to 10^6, got " + e.dump());
-            if (std::find(c.n.begin(), c.n.end(), e.get<int>()) != c.n.end())
-                r.fail(r.field("n"), "lists " + e.dump() + " twice");
-            c.n.push_back(e.get<int>());
-        }
-    }
-    {
-        config_reader s = r.object("seeds");
-        c.first_seed = std::uint64_t(s.integer("first", 1, 0, 1L << 62));
-        c.seeds = int(s.integer("count", 1, 1, 1'000'000));
-        s.finish();
-    }
-    {
-        config_reader p = r.object("pressures");
-        c.pmin = p.positive("min", 1e-7);
-        c.pmax = p.positive("max", 1e-2);
-        c.pressures = int(p.integer("count", 30, 1, 10'000));
-        if (c.pressures > 1 && !(c.pmax > c.pmin))
-            p.fail(p.field("max"), "must be above pressures.min when pressures.count > 1");
-        p.finish();
-    }
-    {
-        config_reader m = r.object("minimizer");
-        o.m.name = m.choice("name", minimize::method_names, "fire2");
-        o.m.choice.force_tol = m.positive("tol", 1e-14);
-        o.m.choice.dt0 = m.positive("dt", 0.05);
-        m.finish();
-    }
-    moduli_names names;
-    {
-        config_reader m = r.object("moduli");
-        names.method = m.choice("method", elastic::method_names, "linear");
-        names.definition = m.choice("definition", elastic::definition_names, "stress");
-        names.convention = m.choice("convention", convention_names, "paper");
-        names.scheme = m.choice("scheme", elastic::difference_names, "forward");
-        c.mod.finite.gamma = m.positive("step", 1e-9);
-        m.finish();
-    }
-    c.out = r.text("out", "");
-    r.finish();
-    // The shared checks of jam and sweep (they pass after the checks above; they also parse).
-    o.n = c.n.front();
-    check_jam_setup(o);
-    finish_moduli_options(names, c.mod);
-    c.mod.finite.relax = o.m.choice;
-    nlohmann::json canon = {
-        {"dimension", o.dim},
-        {"boundary", o.b.kind_name},
-        {"shape", o.b.shape_name},
-        {"potential", o.potential},
-        {"protocol", o.protocol},
-        {"n", c.n},
-        {"seeds", {{"first", c.first_seed}, {"count", c.seeds}}},
-        {"pressures", {{"min", c.pmin}, {"max", c.pmax}, {"count", c.pressures}}},
-        {"minimizer", {{"name", o.m.name}, {"tol", o.m.choice.force_tol}, {"dt", o.m.choice.dt0}}},
-        {"moduli",
-         {{"method", names.method},
-          {"definition", names.definition},
-          {"convention", names.convention},
-          {"scheme", names.scheme},
-          {"step", c.mod.finite.gamma}}}};
-    c.canonical = canon.dump();
-    return c;
-}
 
 /// One member of the ensemble: N grains, one seed.
 struct member {
@@ -263,7 +60,8 @@ struct member {
 template <int D>
 struct member_result {
     std::vector<sweep_entry<D>> entries;
-    std::string failure; ///< empty when every pressure was reached
+    std::string failure;       ///< empty when every pressure was reached
+    std::string status = "ok"; ///< "ok", "stalled" (a minimisation made no progress), "failed"
 };
 
 template <int D, class Potential>
@@ -276,8 +74,12 @@ member_result<D> compute_member(const run_config& c, const member& m) {
     try {
         measured_sweep<D, Potential>(o, c.pressures, c.pmax, c.mod,
                                      [&](sweep_entry<D> e) { r.entries.push_back(std::move(e)); });
-    } catch (const std::runtime_error& e) { // a jamming or sweep step failed: recorded as such
+    } catch (const jamming_failure& e) { // a jamming or sweep step failed: recorded as such
         r.failure = e.what();
+        r.status = e.status == minimize::status::stalled ? "stalled" : "failed";
+    } catch (const std::runtime_error& e) {
+        r.failure = e.what();
+        r.status = "failed";
     }
     return r;
 }
@@ -298,7 +100,7 @@ void write_member(const fs::path& file, const run_config& c, const member& m,
         io::h5_group g = f.create_group("member");
         g.set_attribute("n_grains", std::int64_t(m.n));
         g.set_attribute("seed", std::int64_t(m.seed));
-        g.set_attribute("status", r.failure.empty() ? "ok" : "failed");
+        g.set_attribute("status", r.status);
         g.set_attribute("diagnosis", r.failure);
         g.set_attribute("n_pressures", std::int64_t(r.entries.size()));
         for (std::size_t k = 0; k < r.entries.size(); ++k)
@@ -366,12 +168,19 @@ struct run_options {
     long max_members = -1; ///< compute at most this many members now (-1: all)
 };
 
-template <int D, class Potential>
-int run_ensemble(const run_config& c, const run_options& ro, const std::string& out) {
-    const auto t0 = std::chrono::steady_clock::now();
+/// The members of a run and those still to do (largest N first), as rank 0 found them.
+struct run_plan {
+    std::vector<member> members;
+    std::vector<std::size_t> todo;
+    std::size_t left = 0; ///< members not done before this job (todo is shorter with --max-members)
+};
+
+/// Step 1, on rank 0: what is already there, a finished store (returns no plan: the run is
+/// complete) or the parts of an unfinished run, checked against the configuration.
+std::optional<run_plan> plan_run(const run_config& c, const run_options& ro,
+                                 const std::string& out) {
     const fs::path store(out), parts(out + ".parts");
     std::error_code ec;
-    // 1. What is already there: a finished store, or the parts of an unfinished run.
     if (fs::exists(store)) {
         if (stored_config(store) != c.canonical)
             throw io::input_error(out, "is the store of another configuration (left untouched)");
@@ -382,9 +191,10 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
             print_json({{"command", "run"}, {"out", out}, {"complete", true}, {"computed", 0}});
         else
             std::printf("# granvox run: %s is complete\n", out.c_str());
-        return exit_ok;
+        return std::nullopt;
     }
-    std::vector<member> members;
+    run_plan plan;
+    auto& members = plan.members;
     for (const int n : c.n)
         for (int k = 0; k < c.seeds; ++k)
             members.push_back({n, c.first_seed + std::uint64_t(k)});
@@ -409,59 +219,123 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
         if (ec)
             throw io::output_error(parts.string(), "cannot create: " + ec.message());
     }
-    std::vector<std::size_t> todo;
     for (std::size_t k = 0; k < members.size(); ++k)
         if (!done[k])
-            todo.push_back(k);
-    // Largest members first (a member's cost grows faster than N): the threads then finish
+            plan.todo.push_back(k);
+    // Largest members first (a member's cost grows faster than N): the workers then finish
     // together, with the small ones filling the gaps at the end.
-    std::stable_sort(todo.begin(), todo.end(),
+    std::stable_sort(plan.todo.begin(), plan.todo.end(),
                      [&](std::size_t a, std::size_t b) { return members[a].n > members[b].n; });
-    const std::size_t left = todo.size();
-    if (ro.max_members >= 0 && std::size_t(ro.max_members) < todo.size())
-        todo.resize(std::size_t(ro.max_members)); // a time-limited job: the rest on --resume
-    if (!ro.json)
+    plan.left = plan.todo.size();
+    if (ro.max_members >= 0 && std::size_t(ro.max_members) < plan.todo.size())
+        plan.todo.resize(std::size_t(ro.max_members)); // a time-limited job: the rest on --resume
+    return plan;
+}
+
+template <int D, class Potential>
+int run_ensemble(const run_config& c, const run_options& ro, const std::string& out,
+                 const mpi_session& mpi) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const fs::path parts(out + ".parts");
+    std::error_code ec;
+    // 1. Rank 0 finds what is there and tells the others: go on (-1) or the exit code.
+    std::optional<run_plan> planned;
+    if (mpi.rank() == 0) {
+        try {
+            planned = plan_run(c, ro, out);
+        } catch (const io::io_error&) {
+            mpi.broadcast(long(exit_bad_input));
+            throw;
+        } catch (const usage_error&) {
+            mpi.broadcast(long(exit_bad_input));
+            throw;
+        } catch (...) {
+            mpi.broadcast(long(exit_failure));
+            throw;
+        }
+        mpi.broadcast(planned ? -1L : long(exit_ok));
+        if (!planned)
+            return exit_ok;
+    } else {
+        const long code = mpi.broadcast(-1L);
+        if (code >= 0)
+            return int(code); // rank 0 reported it
+        planned.emplace();
+        for (const int n : c.n)
+            for (int k = 0; k < c.seeds; ++k)
+                planned->members.push_back({n, c.first_seed + std::uint64_t(k)});
+    }
+    run_plan& plan = *planned;
+    {
+        std::vector<long> todo(plan.todo.begin(), plan.todo.end());
+        todo = mpi.broadcast(std::move(todo));
+        plan.todo.assign(todo.begin(), todo.end());
+    }
+    const auto& members = plan.members;
+    const auto& todo = plan.todo;
+    if (!ro.json && mpi.rank() == 0)
         std::printf("# granvox run: %dD %s, %zu members (%zu done before), %d pressures each, "
-                    "%d thread(s), store %s\n",
-                    D, c.setup.b.kind_name.c_str(), members.size(), members.size() - todo.size(),
-                    c.pressures, ro.threads, out.c_str());
+                    "%d thread(s)%s, store %s\n",
+                    D, c.setup.b.kind_name.c_str(), members.size(), members.size() - plan.left,
+                    c.pressures, ro.threads,
+                    mpi.parallel() ? (" x " + std::to_string(mpi.size()) + " ranks").c_str() : "",
+                    out.c_str());
     std::fflush(stdout);
 
-    // 2. The members still to do, handed out one at a time to the threads.
-    progress bar(members.size(), members.size() - todo.size(), ro.json);
-    std::atomic<std::size_t> next{0};
+    // 2. The members still to do, handed out one at a time to the threads of every rank.
+    progress bar(members.size(), members.size() - plan.left, ro.json || mpi.rank() != 0);
     std::atomic<bool> stop{false};
     std::mutex write_lock;
     std::exception_ptr error;
-    auto work = [&] {
-        while (!stop) {
-            const std::size_t j = next++;
-            if (j >= todo.size())
-                return;
-            const member& m = members[todo[j]];
-            try {
-                const member_result<D> r = compute_member<D, Potential>(c, m);
-                const std::lock_guard<std::mutex> lock(write_lock);
-                write_member<D>(parts / (m.name() + ".h5"), c, m, r);
-                bar.step();
-            } catch (...) {
-                const std::lock_guard<std::mutex> lock(write_lock);
-                if (!error)
-                    error = std::current_exception();
-                stop = true;
+    {
+        member_queue queue(mpi, todo.size(), ro.threads, [&] {
+            const std::lock_guard<std::mutex> lock(write_lock);
+            bar.step();
+        });
+        auto work = [&] {
+            bool finished = false;
+            while (!stop) {
+                const auto j = queue.take(finished);
+                if (!j)
+                    return;
+                finished = false;
+                const member& m = members[todo[*j]];
+                try {
+                    const member_result<D> r = compute_member<D, Potential>(c, m);
+                    const std::lock_guard<std::mutex> lock(write_lock);
+                    write_member<D>(parts / (m.name() + ".h5"), c, m, r);
+                    if (mpi.rank() == 0)
+                        bar.step();
+                    finished = true;
+                } catch (...) {
+                    const std::lock_guard<std::mutex> lock(write_lock);
+                    if (!error)
+                        error = std::current_exception();
+                    stop = true;
+                }
             }
+        };
+        std::vector<std::thread> pool;
+        for (int t = 1; t < ro.threads; ++t)
+            pool.emplace_back(work);
+        work();
+        for (auto& t : pool)
+            t.join();
+        if (error && mpi.parallel()) { // the other ranks cannot finish the run: end them all
+            try {
+                std::rethrow_exception(error);
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "granvox run (rank %d): %s\n", mpi.rank(), e.what());
+            }
+            mpi.abort(exit_failure);
         }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(ro.threads, int(todo.size())); ++t)
-        pool.emplace_back(work);
-    work();
-    for (auto& t : pool)
-        t.join();
+    } // rank 0: every other rank has been told "none left", after writing its last member
     if (error)
         std::rethrow_exception(error);
-    if (todo.size() < left) {
-        const std::size_t remaining = left - todo.size();
+    if (mpi.rank() != 0)
+        return exit_ok;
+    if (todo.size() < plan.left) {
+        const std::size_t remaining = plan.left - todo.size();
         if (ro.json)
             print_json({{"command", "run"},
                         {"out", out},
@@ -478,16 +352,18 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
     }
 
     // 3. The store, from the parts, in member order; then the parts go.
-    long failed_total = 0;
+    long failed_total = 0; // counted here: the store is written by a child process
+    for (const member& m : members) {
+        const io::h5_file p(parts / (m.name() + ".h5"), io::file_mode::read_only);
+        failed_total += p.open_group("member").attribute_string("status") != "ok";
+    }
     write_h5_atomically(out, "run", [&](io::h5_file& f) {
         f.set_attribute("config", c.canonical);
         f.set_attribute("dimension", std::int64_t(D));
         f.set_attribute("n_members", std::int64_t(members.size()));
         io::h5_group g = f.create_group("members");
         for (const member& m : members) {
-            const fs::path part = parts / (m.name() + ".h5");
-            io::h5_file p(part, io::file_mode::read_only);
-            failed_total += p.open_group("member").attribute_string("status") != "ok";
+            const io::h5_file p(parts / (m.name() + ".h5"), io::file_mode::read_only);
             copy_object(p, "member", g, m.name());
         }
         f.set_attribute("n_failed", std::int64_t(failed_total));
@@ -502,6 +378,7 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
                     {"computed", todo.size()},
                     {"failed", failed_total},
                     {"threads", ro.threads},
+                    {"ranks", mpi.size()},
                     {"seconds", secs}});
     else
         std::printf("# %zu members (%zu computed now, %ld failed) in %s, %.3f s\n", members.size(),
@@ -551,8 +428,9 @@ int run_run(std::span<char*> args) {
         const std::string out = !ro.out.empty() ? ro.out : c.out;
         if (out.empty())
             throw usage_error("no store: give --out or the configuration's \"out\"");
+        const mpi_session mpi; // mpirun -np K: the ranks share the members (member_queue.hpp)
         return with_dimension_and_potential(
-            c.setup, [&]<int D, class P>() { return run_ensemble<D, P>(c, ro, out); });
+            c.setup, [&]<int D, class P>() { return run_ensemble<D, P>(c, ro, out, mpi); });
     });
 }
 

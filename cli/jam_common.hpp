@@ -96,12 +96,20 @@ inline std::string sweep_group(std::size_t k) {
     return name;
 }
 
+/// A jamming or sweep step that did not converge, with how its last minimisation ended
+/// (minimize::status::stalled when the stall test or another lack of progress stopped it).
+struct jamming_failure : std::runtime_error {
+    jamming_failure(const std::string& what, minimize::status s)
+        : std::runtime_error(what), status(s) {}
+    minimize::status status;
+};
+
 /// Jams the packing (s, x) with prm, then (count >= 2) compresses it with the cell (voxel) shape
 /// fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
 /// count - 1, each reached with the fast iteration. Flexible walls jam with every vertex free and
 /// are then held (the paper's FLEX protocol). Calls visit(scene, x, record, report) on every
 /// relaxed state, in order; returns the jamming result of the first state. Throws
-/// std::runtime_error when a jamming or sweep step fails.
+/// jamming_failure when a jamming or sweep step fails.
 template <class Scene, class Visit>
 jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const jam_setup& o,
                                            const jamming_params<double>& prm, int count,
@@ -109,7 +117,7 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
     const auto t0 = std::chrono::steady_clock::now();
     const auto jr = jam(s, x, prm);
     if (!jr.converged)
-        throw std::runtime_error("jamming failed: " + jr.diagnosis);
+        throw jamming_failure("jamming failed: " + jr.diagnosis, jr.minimizer_status);
     if constexpr (Scene::has_vertices)
         if (s.free_vertices() > 0)
             x = s.hold_vertices(x);
@@ -127,7 +135,8 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
         const auto t1 = std::chrono::steady_clock::now();
         const auto r = jam(s, x, sp);
         if (!r.converged)
-            throw std::runtime_error("sweep step " + std::to_string(k) + " failed: " + r.diagnosis);
+            throw jamming_failure("sweep step " + std::to_string(k) + " failed: " + r.diagnosis,
+                                  r.minimizer_status);
         const packing_report rk =
             report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
         visit(s, x, record_of(s, x, o, sp, rk, sp.target_pressure), rk);

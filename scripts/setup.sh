@@ -3,7 +3,8 @@
 set -euo pipefail
 
 # libclang-rt-14-dev holds Clang's sanitizer runtimes (scripts/test.sh builds with Clang, ASan and
-# UBSan); clang only recommends it, and apt-get below installs no recommendations.
+# UBSan); clang only recommends it, and apt-get below installs no recommendations. Open MPI is for
+# `mpirun -np K granvox run` (the CLI links it when found; tests/cli/run runs two ranks).
 packages=(
     cmake ninja-build g++ clang libclang-rt-14-dev clang-format
     libeigen3-dev libspectra-dev
@@ -13,6 +14,7 @@ packages=(
     doctest-dev nlohmann-json3-dev
     python3-numpy python3-scipy python3-matplotlib python3-h5py
     pybind11-dev python3-dev python3-pytest
+    libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Speed of `granvox run` (docs/BENCHMARKS.md, "Ensemble runs"): members per hour of the embedded
-# default configuration for 1 and 2 threads (three alternating repeats), and the cost of one 3D
+# default configuration for 1 and 2 threads and 2 MPI ranks of 1 thread (when mpirun is there;
+# three alternating repeats), and the cost of one 3D
 # PBC member (30 pressures from 1e-7 to 1e-2, C at each) against N on one thread.
 #   usage: tools/bench_run.sh [BUILD=build] [NMAX=512]
 set -euo pipefail
@@ -10,12 +11,19 @@ bin="$build/cli/granvox"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 summary() { /usr/bin/python3 -c "import json,sys; j=json.load(sys.stdin); print(j['members'], j['seconds'])"; }
-echo "# default configuration: threads members seconds members_per_hour"
+mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -np 2)
+echo "# default configuration: workers members seconds members_per_hour"
 for rep in 1 2 3; do
-    for t in 1 2; do
+    for t in 1 2 r2; do
         rm -rf "$work/d.h5" "$work/d.h5.parts"
-        read -r m s < <("$bin" run --out "$work/d.h5" --threads "$t" --json | summary)
-        /usr/bin/python3 -c "print($t, $m, $s, round(3600 * $m / $s))"
+        if [ "$t" = r2 ]; then
+            command -v mpirun > /dev/null || continue
+            read -r m s < <("${mpi[@]}" "$bin" run --out "$work/d.h5" --json | summary)
+            /usr/bin/python3 -c "print('2 ranks', $m, $s, round(3600 * $m / $s))"
+        else
+            read -r m s < <("$bin" run --out "$work/d.h5" --threads "$t" --json | summary)
+            /usr/bin/python3 -c "print('$t thread(s)', $m, $s, round(3600 * $m / $s))"
+        fi
     done
 done
 echo "# 3D PBC member, 30 pressures: N members seconds seconds_per_member (threads)"

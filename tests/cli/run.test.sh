@@ -54,6 +54,28 @@ json_check "$tmp/a.json" "j['members'] == 9 and j['computed'] == 9 and j['failed
 [ ! -s "$tmp/a.err" ] && ok || bad "--json printed progress on stderr: $(cat "$tmp/a.err")"
 "$bin" run "$tmp/c.json" --out "$tmp/t.h5" --threads 2 --json > /dev/null && ok || bad "run --threads 2"
 same "$tmp/a.h5" "$tmp/t.h5" && ok || bad "1 and 2 threads differ"
+# --- 2 MPI ranks (Open MPI's mpirun; as root it needs the two ALLOW variables): the same store,
+# bit for bit. The sanitizer runtime does not see Open MPI's own allocations as freed at exit:
+# no leak check for these two processes.
+if command -v mpirun > /dev/null; then
+    mpi=(env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+         ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" mpirun -np 2)
+    "${mpi[@]}" "$bin" run "$tmp/c.json" --out "$tmp/r.h5" --json > "$tmp/r.json" 2> "$tmp/r.err" && ok || bad "mpirun -np 2 granvox run: $(tail -5 "$tmp/r.err")"
+    json_check "$tmp/r.json" "j['members'] == 9 and j['computed'] == 9 and j['ranks'] == 2 and j['complete']"
+    same "$tmp/a.h5" "$tmp/r.h5" && ok || bad "1 rank and 2 ranks differ"
+    # 2 ranks x 2 threads, in two jobs (--max-members, then --resume): the same store again
+    "${mpi[@]}" "$bin" run "$tmp/c.json" --out "$tmp/r2.h5" --threads 2 --max-members 4 --json > /dev/null 2> "$tmp/r2.err" && ok || bad "mpirun --max-members: $(tail -5 "$tmp/r2.err")"
+    [ -d "$tmp/r2.h5.parts" ] && [ "$(ls "$tmp/r2.h5.parts" | wc -l)" = 4 ] && ok || bad "mpirun --max-members 4 left $(ls "$tmp/r2.h5.parts" 2>/dev/null | wc -l) parts"
+    "${mpi[@]}" "$bin" run "$tmp/c.json" --out "$tmp/r2.h5" --threads 2 --resume --json > /dev/null 2> "$tmp/r2.err" && ok || bad "mpirun --resume: $(tail -5 "$tmp/r2.err")"
+    same "$tmp/a.h5" "$tmp/r2.h5" && ok || bad "2 ranks x 2 threads in two jobs differ"
+    # another configuration's store: every rank exits 2, the store untouched
+    "${mpi[@]}" "$bin" run --out "$tmp/r.h5" --resume > /dev/null 2> "$tmp/r3.err"
+    rc=$?
+    [ $rc -eq 2 ] && grep -q "another configuration" "$tmp/r3.err" && ok || bad "mpirun against another configuration's store: exit $rc, $(head -3 "$tmp/r3.err")"
+    same "$tmp/a.h5" "$tmp/r.h5" && ok || bad "the store changed"
+else
+    bad "mpirun not installed (scripts/setup.sh installs openmpi-bin): the MPI path is untested"
+fi
 $py - "$tmp/a.h5" <<'PY' && ok || bad "store contents"
 import sys, json, h5py
 f = h5py.File(sys.argv[1], 'r')
@@ -67,6 +89,18 @@ assert abs(p['results'].attrs['pressure'] / 1e-2 - 1) < 1e-3
 assert p['moduli/linear/C'].shape == (3, 3) and p['positions'].shape == (12, 2)
 assert 'A_G' in p['moduli/linear'].attrs or 'A_G' in p['moduli/linear']
 PY
+
+# --- a full disk: no file may grow past 128 kB (ulimit -f, with SIGXFSZ ignored: writes fail with
+# EFBIG, as on a full disk). The members (about 40 kB each) are written, the store (about 330 kB)
+# cannot be: exit non-zero naming the failure, no store and no partial store, the parts intact;
+# --resume without the limit then finishes the run, bit for bit.
+( trap '' XFSZ; ulimit -f 128; exec "$bin" run "$tmp/c.json" --out "$tmp/full.h5" --json ) > /dev/null 2> "$tmp/full.err"
+rc=$?
+[ $rc -ne 0 ] && grep -q "granvox run: " "$tmp/full.err" && ok || bad "a full disk: exit $rc, $(head -c 300 "$tmp/full.err")"
+[ ! -e "$tmp/full.h5" ] && [ ! -e "$tmp/full.h5.partial" ] && ok || bad "a full disk left a store or a partial store"
+[ "$(ls "$tmp/full.h5.parts"/*.h5 2>/dev/null | wc -l)" = 9 ] && ok || bad "a full disk: $(ls "$tmp/full.h5.parts" 2>/dev/null | wc -l) parts kept, not 9"
+"$bin" run "$tmp/c.json" --out "$tmp/full.h5" --resume --json > /dev/null && ok || bad "--resume after a full disk"
+same "$tmp/a.h5" "$tmp/full.h5" && ok || bad "the store after a full disk differs"
 
 # --- killed with SIGKILL at 20 random moments, resumed each time, then finished. Each moment is
 # uniform in [0, W]; W starts at T/5 (T: the uninterrupted run) and adapts to the machine's load:
