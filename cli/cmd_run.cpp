@@ -94,18 +94,21 @@ std::string pressure_group(std::size_t k) {
 /// group per pressure (packing record and moduli).
 template <int D>
 void write_member(const fs::path& file, const run_config& c, const member& m,
-                  const member_result<D>& r) {
-    write_h5_atomically(file.string(), "run", [&](io::h5_file& f) {
-        f.set_attribute("config", c.canonical);
-        io::h5_group g = f.create_group("member");
-        g.set_attribute("n_grains", std::int64_t(m.n));
-        g.set_attribute("seed", std::int64_t(m.seed));
-        g.set_attribute("status", r.status);
-        g.set_attribute("diagnosis", r.failure);
-        g.set_attribute("n_pressures", std::int64_t(r.entries.size()));
-        for (std::size_t k = 0; k < r.entries.size(); ++k)
-            write_sweep_entry<D>(f, "member/" + pressure_group(k), r.entries[k]);
-    });
+                  const member_result<D>& r, writer who) {
+    write_h5_atomically(
+        file.string(), "run",
+        [&](io::h5_file& f) {
+            f.set_attribute("config", c.canonical);
+            io::h5_group g = f.create_group("member");
+            g.set_attribute("n_grains", std::int64_t(m.n));
+            g.set_attribute("seed", std::int64_t(m.seed));
+            g.set_attribute("status", r.status);
+            g.set_attribute("diagnosis", r.failure);
+            g.set_attribute("n_pressures", std::int64_t(r.entries.size()));
+            for (std::size_t k = 0; k < r.entries.size(); ++k)
+                write_sweep_entry<D>(f, "member/" + pressure_group(k), r.entries[k]);
+        },
+        who);
 }
 
 /// Progress on stderr: a live bar with rate and time left on a terminal (status_line), a plain
@@ -284,6 +287,8 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
 
     // 2. The members still to do, handed out one at a time to the threads of every rank.
     progress bar(members.size(), members.size() - plan.left, ro.json || mpi.rank() != 0);
+    // Writes in a child process only where no other thread runs (write_h5_atomically).
+    const writer who = ro.threads == 1 && !mpi.parallel() ? writer::child : writer::this_one;
     std::atomic<bool> stop{false};
     std::mutex write_lock;
     std::exception_ptr error;
@@ -303,7 +308,7 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
                 try {
                     const member_result<D> r = compute_member<D, Potential>(c, m);
                     const std::lock_guard<std::mutex> lock(write_lock);
-                    write_member<D>(parts / (m.name() + ".h5"), c, m, r);
+                    write_member<D>(parts / (m.name() + ".h5"), c, m, r, who);
                     if (mpi.rank() == 0)
                         bar.step();
                     finished = true;
@@ -357,17 +362,20 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
         const io::h5_file p(parts / (m.name() + ".h5"), io::file_mode::read_only);
         failed_total += p.open_group("member").attribute_string("status") != "ok";
     }
-    write_h5_atomically(out, "run", [&](io::h5_file& f) {
-        f.set_attribute("config", c.canonical);
-        f.set_attribute("dimension", std::int64_t(D));
-        f.set_attribute("n_members", std::int64_t(members.size()));
-        io::h5_group g = f.create_group("members");
-        for (const member& m : members) {
-            const io::h5_file p(parts / (m.name() + ".h5"), io::file_mode::read_only);
-            copy_object(p, "member", g, m.name());
-        }
-        f.set_attribute("n_failed", std::int64_t(failed_total));
-    });
+    write_h5_atomically(
+        out, "run",
+        [&](io::h5_file& f) {
+            f.set_attribute("config", c.canonical);
+            f.set_attribute("dimension", std::int64_t(D));
+            f.set_attribute("n_members", std::int64_t(members.size()));
+            io::h5_group g = f.create_group("members");
+            for (const member& m : members) {
+                const io::h5_file p(parts / (m.name() + ".h5"), io::file_mode::read_only);
+                copy_object(p, "member", g, m.name());
+            }
+            f.set_attribute("n_failed", std::int64_t(failed_total));
+        },
+        mpi.parallel() ? writer::this_one : writer::child); // Open MPI runs threads of its own
     fs::remove_all(parts, ec);
     const double secs = seconds_since(t0);
     if (ro.json)

@@ -140,23 +140,56 @@ inline void print_fields(const std::vector<field>& table) {
     }
 }
 
+/// Which process writes a file (write_h5_atomically).
+enum class writer {
+    child,    ///< a child process (fork): the default, for single-threaded callers
+    this_one, ///< this process: where other threads may be running (fork is unsafe there)
+};
+
 /// Creates the HDF5 file `path` with the root attributes granvox_version and command, lets
 /// `fill` write the rest, and only then moves it into place: the file is written to
 /// `path.partial` and renamed, so a failed write leaves an existing `path` untouched and no
-/// partial file behind.
+/// partial file behind. The file is closed (flushed) before the rename: HDF5 writes its metadata
+/// and cached chunks at close, where a full disk shows.
 ///
-/// The writing happens in a child process (fork), the parent waiting for it. HDF5 1.10 does not
-/// survive a write the disk refuses: after one, closing the file double-frees inside the library
-/// (H5Ocopy of a chunked dataset) or crashes at exit (measured with `ulimit -f`,
-/// tests/cli/run.test.sh). In the child the failure ends only the child; the parent, whose
-/// HDF5 state never saw the file, reports it (io::output_error with the child's message, or
-/// the signal that ended it) and goes on. The file is closed (flushed) before the child
-/// reports success: HDF5 writes its metadata and cached chunks at close, where a full disk
-/// shows. `fill` must not change the parent's state (it runs in the child's copy).
+/// By default the writing happens in a child process (fork), the parent waiting for it. HDF5
+/// 1.10 does not survive a write the disk refuses: after one, closing the file double-frees
+/// inside the library (H5Ocopy of a chunked dataset) or crashes at exit (measured with
+/// `ulimit -f`, tests/cli/run.test.sh). In the child the failure ends only the child; the parent,
+/// whose HDF5 state never saw the file, reports it (io::output_error with the child's message,
+/// or the signal that ended it) and goes on. `fill` must not change the parent's state (it runs
+/// in the child's copy). A process with other threads running (`granvox run --threads K`, MPI,
+/// Python) passes writer::this_one: a child forked there can deadlock on a lock another thread
+/// held (AddressSanitizer's allocator did, in CI), so there a full disk is reported as well but
+/// the library may then crash (docs/FUZZING.md).
 template <class Fill>
-void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill) {
+void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill,
+                         writer who = writer::child) {
     const std::filesystem::path target(path), tmp(path + ".partial");
     std::error_code ec;
+    auto write_file = [&] {
+        io::h5_file f(tmp, io::file_mode::create);
+        f.set_attribute("granvox_version", version_string);
+        f.set_attribute("command", command);
+        fill(f);
+        f.close();
+    };
+    auto move_into_place = [&] {
+        std::filesystem::rename(tmp, target, ec);
+        if (ec)
+            throw io::output_error(path,
+                                   "cannot move " + tmp.string() + " into place: " + ec.message());
+    };
+    if (who == writer::this_one) {
+        try {
+            write_file();
+        } catch (...) {
+            std::filesystem::remove(tmp, ec);
+            throw;
+        }
+        move_into_place();
+        return;
+    }
     int channel[2];
     if (::pipe(channel) != 0)
         throw io::output_error(path, "cannot write: no pipe for the writer process");
@@ -171,11 +204,7 @@ void write_h5_atomically(const std::string& path, std::string_view command, Fill
         ::close(channel[0]);
         std::string failure;
         try {
-            io::h5_file f(tmp, io::file_mode::create);
-            f.set_attribute("granvox_version", version_string);
-            f.set_attribute("command", command);
-            fill(f);
-            f.close();
+            write_file();
         } catch (const std::exception& e) {
             failure = e.what();
             if (failure.empty())
@@ -220,10 +249,7 @@ void write_h5_atomically(const std::string& path, std::string_view command, Fill
             failure = tmp.filename().string() + ": " + failure.substr(prefix.size());
         throw io::output_error(path, failure);
     }
-    std::filesystem::rename(tmp, target, ec);
-    if (ec)
-        throw io::output_error(path,
-                               "cannot move " + tmp.string() + " into place: " + ec.message());
+    move_into_place();
 }
 
 /// Writes `j` to stdout, pretty-printed, with a trailing newline.

@@ -159,9 +159,10 @@ py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, d
     auto s = released([&] {
         auto sample = cli::draw_random_tensors(o);
         if (!out.empty())
-            cli::write_h5_atomically(out, "random-tensors", [&](io::h5_file& f) {
-                cli::write_random_tensors(f, o, sample);
-            });
+            cli::write_h5_atomically(
+                out, "random-tensors",
+                [&](io::h5_file& f) { cli::write_random_tensors(f, o, sample); },
+                cli::writer::this_one); // an interpreter may run other threads
         return sample;
     });
     const py::ssize_t K = py::ssize_t(s.delta.size()), M = py::ssize_t(per_delta);

@@ -682,7 +682,8 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
                 p.run([&](auto& st) {
                     const auto rec = current_record(st);
                     cli::write_h5_atomically(
-                        path, "python", [&](io::h5_file& f) { io::write_packing(f, group, rec); });
+                        path, "python", [&](io::h5_file& f) { io::write_packing(f, group, rec); },
+                        cli::writer::this_one); // an interpreter may run other threads
                 });
             },
             py::arg("path"), py::arg("group") = "packing",

@@ -6,11 +6,14 @@
 
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
+#include <sys/wait.h>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -355,11 +358,55 @@ TEST_CASE("h5: read_write reopens a file and adds to it; close() and moves") {
 
 /// The file's bytes, and the same bytes written back.
 std::string file_bytes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
+    std::string bytes(std::filesystem::file_size(path), '\0');
+    std::ifstream(path, std::ios::binary).read(bytes.data(), std::streamsize(bytes.size()));
+    return bytes;
 }
 void put_bytes(const std::filesystem::path& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+/// What `read` returns when run in a child process on the damaged file, "refused: <message>"
+/// when it throws input_error, "other: <message>" for another exception, "crashed: signal <n>"
+/// when the child dies. A child because HDF5 1.10 leaks its structures of a file it refuses
+/// (and reports "infinite loop closing library" at exit): that stays out of the test's process,
+/// whose leak check would otherwise see the library's memory (docs/FUZZING.md).
+template <class Read>
+std::string in_child(Read&& read) {
+    int channel[2];
+    REQUIRE(::pipe(channel) == 0);
+    std::fflush(nullptr);
+    const pid_t child = ::fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {
+        ::close(channel[0]);
+        std::string out;
+        try {
+            out = read();
+        } catch (const input_error& e) {
+            out = std::string("refused: ") + e.what();
+        } catch (const std::exception& e) {
+            out = std::string("other: ") + e.what();
+        }
+        for (std::size_t done = 0; done < out.size();) {
+            const ssize_t n = ::write(channel[1], out.data() + done, out.size() - done);
+            if (n <= 0)
+                break;
+            done += std::size_t(n);
+        }
+        ::_exit(0);
+    }
+    ::close(channel[1]);
+    std::string out;
+    char buffer[512];
+    for (ssize_t n; (n = ::read(channel[0], buffer, sizeof buffer)) > 0;)
+        out.append(buffer, std::size_t(n));
+    ::close(channel[0]);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    if (WIFSIGNALED(status))
+        return "crashed: signal " + std::to_string(WTERMSIG(status));
+    return out;
 }
 
 TEST_CASE("h5: checksums on metadata and data: a damaged file is refused, never misread") {
@@ -409,20 +456,26 @@ TEST_CASE("h5: checksums on metadata and data: a damaged file is refused, never 
         const std::size_t at = whole.find(pattern);
         REQUIRE(at != std::string::npos);
         damage(at + 3);
-        const h5_file file(path.path(), file_mode::read_only);
-        const std::string text = input_error_text([&] { (void)file.read_vector<double>("x"); });
+        const std::string text = in_child([&] {
+            const h5_file file(path.path(), file_mode::read_only);
+            (void)file.read_vector<double>("x");
+            return std::string("read");
+        });
         CAPTURE(text);
+        CHECK(text.rfind("refused: ", 0) == 0);
         CHECK(contains(text, "Fletcher32"));
     }
     SUBCASE("a changed byte in an object header (a group's attribute)") {
         const std::size_t at = whole.find(marker);
         REQUIRE(at != std::string::npos);
         damage(at + 5);
-        const std::string text = input_error_text([&] {
+        const std::string text = in_child([&] {
             const h5_file file(path.path(), file_mode::read_only);
             (void)file.open_group("g").attribute_string("note");
+            return std::string("read");
         });
         CAPTURE(text);
+        CHECK(text.rfind("refused: ", 0) == 0);
         CHECK(contains(text, "checksum"));
     }
     SUBCASE("every single changed byte of the file: refused or read back unchanged") {
@@ -432,19 +485,19 @@ TEST_CASE("h5: checksums on metadata and data: a damaged file is refused, never 
         long refused = 0, unchanged = 0;
         for (std::size_t at = 0; at < whole.size(); at += 7) {
             damage(at);
-            try {
+            const std::string outcome = in_child([&] {
                 const h5_file file(path.path(), file_mode::read_only);
-                const auto y = file.read_vector<double>("x");
-                const auto note = file.open_group("g").attribute_string("note");
-                const auto names = file.attribute_names();
-                CAPTURE(at);
-                CHECK(y == x);
-                CHECK(note == marker);
-                CHECK(names.size() == 12);
-                ++unchanged;
-            } catch (const input_error&) {
-                ++refused;
-            }
+                const bool same = file.read_vector<double>("x") == x &&
+                                  file.open_group("g").attribute_string("note") == marker &&
+                                  file.attribute_names().size() == 12;
+                return std::string(same ? "unchanged" : "misread");
+            });
+            CAPTURE(at);
+            CAPTURE(outcome);
+            const bool was_refused = outcome.rfind("refused: ", 0) == 0;
+            CHECK((was_refused || outcome == "unchanged"));
+            refused += was_refused;
+            unchanged += outcome == "unchanged";
         }
         MESSAGE("damaged bytes refused: " << refused << ", harmless: " << unchanged);
         CHECK(refused > unchanged);
