@@ -131,7 +131,7 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     nlohmann::json j;
     try {
         j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) { // a syntax error, or a number out of range
         throw io::input_error(file, std::string("invalid JSON: ") + e.what());
     }
     config_reader r(j, file);

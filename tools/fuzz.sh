@@ -35,12 +35,14 @@ for t in "${targets[@]}"; do
     work=build-fuzz/corpus/$t
     mkdir -p "$work"
     # Stored packings are a few kB; text inputs stay short.
-    max_len=4096
-    [ "$t" = hdf5 ] && max_len=65536
+    # HDF5 1.10 leaks its structures of a file it refuses (docs/FUZZING.md): no leak check for
+    # the hdf5 target (granvox's own leaks are checked by the other targets and the tests).
+    max_len=4096 leaks=1
+    [ "$t" = hdf5 ] && max_len=65536 leaks=0
     log=build-fuzz/fuzz-$t.log
     start=$(date +%s)
     set +e
-    GRANVOX_FUZZ_TARGET=$t ASAN_OPTIONS=detect_leaks=1 \
+    GRANVOX_FUZZ_TARGET=$t ASAN_OPTIONS=detect_leaks=$leaks \
         build-fuzz/fuzz/granvox_fuzz -runs="$runs" -max_len=$max_len -seed=1 \
         -artifact_prefix="build-fuzz/crash-$t-" -print_final_stats=1 \
         "$work" "fuzz/corpus/$t" > "$log" 2>&1
