@@ -75,7 +75,7 @@ int run_jam(std::span<char*> args) {
             "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
             "pressure", po::value(&o.pressure)->required(), "target pressure p_t")(
             "seed", po::value(&o.seed)->default_value(1), "random seed of the placement")(
-            "protocol", po::value(&o.protocol)->default_value("paper"), "paper | fast")(
+            "protocol", po::value(&o.protocol)->default_value("paper"), "paper | fast | enthalpy")(
             "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
             "sweep", po::value(&o.sweep)->default_value(0),
             "also compress to K log-spaced pressures from p_t to --sweep-max (cell shape fixed)")(
@@ -89,7 +89,7 @@ int run_jam(std::span<char*> args) {
         if (!parse_options(args, opts, pos, vm,
                            "granvox jam --dim D --n N --pressure P [--boundary pbc|fix|flex] "
                            "[--shape cubic|rhombohedral|triclinic] [--angles A,B,C] "
-                           "[--flex-plane xy|xz|yz] [--seed S] [--protocol paper|fast] "
+                           "[--flex-plane xy|xz|yz] [--seed S] [--protocol paper|fast|enthalpy] "
                            "--out FILE.h5 [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;

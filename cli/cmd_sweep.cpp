@@ -130,7 +130,7 @@ int run_sweep(std::span<char*> args) {
             "first pressure (the packing is jammed there)")(
             "pmax", po::value(&o.pmax)->default_value(1e-2),
             "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
-                             "jamming protocol: paper | fast")(
+                             "jamming protocol: paper | fast | enthalpy")(
             "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
             "method", po::value(&names.method)->default_value(names.method),
             "linear (linear response only) | finite (also the paper's finite strains)")(
@@ -151,7 +151,7 @@ int run_sweep(std::span<char*> args) {
         po::variables_map vm;
         if (!parse_options(args, opts, pos, vm,
                            "granvox sweep --dim D --n N --seed S --out FILE.h5 [--pressures K] "
-                           "[--pmin P] [--pmax P] [--protocol paper|fast] [--method "
+                           "[--pmin P] [--pmax P] [--protocol paper|fast|enthalpy] [--method "
                            "linear|finite] [--boundary pbc|fix|flex] [--shape S] [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;

@@ -84,11 +84,20 @@ inline bool parse_options(std::span<char*> args, const po::options_description& 
     return true;
 }
 
+/// A computation that ran and did not succeed (a jamming whose minimisation stalled): exit 1 with
+/// its diagnosis, not an internal error.
+struct computation_failed : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 /// Runs a subcommand body, mapping errors to messages on stderr and exit codes.
 template <class F>
 int guarded(std::string_view name, F&& body) {
     try {
         return body();
+    } catch (const computation_failed& e) {
+        std::cerr << "granvox " << name << ": " << e.what() << '\n';
+        return exit_failure;
     } catch (const usage_error& e) {
         std::cerr << "granvox " << name << ": " << e.what() << '\n';
     } catch (const granvox::io::io_error& e) {

@@ -41,6 +41,9 @@ inline void check_jam_setup(jam_setup& o) {
     finish_boundary_options(o.b, o.dim);
     finish_minimizer_options(o.m);
     parse_option(jamming_protocol_names, "--protocol", o.protocol);
+    if (o.protocol == "enthalpy" && o.b.kind != boundary_kind::pbc)
+        throw usage_error("--protocol enthalpy needs --boundary pbc (the cell's scale is its "
+                          "degree of freedom); with walls use fast or paper");
     if (o.potential != "harmonic" && o.potential != "hertzian")
         throw usage_error("--potential must be harmonic or hertzian, got '" + o.potential + "'");
 }
@@ -64,15 +67,20 @@ record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_
     set_boundary_fields(rec, s, x, o.b);
     rec.seed = o.seed;
     rec.protocol_name = std::string(to_string(prm.protocol));
-    rec.protocol = {
-        {"target_pressure", p_target},
-        {"pressure_tolerance", prm.tolerance},
-        {"growth", prm.protocol == jamming_protocol::paper ? prm.growth : prm.fast_growth},
-        {"force_tolerance", o.m.choice.force_tol},
-        {"dt0", o.m.choice.dt0},
-        {"phi_start", prm.protocol == jamming_protocol::paper
-                          ? prm.phi_start
-                          : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d)}};
+    rec.protocol = {{"target_pressure", p_target},
+                    {"pressure_tolerance", prm.tolerance},
+                    {"force_tolerance", o.m.choice.force_tol},
+                    {"dt0", o.m.choice.dt0}};
+    if (prm.protocol == jamming_protocol::enthalpy) {
+        rec.protocol["phi_quench"] = D == 2 ? prm.quench_phi_2d : prm.quench_phi_3d;
+        rec.protocol["cell_scale"] = prm.cell_scale;
+    } else {
+        rec.protocol["growth"] =
+            prm.protocol == jamming_protocol::paper ? prm.growth : prm.fast_growth;
+        rec.protocol["phi_start"] = prm.protocol == jamming_protocol::paper
+                                        ? prm.phi_start
+                                        : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
+    }
     rec.results = {{"phi", r.phi},
                    {"pressure", r.pressure},
                    {"energy", r.energy},
@@ -98,15 +106,20 @@ inline std::string sweep_group(std::size_t k) {
 
 /// A jamming or sweep step that did not converge, with how its last minimisation ended
 /// (minimize::status::stalled when the stall test or another lack of progress stopped it).
-struct jamming_failure : std::runtime_error {
+struct jamming_failure : computation_failed {
     jamming_failure(const std::string& what, minimize::status s)
-        : std::runtime_error(what), status(s) {}
+        : computation_failed(what + (s == minimize::status::stalled
+                                         ? " (a stall at the round-off limit: a larger --tol is "
+                                           "reachable, docs/BENCHMARKS.md \"Jamming at scale\")"
+                                         : "")),
+          status(s) {}
     minimize::status status;
 };
 
 /// Jams the packing (s, x) with prm, then (count >= 2) compresses it with the cell (voxel) shape
 /// fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
-/// count - 1, each reached with the fast iteration. Flexible walls jam with every vertex free and
+/// count - 1, each reached by the enthalpy minimisation from the state before (enthalpy
+/// protocol) or the fast iteration (the others). Flexible walls jam with every vertex free and
 /// are then held (the paper's FLEX protocol). Calls visit(scene, x, record, report) on every
 /// relaxed state, in order; returns the jamming result of the first state. Throws
 /// jamming_failure when a jamming or sweep step fails.
@@ -128,9 +141,12 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
     // Pressure sweep with the cell shape fixed: log-spaced targets from the jamming pressure
     // upward.
     for (int k = 1; k < count; ++k) {
+        // From a jammed state: the enthalpy minimisation from there (enthalpy protocol, periodic
+        // cell), else regula falsi, which converges in a few steps.
         jamming_params<double> sp = prm;
-        sp.protocol =
-            jamming_protocol::fast; // from a jammed state regula falsi converges in a few steps
+        if (prm.protocol != jamming_protocol::enthalpy || Scene::has_vertices)
+            sp.protocol = jamming_protocol::fast;
+        sp.enthalpy_quench = false;
         sp.target_pressure = sweep_pressure(o.pressure, p_max, k, count);
         const auto t1 = std::chrono::steady_clock::now();
         const auto r = jam(s, x, sp);

@@ -151,6 +151,9 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     if (o.dim == 2 && o.b.shape_name != "cubic")
         r.fail(r.field("shape"), "must be cubic in 2D");
     o.protocol = r.choice("protocol", jamming_protocol_names, "fast");
+    if (o.protocol == "enthalpy" && o.b.kind_name != "pbc")
+        r.fail(r.field("protocol"), "must be fast or paper with walls (boundary " + o.b.kind_name +
+                                        "); enthalpy needs boundary pbc");
     {
         const auto* v = r.find("n");
         if (!v || !v->is_array() || v->empty())

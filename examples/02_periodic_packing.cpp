@@ -25,6 +25,8 @@
 // isostatic number of contacts D (N' - 1) + 1 (N' grains that are not rattlers), one per degree
 // of freedom beyond the D translations, plus one.
 //
+// Step 9 reaches the same target by minimising the enthalpy U + p V with the cell's scale free.
+//
 // Output, for D = 2 and D = 3: one line "<D>D <quantity> <value>" per result.
 #include <cmath>
 #include <cstdio>
@@ -115,6 +117,25 @@ void run(const std::string& dir, int n, double pressure, std::uint64_t seed) {
     const auto back = io::read_packing<D, double>(file, "packing");
     put<D>("read back identical",
            double(io::grain_state(back) == x && back.cell == scene.boundary().cell()));
+
+    // 9. The same target by the enthalpy route (jamming_protocol::enthalpy, periodic cells):
+    //    the placement is quenched at a packing fraction above jamming, then the enthalpy
+    //    H = U + p_t V is minimised over the positions and the scale of the cell (its shape
+    //    held) in one minimisation. dH/d ln(cell scale) = D V (p_t - p), so its minimum is force
+    //    balance at p = p_t to round-off, where pressure control by steps of the packing
+    //    fraction stops within 1e-3 after hundreds of minimisations. Another path, another
+    //    packing of the same ensemble (docs/BENCHMARKS.md compares the ensembles).
+    periodic_scene<D> scene2(box, radius);
+    Eigen::VectorXd x2 = random_positions<D, double>(box, n, seed);
+    prm.protocol = jamming_protocol::enthalpy;
+    const jamming_result<double> e = jam(scene2, x2, prm);
+    if (!e.converged)
+        throw std::runtime_error("enthalpy jamming failed: " + e.diagnosis);
+    put<D>("enthalpy minimisations", double(e.steps));
+    put<D>("enthalpy FIRE steps", double(e.minimizer_iterations));
+    put<D>("enthalpy pressure / target", scene2.pressure(x2) / pressure);
+    put<D>("enthalpy max force", e.max_force);
+    put<D>("enthalpy packing fraction", scene2.packing_fraction());
 }
 
 } // namespace

@@ -2,11 +2,14 @@
 # Speed of `granvox run` (docs/BENCHMARKS.md, "Ensemble runs"): members per hour of the embedded
 # default configuration for 1 and 2 threads and 2 MPI ranks of 1 thread (when mpirun is there;
 # three alternating repeats), and the cost of one 3D
-# PBC member (30 pressures from 1e-7 to 1e-2, C at each) against N on one thread.
-#   usage: tools/bench_run.sh [BUILD=build] [NMAX=512]
+# PBC member (30 pressures from 1e-7 to 1e-2, C at each) against N on one thread, jammed with
+# PROTOCOL (fast or enthalpy; the default configuration keeps its own, fast).
+#   usage: tools/bench_run.sh [BUILD=build] [NMAX=512] [PROTOCOL=fast] [NMIN=16]
 set -euo pipefail
 build=${1:-build}
 nmax=${2:-512}
+protocol=${3:-fast}
+nmin=${4:-16}
 bin="$build/cli/granvox"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -29,10 +32,11 @@ done
 echo "# 3D PBC member, 30 pressures: N members seconds seconds_per_member (threads)"
 for n in 16 32 64 128 256 512 1024 2048; do
     [ "$n" -gt "$nmax" ] && break
+    [ "$n" -lt "$nmin" ] && continue
     seeds=4
     [ "$n" -ge 256 ] && seeds=2
     printf '{"dimension": 3, "n": [%d], "seeds": {"first": 1, "count": %d},
- "pressures": {"min": 1e-7, "max": 1e-2, "count": 30}, "protocol": "fast"}\n' "$n" "$seeds" > "$work/c.json"
+ "pressures": {"min": 1e-7, "max": 1e-2, "count": 30}, "protocol": "%s"}\n' "$n" "$seeds" "$protocol" > "$work/c.json"
     for t in 1 2; do
         [ "$t" -eq 2 ] && [ "$n" -ne 128 ] && continue
         rm -rf "$work/s.h5" "$work/s.h5.parts"

@@ -1,10 +1,12 @@
 #!/usr/bin/python3
-"""Do the paper and fast jamming protocols give the same ensemble?
+"""Do two jamming protocols give the same ensemble?
 
 usage: /usr/bin/python3 tools/compare_protocols.py GRANVOX_BIN [--dim D] [--n N] [--pressure P]
-       [--seeds K] [--json OUT.json]
+       [--seeds K] [--protocols A,B] [--json OUT.json]
 
-Jams K packings with each protocol (same seeds, so the same initial placements), computes the
+A and B are protocol names of `granvox jam --protocol` (default paper,fast), each optionally with
+a minimiser after a colon (enthalpy:lbfgs). Jams K packings with each (same seeds, so the same
+random placements), computes the
 modulus tensor of each by linear response (`granvox moduli`, stress definition), and compares the
 distributions of the packing fraction phi, the excess contact number N_c - N_c^iso, the rattlers
 and the moduli B_DC, G_DC, A_C with the two-sample Kolmogorov-Smirnov test
@@ -29,14 +31,21 @@ def main():
     ap.add_argument("--n", default="32")
     ap.add_argument("--pressure", default="1e-4")
     ap.add_argument("--seeds", type=int, default=40)
+    ap.add_argument("--protocols", default="paper,fast")
     ap.add_argument("--json")
     a = ap.parse_args()
-    data = {"paper": [], "fast": []}
+    names = a.protocols.split(",")
+    if len(names) != 2 or names[0] == names[1]:
+        sys.exit("--protocols: two different protocols, e.g. fast,enthalpy")
+    data = {name: [] for name in names}
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(1, a.seeds + 1):
             for proto in data:
                 cmd = [a.bin, "jam", "--dim", a.dim, "--n", a.n, "--pressure", a.pressure, "--seed",
-                       str(seed), "--protocol", proto, "--out", os.path.join(tmp, "j.h5"), "--json"]
+                       str(seed), "--protocol", proto.split(":")[0], "--out",
+                       os.path.join(tmp, "j.h5"), "--json"]
+                if ":" in proto:
+                    cmd += ["--minimizer", proto.split(":")[1]]
                 rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
                                                 text=True).stdout)
                 mod = json.loads(subprocess.run(
@@ -48,17 +57,19 @@ def main():
                 os.remove(os.path.join(tmp, "j.h5"))
     summary = {}
     print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
+    A, B = names
     for key in ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C"):
-        x = np.array([j[key] for j in data["paper"]], float)
-        y = np.array([j[key] for j in data["fast"]], float)
+        x = np.array([j[key] for j in data[A]], float)
+        y = np.array([j[key] for j in data[B]], float)
         x, y = x[np.isfinite(x)], y[np.isfinite(y)]  # A_C is undefined where G_DC B_DC <= 0
         ks = ks_2samp(x, y)
-        summary[key] = {"paper_mean": x.mean(), "paper_sem": x.std(ddof=1) / np.sqrt(len(x)),
-                        "fast_mean": y.mean(), "fast_sem": y.std(ddof=1) / np.sqrt(len(y)),
+        summary[key] = {A + "_mean": x.mean(), A + "_sem": x.std(ddof=1) / np.sqrt(len(x)),
+                        B + "_mean": y.mean(), B + "_sem": y.std(ddof=1) / np.sqrt(len(y)),
                         "ks_statistic": ks.statistic, "ks_pvalue": ks.pvalue}
         s = summary[key]
-        print(f"  {key:16s} paper {s['paper_mean']:.5f} +- {s['paper_sem']:.5f}   fast {s['fast_mean']:.5f} "
-              f"+- {s['fast_sem']:.5f}   KS D = {ks.statistic:.3f}, p = {ks.pvalue:.3f}")
+        print(f"  {key:16s} {A} {s[A + '_mean']:.5f} +- {s[A + '_sem']:.5f}   {B} "
+              f"{s[B + '_mean']:.5f} +- {s[B + '_sem']:.5f}   KS D = {ks.statistic:.3f}, "
+              f"p = {ks.pvalue:.3f}")
     for proto, rows in data.items():
         t = sum(j["seconds"] for j in rows)
         summary[proto + "_seconds"] = t

@@ -15,6 +15,23 @@ done
 "$bin" jam --dim 2 --n 16 --pressure 1e-4 --seed 3 --protocol paper --out "$tmp/p.h5" --json > "$tmp/p.json" && ok || bad "jam paper"
 json_check "$tmp/p.json" "j['protocol']=='paper' and abs(j['pressure']-1e-4)/1e-4<1e-3"
 "$bin" jam --dim 2 --n 32 --pressure 1e-6 --seed 3 --protocol fast --out "$tmp/j2b.h5" > /dev/null && ok || bad "jam again"
+# the enthalpy protocol: a quench and one enthalpy minimisation; its sweep one per pressure; with
+# walls refused
+for d in 2 3; do
+    "$bin" jam --dim $d --n 32 --pressure 1e-3 --seed 3 --protocol enthalpy --sweep 3 --sweep-max 1e-2 --out "$tmp/e$d.h5" --json > "$tmp/e$d.json" && ok || bad "jam enthalpy $d"
+    json_check "$tmp/e$d.json" "j['protocol']=='enthalpy' and j['minimisations']==2 and abs(j['pressure']-1e-3)/1e-3<1e-8 and j['max_force']<=1e-14 and len(j['sweep'])==3 and all(abs(e['pressure']-e['target_pressure'])/e['target_pressure']<1e-8 and e['max_force']<=1e-14 for e in j['sweep'])"
+done
+$py - "$tmp/e2.h5" <<'PY' && ok || bad "enthalpy record"
+import sys, h5py
+g = h5py.File(sys.argv[1], 'r')['sweep/00']
+p = g['protocol_parameters'].attrs
+assert p['phi_quench'] == 0.86 and p['cell_scale'] == 1.0 and 'growth' not in p, dict(p)
+PY
+# a jamming that stalls (a criterion below the round-off limit): exit 1 with the diagnosis and a
+# hint, not an internal error, and no file
+out=$("$bin" jam --dim 2 --n 8 --pressure 1e-3 --tol 1e-20 --out "$tmp/stall.h5" 2>&1); rc=$?
+[ $rc -eq 1 ] && grep -q "stalled: no progress in" <<<"$out" && grep -q "a larger --tol is reachable" <<<"$out" && ! grep -q "internal error" <<<"$out" && [ ! -e "$tmp/stall.h5" ] && ok || bad "stalled jamming: exit $rc: $out"
+expect 2 "--protocol enthalpy needs --boundary pbc" "$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol enthalpy --boundary fix --out "$tmp/x.h5"
 "$bin" jam --dim 2 --n 16 --pressure 1e-5 --seed 2 --protocol fast --sweep 4 --out "$tmp/s.h5" --json > "$tmp/s.json" && ok || bad "sweep"
 json_check "$tmp/s.json" "len(j['sweep'])==4 and all(abs(e['pressure']-e['target_pressure'])/e['target_pressure']<1e-3 for e in j['sweep']) and abs(j['sweep'][-1]['target_pressure']-1e-2)<1e-12 and all(a['phi']<b['phi'] for a,b in zip(j['sweep'],j['sweep'][1:]))"
 if $py - "$tmp/j2.h5" "$tmp/j2b.h5" "$tmp/j3.h5" "$tmp/s.h5" <<'PY'

@@ -176,6 +176,7 @@ bad_config "field 'sedes' is not a configuration field" '{"n": [8], "sedes": {"c
 bad_config "field 'seeds.cont' is not" '{"n": [8], "seeds": {"cont": 2}}'
 bad_config "field 'potential' must be harmonic with walls" '{"n": [8], "boundary": "fix", "potential": "hertzian"}'
 bad_config "field 'shape'" '{"n": [8], "dimension": 2, "boundary": "fix", "shape": "triclinic"}'
+bad_config "field 'protocol' must be fast or paper with walls" '{"n": [8], "boundary": "fix", "protocol": "enthalpy"}'
 bad_config "invalid JSON" '{"n": [8],'
 bad_config "invalid JSON: .*number overflow" '{"n": [8], "seeds": {"count": 1e8888}}'
 bad_config "must be a JSON object" '[1, 2]'

@@ -97,7 +97,10 @@ if run 02_periodic_packing "$tmp/p" 32 1e-2 3; then
         x['excess contacts'] >= 0 and x['contacts'] == x['isostatic contacts'] + x['excess contacts'];
         x['read back identical'] == 1;
         0.5 < x['packing fraction'] < 0.95;
-        abs(x['pressure'] - 1e-2) < 1e-5"
+        abs(x['pressure'] - 1e-2) < 1e-5;
+        x['enthalpy minimisations'] == 2 and abs(x['enthalpy pressure / target'] - 1) < 1e-8;
+        x['enthalpy max force'] <= 1e-14;
+        abs(x['enthalpy packing fraction'] - x['packing fraction']) < 0.05"
     for d in 2 3; do
         [ -s "$tmp/p/packing_${d}d.xyz" ] && ok || bad "no packing_${d}d.xyz"
         "$bin" moduli --in "$tmp/p/packing_${d}d.h5" --json > "$tmp/m$d.json" && ok || bad "moduli of 02's ${d}D file"

@@ -1072,6 +1072,32 @@ TEST_CASE_TEMPLATE("contract: every minimiser stops as stalled at the round-off 
     }
 }
 
+TEST_CASE_TEMPLATE("FIRE's stall window widens with the degrees of freedom", M, fire2_policy,
+                   fire_original_policy) {
+    // The ring of the contract above, where round-off keeps max |g_i| above 1e-14: with the
+    // uphill-step limit off, the stall test alone ends the run, after exactly its window
+    // max(max_stagnation, stagnation_per_dof * dof) of iterations without progress.
+    problems::contact_ring<double> ring(256, 192);
+    typename M::template params<double> prm;
+    if constexpr (requires { prm.N_P_negative_max; })
+        prm.N_P_negative_max = 0;
+    prm.max_stagnation = 1000;
+    for (const long per_dof : {20L, 2L, 0L}) {
+        CAPTURE(per_dof);
+        prm.stagnation_per_dof = per_dof;
+        const long window = std::max(1000L, per_dof * long(ring.dof()));
+        dof_vector<double> x = ring.start(0.2, 11);
+        const auto r = M::minimize(ring, x, prm);
+        CAPTURE(r.diagnosis);
+        REQUIRE(r.stat == status::stalled);
+        CHECK(r.diagnosis.find("stalled: no progress in " + std::to_string(window + 1)) == 0);
+        CHECK(r.longest_stagnation == window + 1);
+    }
+    prm.stagnation_per_dof = -1;
+    dof_vector<double> x = ring.start(0.2, 11);
+    CHECK_THROWS_AS(M::minimize(ring, x, prm), std::invalid_argument);
+}
+
 TEST_CASE("stall test: progress is a new lowest max force or an energy decrease beyond noise") {
     detail::stagnation<double> s;
     s.reset(1.0, 1e-3);

@@ -1,10 +1,14 @@
 /// @file jamming.test.cpp  Jammed periodic packings in 2D and 3D: target pressure met, force
-/// tolerance reached, isostatic contact counts at p = 1e-7, rattlers, determinism, both
-/// protocols, long double against double.
+/// tolerance reached, isostatic contact counts at p = 1e-7, rattlers, determinism, the paper
+/// and fast protocols, long double against double; the enthalpy objective and protocol.
+#include <cmath>
+#include <random>
+
 #include <doctest/doctest.h>
 
 #include "granvox/minimize/fire.hpp"
 #include "granvox/packing/contacts.hpp"
+#include "granvox/packing/enthalpy.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "support/configs.hpp"
 #include "support/jammed.hpp"
@@ -157,4 +161,124 @@ TEST_CASE("bad protocol input is rejected") {
     jamming_params<double> prm;
     prm.target_pressure = -1;
     CHECK_THROWS_AS(jam(j.scene, j.x, prm), std::invalid_argument);
+}
+
+TEST_CASE_TEMPLATE("enthalpy: the dilation derivative and dH/dy against finite differences", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto j = make<D>(32, 1e-2, 3, jamming_protocol::fast);
+    REQUIRE(j.result.converged);
+    auto& s = j.scene;
+    // dU/d ln(lambda) from the pair pass = tr(dU/dF) = -D V p, and U, g unchanged.
+    Eigen::VectorXd g0(s.dof()), g1(s.dof());
+    double w = 0;
+    const double u0 = s.energy_gradient(j.x, g0);
+    CHECK(s.energy_gradient_dilation(j.x, g1, w) == u0);
+    CHECK(g1 == g0);
+    CHECK(w == doctest::Approx(s.strain_gradient(j.x).trace()).epsilon(1e-12));
+    CHECK(w == doctest::Approx(-D * s.volume() * s.pressure(j.x)).epsilon(1e-12));
+    // H over (u, q) off balance and off the target: central differences along each component of
+    // a few grains and the cell's q, and along a random direction.
+    const double pt = 3e-2;
+    enthalpy_objective<periodic_scene<D>> h(s, pt, 0.5);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> normal;
+    Eigen::VectorXd y = h.state(j.x);
+    for (Eigen::Index i = 0; i < y.size() - 1; ++i)
+        y[i] += 1e-3 * normal(rng);
+    y[y.size() - 1] = 0.02 * h.cell_length(); // lambda = exp(0.02)
+    Eigen::VectorXd g(h.dof()), tmp(h.dof());
+    const double h0 = h.energy_gradient(y, g);
+    auto fd = [&](const Eigen::VectorXd& dir) {
+        const double e = 1e-6;
+        return (h.energy_gradient(y + e * dir, tmp) - h.energy_gradient(y - e * dir, tmp)) /
+               (2 * e);
+    };
+    for (Eigen::Index i : {Eigen::Index(0), Eigen::Index(D + 1), y.size() - 1}) {
+        CAPTURE(i);
+        const Eigen::VectorXd dir = Eigen::VectorXd::Unit(y.size(), i);
+        CHECK(fd(dir) == doctest::Approx(g[i]).epsilon(1e-6).scale(g.cwiseAbs().maxCoeff()));
+    }
+    Eigen::VectorXd dir(y.size());
+    for (auto& v : dir)
+        v = normal(rng);
+    CHECK(fd(dir) == doctest::Approx(g.dot(dir)).epsilon(1e-6).scale(0));
+    // The closed forms: dH/dq = D V (p_t - p) / s, and H = U + p_t V, at the state y.
+    Eigen::VectorXd x;
+    h.apply(y, x);
+    CHECK(h0 == doctest::Approx(s.energy(x) + pt * s.volume()).epsilon(1e-13));
+    CHECK(g[y.size() - 1] ==
+          doctest::Approx(D * s.volume() * (pt - s.pressure(x)) / h.cell_length()).epsilon(1e-10));
+    CHECK(h.scale(y) == doctest::Approx(std::exp(0.02)).epsilon(1e-15));
+}
+
+TEST_CASE_TEMPLATE("enthalpy relaxation: p = p_t, force balance, the cell's shape held", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto j = make<D>(32, 1e-3, 4, jamming_protocol::fast);
+    REQUIRE(j.result.converged);
+    const Eigen::Matrix<double, D, D> h0 = j.scene.boundary().cell();
+    for (const double pt : {4e-3, 2e-4}) { // compression, then decompression
+        CAPTURE(pt);
+        const double v0 = j.scene.volume();
+        const auto r =
+            relax_enthalpy(j.scene, j.x, pt, minimize::relaxer(minimize::choice<double>{}));
+        REQUIRE(r.converged());
+        Eigen::VectorXd g(j.scene.dof());
+        CHECK(r.energy == j.scene.energy_gradient(j.x, g));
+        CHECK(g.cwiseAbs().maxCoeff() <= 1e-14);
+        CHECK(r.max_force == g.cwiseAbs().maxCoeff());
+        // Force balance of the cell: D V |p_t - p| / s <= 1e-14, far inside jam()'s 1e-3.
+        CHECK(std::abs(j.scene.pressure(j.x) - pt) / pt < 1e-8);
+        CHECK((pt > 1e-3) == (j.scene.volume() < v0));
+        // The cell is a multiple of the first one.
+        const Eigen::Matrix<double, D, D> h = j.scene.boundary().cell();
+        const double f = h(0, 0) / h0(0, 0);
+        CHECK((h - f * h0).cwiseAbs().maxCoeff() <= 1e-13 * h.cwiseAbs().maxCoeff());
+    }
+}
+
+TEST_CASE_TEMPLATE("the enthalpy protocol: the target at 1e-3 and, below enthalpy_min_pressure, "
+                   "at 1e-6; deterministic; periodic cells only",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    for (const double pt : {1e-3, 1e-6}) {
+        CAPTURE(pt);
+        auto a = make<D>(32, pt, 2, jamming_protocol::enthalpy);
+        REQUIRE(a.result.converged);
+        CHECK(std::abs(a.scene.pressure(a.x) - pt) / pt < 1e-3);
+        Eigen::VectorXd g(a.scene.dof());
+        a.scene.energy_gradient(a.x, g);
+        CHECK(g.cwiseAbs().maxCoeff() <= 1e-14);
+        CHECK(a.result.max_force == g.cwiseAbs().maxCoeff());
+        CHECK(a.result.pressure == a.scene.pressure(a.x));
+        CHECK(a.result.phi == a.scene.packing_fraction());
+        // Quench, enthalpy; below 1e-4 the regula falsi's minimisations follow.
+        if (pt >= 1e-4)
+            CHECK(a.result.steps == 2);
+        else
+            CHECK(a.result.steps > 2);
+        const auto net = analyse_contacts<D, double>(a.scene.contacts(a.x), 32);
+        CHECK(net.n_contacts >= net.isostatic_count());
+        auto b = make<D>(32, pt, 2, jamming_protocol::enthalpy);
+        CHECK(a.x == b.x);
+        CHECK(a.scene.boundary().cell() == b.scene.boundary().cell());
+    }
+    // Without the quench, from a jammed state (a sweep step): one enthalpy minimisation.
+    auto j = make<D>(8, 1e-3, 1, jamming_protocol::fast);
+    jamming_params<double> prm;
+    prm.protocol = jamming_protocol::enthalpy;
+    prm.enthalpy_quench = false;
+    prm.target_pressure = 3e-3;
+    const double phi = j.scene.packing_fraction();
+    const auto r = jam(j.scene, j.x, prm);
+    REQUIRE(r.converged);
+    CHECK(r.steps == 1);
+    CHECK(j.scene.packing_fraction() > phi);
+    CHECK(std::abs(j.scene.pressure(j.x) - 3e-3) / 3e-3 < 1e-8);
+    // A minimiser callable only on the scene cannot minimise H: refused, not ignored.
+    auto scene_only = [](periodic_scene<D>& s, Eigen::VectorXd& x) {
+        return minimize::run(s, x, minimize::choice<double>{});
+    };
+    CHECK_THROWS_AS(jam(j.scene, j.x, prm, scene_only), std::invalid_argument);
 }

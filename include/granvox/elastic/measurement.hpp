@@ -25,6 +25,7 @@
 #include "granvox/core/instances.hpp"
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
+#include "granvox/minimize/objective.hpp"
 #include "granvox/tensor/report.hpp"
 #include "granvox/version.hpp"
 
@@ -123,10 +124,9 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     {
         typename Scene::dof_vector g(s.dof());
         s.energy_gradient(x, g);
-        using std::abs, std::isfinite;
-        for (Eigen::Index i = 0; i < g.size(); ++i) // NaN, if any, is kept (and not ok)
-            r.max_force = isfinite(g[i]) ? std::max(r.max_force, T(abs(g[i])))
-                                         : std::numeric_limits<T>::quiet_NaN();
+        // The minimisers' own summary: a non-finite component makes max_force NaN (not ok).
+        const auto sum = minimize::detail::summarize(g);
+        r.max_force = sum.bad >= 0 ? std::numeric_limits<T>::quiet_NaN() : sum.max_abs;
         if (!(r.max_force <= prm.balance_tol)) { // NaN too
             char text[256];
             std::snprintf(text, sizeof text,

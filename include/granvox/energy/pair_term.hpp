@@ -79,20 +79,15 @@ class pair_term {
     /// stops with status non_finite instead of dropping the grain).
     template <class Grad>
     T energy_gradient(const view& s, Grad& g) {
-        using std::sqrt;
-        update(s);
-        if (!list_.finite())
-            return std::numeric_limits<T>::quiet_NaN();
-        T u = 0;
-        scan(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
-            const T d = sqrt(r2);
-            const T delta = T(1) - d / sigma;
-            u += pot_.value(delta);
-            const vec<D, T> f = (pot_.d1(delta) / (sigma * d)) * r; // -dU/dr_j
-            g.col(a) += f;
-            g.col(b) -= f;
-        });
-        return u;
+        return gradient_pass<false>(s, g, nullptr);
+    }
+
+    /// The same, and sets `dilation` to dU/d ln(lambda) at lambda = 1 for the uniform dilation
+    /// x -> lambda x, H -> lambda H: sum_pairs (dU/dr) |r| = tr(dU/dF) = -D V p, in the same pass.
+    template <class Grad>
+    T energy_gradient(const view& s, Grad& g, T& dilation) {
+        dilation = 0;
+        return gradient_pass<true>(s, g, &dilation);
     }
 
     /// U alone.
@@ -194,6 +189,32 @@ class pair_term {
     }
 
   private:
+    /// U and dU/dx added to g; with Dilation, also sum_pairs (dU/dr) |r| into *dilation (a
+    /// compile-time choice: the minimisers' loop carries nothing it does not use).
+    template <bool Dilation, class Grad>
+    T gradient_pass(const view& s, Grad& g, T* dilation) {
+        using std::sqrt;
+        update(s);
+        if (!list_.finite())
+            return std::numeric_limits<T>::quiet_NaN();
+        T u = 0;
+        [[maybe_unused]] T w = 0;
+        scan(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
+            const T d = sqrt(r2);
+            const T delta = T(1) - d / sigma;
+            u += pot_.value(delta);
+            const T c = pot_.d1(delta) / (sigma * d);
+            const vec<D, T> f = c * r; // -dU/dr_j
+            g.col(a) += f;
+            g.col(b) -= f;
+            if constexpr (Dilation)
+                w -= c * r2; // (dU/dr) |r| = -f . r
+        });
+        if constexpr (Dilation)
+            *dilation = w;
+        return u;
+    }
+
     /// d2U/dr dr of one pair: U_rr n n^T + (U_r / r)(I - n n^T).
     mat<D, T> stiffness(const vec<D, T>& r, T sigma, T r2) const {
         using std::sqrt;

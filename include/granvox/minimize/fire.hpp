@@ -43,8 +43,10 @@ struct fire2_params {
     /// row without a new lowest max |g_i| and without an energy decrease beyond energy_noise |U|,
     /// e.g. when round-off keeps max |g_i| above force_tol; 0: never. FIRE's max force is not
     /// monotone: the longest such run in healthy jammings is measured in docs/BENCHMARKS.md
-    /// ("Stall test"), and the window is far above it.
+    /// ("Stall test"), and the window is far above it. It grows with the system near jamming,
+    /// so the window is max(max_stagnation, stagnation_per_dof * dof).
     long max_stagnation = 50'000;
+    long stagnation_per_dof = 10; ///< see max_stagnation
     /// Round-off allowance of the stall test's energy comparison, relative to |U| (as L-BFGS).
     T energy_noise = T(1024) * std::numeric_limits<T>::epsilon();
     long max_iterations = 10'000'000; ///< cap on MD steps (= gradient evaluations - 1)
@@ -62,6 +64,7 @@ struct fire_params {
     T alpha_start = T(1) / 10;    ///< initial mixing, restored when P <= 0
     T f_alpha = T(99) / 100;      ///< alpha <- alpha f_alpha together with a dt increase
     long max_stagnation = 50'000; ///< as fire2_params::max_stagnation (not in the paper)
+    long stagnation_per_dof = 10; ///< as fire2_params::stagnation_per_dof
     T energy_noise = T(1024) * std::numeric_limits<T>::epsilon(); ///< as fire2_params
     long max_iterations = 10'000'000;                             ///< cap on MD steps
     T force_tol = T(1e-14); ///< converged when max_i |dU/dx_i| <= force_tol
@@ -77,8 +80,10 @@ void validate(const fire2_params<T>& q) {
                 std::isfinite(q.dt_max_ratio),
             who, "need 0 < dt_min_ratio <= 1 <= dt_max_ratio < inf");
     require(q.N_delay >= 0 && q.N_P_negative_max >= 0 && q.max_iterations >= 0 &&
-                q.max_stagnation >= 0,
-            who, "N_delay, N_P_negative_max, max_stagnation and max_iterations must be >= 0");
+                q.max_stagnation >= 0 && q.stagnation_per_dof >= 0,
+            who,
+            "N_delay, N_P_negative_max, max_stagnation, stagnation_per_dof and max_iterations "
+            "must be >= 0");
     require(q.f_inc >= 1 && q.f_dec > 0 && q.f_dec <= 1, who, "need f_inc >= 1, 0 < f_dec <= 1");
     require(q.alpha0 >= 0 && q.alpha0 <= 1 && q.f_alpha > 0 && q.f_alpha <= 1, who,
             "need 0 <= alpha0 <= 1, 0 < f_alpha <= 1");
@@ -92,8 +97,9 @@ void validate(const fire_params<T>& q) {
     constexpr std::string_view who = "fire";
     require(q.dt0 > 0 && std::isfinite(q.dt0), who, "dt0 must be positive and finite");
     require(q.dt_max_ratio >= 1 && std::isfinite(q.dt_max_ratio), who, "need dt_max_ratio >= 1");
-    require(q.N_min >= 0 && q.max_iterations >= 0 && q.max_stagnation >= 0, who,
-            "N_min, max_stagnation and max_iterations must be >= 0");
+    require(q.N_min >= 0 && q.max_iterations >= 0 && q.max_stagnation >= 0 &&
+                q.stagnation_per_dof >= 0,
+            who, "N_min, max_stagnation, stagnation_per_dof and max_iterations must be >= 0");
     require(q.f_inc >= 1 && q.f_dec > 0 && q.f_dec < 1, who, "need f_inc >= 1, 0 < f_dec < 1");
     require(q.alpha_start >= 0 && q.alpha_start <= 1 && q.f_alpha > 0 && q.f_alpha <= 1, who,
             "need 0 <= alpha_start <= 1, 0 < f_alpha <= 1");
@@ -186,7 +192,12 @@ std::optional<result<T>> end_step(evaluated_state<P>& st, long i, const Params& 
     st.adopt();
     if (st.current.grad.max_abs <= prm.force_tol)
         return st.finish(status::converged, i);
-    if (st.stalled(prm.max_stagnation, prm.energy_noise))
+    // The window: max_stagnation, widened with the degrees of freedom (0 turns the test off).
+    const long window =
+        prm.max_stagnation == 0
+            ? 0
+            : std::max(prm.max_stagnation, prm.stagnation_per_dof * static_cast<long>(st.x.size()));
+    if (st.stalled(window, prm.energy_noise))
         return st.finish_stalled(i);
     return std::nullopt;
 }

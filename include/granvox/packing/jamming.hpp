@@ -1,19 +1,23 @@
 /// @file jamming.hpp  Jamming protocols: random placement, growth by small packing-fraction
 /// steps with a full minimisation after each, then grow/shrink until |p - p_t| / p_t < tol
-/// (paper Sec. II A), and a faster protocol that reaches the same states with fewer steps.
+/// (paper Sec. II A); a faster protocol that reaches the same states with fewer steps; and a
+/// quench followed by one minimisation of the enthalpy U + p_t V (packing/enthalpy.hpp).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/instances.hpp"
 #include "granvox/minimize/choice.hpp"
+#include "granvox/packing/enthalpy.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox {
@@ -28,16 +32,25 @@ enum class jamming_protocol {
     /// above jamming (p ~ (phi - phi_J)^(alpha - 1)), with bisection whenever the interpolated
     /// point leaves the bracket.
     fast,
+    /// Place at random at phi_quench (above jamming), minimise U there (a quench), then minimise
+    /// the enthalpy U + p V over the grains and the cell's scale, shape held
+    /// (packing/enthalpy.hpp), at p = max(p_t, enthalpy_min_pressure): two minimisations (and
+    /// re-anchoring); below enthalpy_min_pressure the fast protocol's regula falsi finishes.
+    /// Periodic cells only.
+    enthalpy,
 };
 
-inline constexpr enum_names<jamming_protocol, 2> jamming_protocol_names{
-    "protocol", {{{jamming_protocol::paper, "paper"}, {jamming_protocol::fast, "fast"}}}};
+inline constexpr enum_names<jamming_protocol, 3> jamming_protocol_names{
+    "protocol",
+    {{{jamming_protocol::paper, "paper"},
+      {jamming_protocol::fast, "fast"},
+      {jamming_protocol::enthalpy, "enthalpy"}}}};
 
 inline std::string_view to_string(jamming_protocol p) {
     return jamming_protocol_names.name(p);
 }
 
-/// Parses "paper" or "fast"; throws std::invalid_argument otherwise.
+/// Parses "paper", "fast" or "enthalpy"; throws std::invalid_argument otherwise.
 inline jamming_protocol parse_jamming_protocol(std::string_view s) {
     return jamming_protocol_names.parse(s);
 }
@@ -54,6 +67,19 @@ struct jamming_params {
     /// in 3D for this bidisperse mixture).
     T fast_phi_start_2d = T(0.005), fast_phi_start_3d = T(0.005);
     long max_steps = 200000; ///< cap on protocol steps (minimisations)
+    /// Packing fraction of the enthalpy protocol's quench, above jamming: the random placement
+    /// is dilated to it first (docs/BENCHMARKS.md "Enthalpy route" measures the choice).
+    T quench_phi_2d = T(0.86), quench_phi_3d = T(0.66);
+    /// c in the length s = c L sqrt(N) of the cell's degree of freedom (packing/enthalpy.hpp).
+    T cell_scale = T(1);
+    /// The enthalpy protocol minimises H at max(p_t, this) and continues below it with the fast
+    /// protocol's regula falsi at fixed cell from that jammed state: near jamming H's landscape
+    /// is nearly flat and its minimisation creeps through rearrangements (docs/BENCHMARKS.md
+    /// "Enthalpy route": 3D N = 1024 at p_t = 1e-7 took 1.5e6 FIRE steps).
+    T enthalpy_min_pressure = T(1e-4);
+    /// The enthalpy protocol places at phi_quench and minimises there first; false: it starts
+    /// from the given state (a jammed packing taken to another pressure: a sweep).
+    bool enthalpy_quench = true;
     /// Relax the images nearest the origin (scene::centre) from the start: the force criterion
     /// 1e-14 stays reachable in large boxes. Off where the caller compares contacts by their
     /// image shifts across calls (packing/rearrangements.hpp: a grain moved to another image
@@ -131,6 +157,19 @@ periodic<D, T> cube_for_fraction(const Eigen::Matrix<T, Eigen::Dynamic, 1>& radi
     return periodic<D, T>(cell_for_fraction<D, T>(radius, phi, mat<D, T>::Identity()));
 }
 
+namespace detail {
+/// Whether jam() can run the enthalpy protocol on Scene with minimiser callable Minimize: a scene
+/// enthalpy_objective accepts, and a callable on that objective (minimize::relaxer).
+template <class Scene, class Minimize>
+constexpr bool minimises_enthalpy() {
+    if constexpr (dilatable_scene<Scene>)
+        return std::is_invocable_v<Minimize&, enthalpy_objective<Scene>&,
+                                   typename Scene::dof_vector&>;
+    else
+        return false;
+}
+} // namespace detail
+
 /// Drives `scene` (positions x) to the target pressure with the cell shape fixed (growth is an
 /// affine compression of cell and positions, so lengths stay in units of sigma_s), calling
 /// minimize(scene, x) -> minimize::result after every change of the packing fraction.
@@ -152,8 +191,8 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     // the origin and keep the grains centred.
     if (prm.centre)
         scene.centre(x);
-    auto relax = [&]() -> bool {
-        const auto r = minimize(scene, x);
+    // Books one minimisation's result; false (with the diagnosis) unless it converged.
+    auto take = [&](const minimize::result<T>& r, const std::string& what) -> bool {
         ++out.steps;
         out.minimizer_iterations += r.iterations;
         out.longest_stagnation = std::max(out.longest_stagnation, r.longest_stagnation);
@@ -161,13 +200,16 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
         out.max_force = r.max_force;
         out.minimizer_status = r.stat;
         if (r.stat != minimize::status::converged) {
-            out.diagnosis = "minimisation " + std::to_string(out.steps) + " " +
-                            std::string(minimize::to_string(r.stat)) + ": " + r.diagnosis;
+            out.diagnosis =
+                what + " " + std::string(minimize::to_string(r.stat)) + ": " + r.diagnosis;
             return false;
         }
         out.pressure = scene.pressure(x);
         out.phi = scene.packing_fraction(x);
         return true;
+    };
+    auto relax = [&]() -> bool {
+        return take(minimize(scene, x), "minimisation " + std::to_string(out.steps + 1));
     };
     // Growing the grains by f in a fixed cell is, up to the unit of length, the affine
     // compression of cell and positions by 1/f. granvox compresses, so that lengths stay in units
@@ -177,7 +219,48 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     auto grow = [&](T dphi_over_phi) { to_fraction(out.phi * (T(1) + dphi_over_phi)); };
     auto done = [&] { return abs(out.pressure - pt) / pt < prm.tolerance; };
 
-    if (prm.protocol == jamming_protocol::paper) {
+    if (prm.protocol == jamming_protocol::enthalpy) {
+        // The quench at fixed cell, then H = U + p_t V with the cell's scale free. The enthalpy
+        // minimisation needs a minimiser callable on any objective (minimize::relaxer) and a
+        // periodic cell whose only term is the pair term.
+        if constexpr (detail::minimises_enthalpy<Scene, Minimize>()) {
+            if (prm.enthalpy_quench) {
+                out.phi = scene.packing_fraction(x);
+                to_fraction(D == 2 ? prm.quench_phi_2d : prm.quench_phi_3d);
+                if (!relax())
+                    return out;
+            }
+            const T pe = std::max(pt, prm.enthalpy_min_pressure);
+            if (!take(relax_enthalpy(scene, x, pe, minimize, prm.cell_scale),
+                      "the enthalpy minimisation"))
+                return out;
+            if (pe > pt) { // below the enthalpy route's range: regula falsi at fixed cell
+                jamming_params<T> rest = prm;
+                rest.protocol = jamming_protocol::fast;
+                rest.centre = false;
+                rest.max_steps = prm.max_steps - out.steps;
+                const auto f = jam(scene, x, rest, minimize);
+                const long steps = out.steps;
+                const long iterations = out.minimizer_iterations;
+                const long stagnation = out.longest_stagnation;
+                out = f;
+                out.steps += steps;
+                out.minimizer_iterations += iterations;
+                out.longest_stagnation = std::max(out.longest_stagnation, stagnation);
+                return out;
+            }
+            out.converged = done();
+            if (!out.converged)
+                out.diagnosis =
+                    "the enthalpy minimum has p = " + std::to_string(double(out.pressure)) +
+                    ", not p_t";
+            return out;
+        } else {
+            throw std::invalid_argument(
+                "the enthalpy protocol needs a periodic cell and a minimiser for any objective "
+                "(minimize::relaxer); use the fast or the paper protocol");
+        }
+    } else if (prm.protocol == jamming_protocol::paper) {
         T step = prm.growth;
         int last_side = 0; // -1 below p_t, +1 above
         while (out.steps < prm.max_steps) {

@@ -223,6 +223,16 @@ class scene {
         return u;
     }
 
+    /// The same, and dU/d ln(lambda) at lambda = 1 for the uniform dilation x -> lambda x,
+    /// H -> lambda H (= tr dU/dF = -D V p) from the same pass over the pairs: what an objective
+    /// with the cell's scale as a degree of freedom needs (packing/enthalpy.hpp). Scenes whose
+    /// only term is the pair term (a periodic cell).
+    T energy_gradient_dilation(const dof_vector& x, dof_vector& g,
+                               T& dilation) requires(term_count == 1 && !has_vertices) {
+        g.setZero(dof());
+        Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, size());
+        return std::get<0>(terms_).energy_gradient(view(x), gm, dilation);
+    }
     T energy(const dof_vector& x) {
         T u = 0;
         for_each_term<false>(x, [&](auto& t, const auto& v) { u += t.energy(v); });
