@@ -13,7 +13,7 @@
 /// dU/d ln lambda = tr(dU/dF) = -D V p (scene::energy_gradient_dilation, in the pass over the
 /// pairs that gives g). At a minimum the grains are at force balance and p = p_t. The length s
 /// (cell_scale) sets how stiff the cell's degree of freedom is for the minimiser: s = c L sqrt(N),
-/// L = V^(1/D); docs/BENCHMARKS.md ("Enthalpy route") measures c.
+/// L = V^(1/D), c = 1 by default (not tuned).
 ///
 /// The minimiser's force test reads lambda g, not g. relax_enthalpy() therefore re-anchors
 /// (H0 <- lambda H0, u <- x, q <- 0) after each converged minimisation and repeats until one

@@ -67,8 +67,8 @@ struct jamming_params {
     /// in 3D for this bidisperse mixture).
     T fast_phi_start_2d = T(0.005), fast_phi_start_3d = T(0.005);
     long max_steps = 200000; ///< cap on protocol steps (minimisations)
-    /// Packing fraction of the enthalpy protocol's quench, above jamming: the random placement
-    /// is dilated to it first (docs/BENCHMARKS.md "Enthalpy route" measures the choice).
+    /// Packing fraction of the enthalpy protocol's quench, above jamming (phi_J ~ 0.84 in 2D,
+    /// 0.64 in 3D): the random placement is dilated to it first. Not tuned.
     T quench_phi_2d = T(0.86), quench_phi_3d = T(0.66);
     /// c in the length s = c L sqrt(N) of the cell's degree of freedom (packing/enthalpy.hpp).
     T cell_scale = T(1);
