@@ -118,8 +118,9 @@ struct jamming_failure : computation_failed {
 
 /// Jams the packing (s, x) with prm, then (count >= 2) compresses it with the cell (voxel) shape
 /// fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
-/// count - 1, each reached by the enthalpy minimisation from the state before (enthalpy
-/// protocol) or the fast iteration (the others). Flexible walls jam with every vertex free and
+/// count - 1, each reached from the state before by the jamming protocol's own steps (paper Sec.
+/// II B: grow and shrink with successively smaller increments; the fast protocol's Newton steps;
+/// the enthalpy minimisation without the quench). Flexible walls jam with every vertex free and
 /// are then held (the paper's FLEX protocol). Calls visit(scene, x, record, report) on every
 /// relaxed state, in order; returns the jamming result of the first state. Throws
 /// jamming_failure when a jamming or sweep step fails.
@@ -141,10 +142,10 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
     // Pressure sweep with the cell shape fixed: log-spaced targets from the jamming pressure
     // upward.
     for (int k = 1; k < count; ++k) {
-        // From a jammed state: the enthalpy minimisation from there (enthalpy protocol, periodic
-        // cell), else regula falsi, which converges in a few steps.
+        // From a jammed state, with the same protocol (the enthalpy protocol needs a periodic
+        // cell; walls take the fast protocol's steps).
         jamming_params<double> sp = prm;
-        if (prm.protocol != jamming_protocol::enthalpy || Scene::has_vertices)
+        if (prm.protocol == jamming_protocol::enthalpy && Scene::has_vertices)
             sp.protocol = jamming_protocol::fast;
         sp.enthalpy_quench = false;
         sp.target_pressure = sweep_pressure(o.pressure, p_max, k, count);

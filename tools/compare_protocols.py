@@ -2,7 +2,7 @@
 """Do two jamming protocols give the same ensemble?
 
 usage: /usr/bin/python3 tools/compare_protocols.py GRANVOX_BIN [--dim D] [--n N] [--pressure P]
-       [--seeds K] [--protocols A,B] [--json OUT.json]
+       [--seeds K] [--protocols A,B] [--sweep K --pmax P --entries I,J,...] [--json OUT.json]
 
 A and B are protocol names of `granvox jam --protocol` (default paper,fast), each optionally with
 a minimiser after a colon (enthalpy:lbfgs). Jams K packings with each (same seeds, so the same
@@ -12,6 +12,12 @@ distributions of the packing fraction phi, the excess contact number N_c - N_c^i
 and the moduli B_DC, G_DC, A_C with the two-sample Kolmogorov-Smirnov test
 (scipy.stats.ks_2samp), and the means with their standard errors. Prints one line per quantity
 and the total jamming time per protocol.
+
+With --sweep K each packing is jammed at --pressure and carried through K log-spaced pressures up
+to --pmax (`granvox sweep`, the moduli at each), and the distributions are compared at the sweep
+entries --entries (default: the first, the middle and the last): the packings at higher pressures
+are the compressed jamming-onset packings (paper Sec. II B), so the protocol's steps between
+pressures shape them too. B_DC is not in the sweep's report; G_DC, A_C and A_G are compared.
 """
 import argparse
 import json
@@ -24,43 +30,13 @@ import numpy as np
 from scipy.stats import ks_2samp
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("bin")
-    ap.add_argument("--dim", default="2")
-    ap.add_argument("--n", default="32")
-    ap.add_argument("--pressure", default="1e-4")
-    ap.add_argument("--seeds", type=int, default=40)
-    ap.add_argument("--protocols", default="paper,fast")
-    ap.add_argument("--json")
-    a = ap.parse_args()
-    names = a.protocols.split(",")
-    if len(names) != 2 or names[0] == names[1]:
-        sys.exit("--protocols: two different protocols, e.g. fast,enthalpy")
-    data = {name: [] for name in names}
-    with tempfile.TemporaryDirectory() as tmp:
-        for seed in range(1, a.seeds + 1):
-            for proto in data:
-                cmd = [a.bin, "jam", "--dim", a.dim, "--n", a.n, "--pressure", a.pressure, "--seed",
-                       str(seed), "--protocol", proto.split(":")[0], "--out",
-                       os.path.join(tmp, "j.h5"), "--json"]
-                if ":" in proto:
-                    cmd += ["--minimizer", proto.split(":")[1]]
-                rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
-                                                text=True).stdout)
-                mod = json.loads(subprocess.run(
-                    [a.bin, "moduli", "--in", os.path.join(tmp, "j.h5"), "--json"], check=True,
-                    capture_output=True, text=True).stdout)
-                for key in ("B_DC", "G_DC", "A_C"):
-                    rec[key] = mod[key]
-                data[proto].append(rec)
-                os.remove(os.path.join(tmp, "j.h5"))
+def compare(rows_a, rows_b, A, B, keys):
+    """Means, standard errors and the KS test of each key between two lists of records;
+    prints one line per key."""
     summary = {}
-    print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
-    A, B = names
-    for key in ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C"):
-        x = np.array([j[key] for j in data[A]], float)
-        y = np.array([j[key] for j in data[B]], float)
+    for key in keys:
+        x = np.array([j[key] for j in rows_a], float)
+        y = np.array([j[key] for j in rows_b], float)
         x, y = x[np.isfinite(x)], y[np.isfinite(y)]  # A_C is undefined where G_DC B_DC <= 0
         ks = ks_2samp(x, y)
         summary[key] = {A + "_mean": x.mean(), A + "_sem": x.std(ddof=1) / np.sqrt(len(x)),
@@ -70,6 +46,83 @@ def main():
         print(f"  {key:16s} {A} {s[A + '_mean']:.5f} +- {s[A + '_sem']:.5f}   {B} "
               f"{s[B + '_mean']:.5f} +- {s[B + '_sem']:.5f}   KS D = {ks.statistic:.3f}, "
               f"p = {ks.pvalue:.3f}")
+    return summary
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("bin")
+    ap.add_argument("--dim", default="2")
+    ap.add_argument("--n", default="32")
+    ap.add_argument("--pressure", default="1e-4")
+    ap.add_argument("--seeds", type=int, default=40)
+    ap.add_argument("--protocols", default="paper,fast")
+    ap.add_argument("--sweep", type=int, default=0)
+    ap.add_argument("--pmax", default="1e-2")
+    ap.add_argument("--entries")
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    names = a.protocols.split(",")
+    if len(names) != 2 or names[0] == names[1]:
+        sys.exit("--protocols: two different protocols, e.g. fast,enthalpy")
+    data = {name: [] for name in names}
+    if a.sweep:
+        entries = ([int(k) for k in a.entries.split(",")] if a.entries else
+                   sorted({0, (a.sweep - 1) // 2, a.sweep - 1}))
+        if any(k < 0 or k >= a.sweep for k in entries):
+            sys.exit(f"--entries: indices in 0 ... {a.sweep - 1}")
+        data = {(name, k): [] for name in names for k in entries}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "j.h5")
+        for seed in range(1, a.seeds + 1):
+            for proto in names:
+                common = ["--dim", a.dim, "--n", a.n, "--seed", str(seed), "--protocol",
+                          proto.split(":")[0], "--out", out, "--json"]
+                if ":" in proto:
+                    common += ["--minimizer", proto.split(":")[1]]
+                if a.sweep:
+                    cmd = [a.bin, "sweep", "--pressures", str(a.sweep), "--pmin", a.pressure,
+                           "--pmax", a.pmax] + common
+                    rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                                    text=True).stdout)
+                    for k in entries:
+                        e = dict(rec["sweep"][k])
+                        e["seconds"] = rec["seconds"] / len(entries)
+                        data[(proto, k)].append(e)
+                else:
+                    cmd = [a.bin, "jam", "--pressure", a.pressure] + common
+                    rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                                    text=True).stdout)
+                    mod = json.loads(subprocess.run(
+                        [a.bin, "moduli", "--in", out, "--json"], check=True,
+                        capture_output=True, text=True).stdout)
+                    for key in ("B_DC", "G_DC", "A_C"):
+                        rec[key] = mod[key]
+                    data[proto].append(rec)
+                os.remove(out)
+    if a.sweep:
+        summary = {}
+        A, B = names
+        print(f"D={a.dim} N={a.n} sweeps of {a.sweep} pressures {a.pressure} ... {a.pmax}, "
+              f"{a.seeds} packings per protocol")
+        for k in entries:
+            print(f"  entry {k}: p_t = {data[(A, k)][0]['target_pressure']:.3g}")
+            summary[k] = compare(data[(A, k)], data[(B, k)], A, B,
+                                 ("phi", "excess_contacts", "rattlers", "G_DC", "A_C", "A_G"))
+        for proto in names:
+            t = sum(j["seconds"] for k in entries for j in data[(proto, k)])
+            summary[proto + "_seconds"] = t
+            print(f"  {proto:5s}: {t:.2f} s in all, {t / a.seeds:.3f} s per sweep")
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump({"summary": summary, "runs": {f"{p}/{k}": v for (p, k), v in
+                                                        data.items()}}, f, indent=1)
+        return 0
+    summary = {}
+    print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
+    A, B = names
+    summary.update(compare(data[A], data[B], A, B,
+                           ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C")))
     for proto, rows in data.items():
         t = sum(j["seconds"] for j in rows)
         summary[proto + "_seconds"] = t

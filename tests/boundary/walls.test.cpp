@@ -21,6 +21,7 @@
 #include "granvox/packing/voxel_start.hpp"
 #include "granvox/scene/walled_scene.hpp"
 #include "support/configs.hpp"
+#include "support/jammed.hpp"
 #include "support/term_check.hpp"
 
 using namespace granvox;
@@ -427,6 +428,9 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         CHECK(net.isostatic_count() == D * net.n_active() + 1);
         CHECK(net.excess() >= 0);
         check_methods_agree(s, x, 1e-6);
+        // The fast protocol's Newton steps use the affine pressure slope: walls included.
+        CHECK(affine_pressure_slope(s, x) ==
+              doctest::Approx(test::affine_slope_difference(s, x)).epsilon(1e-5));
     }
     SUBCASE("flexible, cubic: vertices relaxed to the target, then held") {
         // (3D: 6 grains; FIRE needs ~10^6 iterations to bring a 12-grain FLEX voxel with its
@@ -798,7 +802,14 @@ TEST_CASE_TEMPLATE("homogeneous tessellation of a jammed voxel: its energy, forc
             // (the voxel's residual forces, <= 1e-14 a grain)
             CHECK(g.tail(s.dof() - s.grain_dof()).template lpNorm<Eigen::Infinity>() < 1e-12);
             const Eigen::MatrixXd before = s.vertex_positions(y);
-            REQUIRE(minimize::run(s, y, newton()).converged());
+            // (to 1e-13: the copies' positions are rounded after the shift h c, and a voxel
+            // relaxed to 1e-14 may have no representable copy within 1e-14 of balance: the 27
+            // copies of seed 1's voxel stall at 1.09e-14)
+            auto relax = newton();
+            relax.force_tol = 1e-13;
+            const auto rn = minimize::run(s, y, relax);
+            CAPTURE(rn.diagnosis);
+            REQUIRE(rn.converged());
             CHECK((s.vertex_positions(y) - before).template lpNorm<Eigen::Infinity>() < 1e-12);
             const auto lt = elastic::linear_response(s, y);
             REQUIRE(lt.ok);
@@ -883,7 +894,10 @@ TEST_CASE_TEMPLATE("unjammed tessellations are detected: floppy walls, and empty
     const auto why = unjammed(loose);
     REQUIRE(why.has_value());
     CHECK(why->find("zero") != std::string::npos);
-    CHECK(loose.linear.zero_pivots >= D);
+    // (a zero mode's pivot among negative ones may come out negative at round-off: seed 1's
+    // voxel gives 2 zero and 4 negative pivots)
+    CAPTURE(loose.linear.diagnosis);
+    CHECK(loose.linear.zero_pivots + loose.linear.negative_pivots >= D);
     // Voxels with one small grain each, touching nothing: the walls alone carry no stress of the
     // grains, and C vanishes.
     voxel_packing<D> empty = library[0];

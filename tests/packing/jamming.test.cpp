@@ -3,6 +3,7 @@
 /// and fast protocols, long double against double; the enthalpy objective and protocol.
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <doctest/doctest.h>
 
@@ -135,6 +136,67 @@ TEST_CASE_TEMPLATE("a higher target pressure gives a denser packing with more co
     CHECK(std::abs(lo.scene.pressure(lo.x) - 1e-2) / 1e-2 < 1e-3);
     CHECK(lo.scene.packing_fraction() > phi_lo);
     CHECK(analyse_contacts<D, double>(lo.scene.contacts(lo.x), 32).n_contacts > z_lo);
+}
+
+TEST_CASE_TEMPLATE("the affine pressure slope against central differences; relaxation softens it",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    for (const double p : {1e-5, 1e-2}) {
+        CAPTURE(p);
+        auto j = make<D>(32, p, 6, jamming_protocol::fast);
+        REQUIRE(j.result.converged);
+        const double slope = affine_pressure_slope(j.scene, j.x);
+        CHECK(slope == doctest::Approx(test::affine_slope_difference(j.scene, j.x)).epsilon(1e-5));
+        // The relaxed slope, the bulk modulus: a small compression, relaxed, is below it.
+        const double p0 = j.scene.pressure(j.x), dlnphi = 1e-3 * p0 / slope;
+        j.scene.dilate(j.x, std::exp(-dlnphi / D));
+        REQUIRE(minimize::run(j.scene, j.x, minimize::choice<double>{}).converged());
+        const double relaxed = (j.scene.pressure(j.x) - p0) / dlnphi;
+        CHECK(relaxed > 0);
+        CHECK(relaxed < slope);
+    }
+}
+
+TEST_CASE_TEMPLATE("fast protocol from a jammed state: a nearby pressure reached quasi-statically",
+                   C, GRANVOX_DIMS) {
+    // A sweep step: the Newton steps on p^(1/(alpha-1)) in ln phi (the affine slope, then the
+    // secant) reach p_t from below or above in a few minimisations, without the growth step's
+    // overshoot to p ~ 1e-3 and back, which rearranged the packing.
+    constexpr int D = C::D;
+    auto j = make<D>(32, 1e-6, 3, jamming_protocol::fast);
+    REQUIRE(j.result.converged);
+    for (const double pt : {1.5e-6, 1e-6}) { // compression, then decompression
+        CAPTURE(pt);
+        const double p0 = j.scene.pressure(j.x);
+        std::vector<double> seen;
+        auto record = [&](periodic_scene<D>& s, Eigen::VectorXd& x) {
+            const auto r = minimize::run(s, x, minimize::choice<double>{});
+            seen.push_back(s.pressure(x));
+            return r;
+        };
+        jamming_params<double> prm;
+        prm.protocol = jamming_protocol::fast;
+        prm.target_pressure = pt;
+        const auto r = jam(j.scene, j.x, prm, record);
+        REQUIRE(r.converged);
+        CHECK(std::abs(j.scene.pressure(j.x) - pt) / pt < 1e-3);
+        CHECK(r.steps <= 4);
+        for (const double p : seen) // every state between the start and just past the target
+            CHECK((p - p0) / (pt - p0) < 1.2);
+    }
+}
+
+TEST_CASE_TEMPLATE("fast protocol: a secant step that unjams the packing is not repeated", C,
+                   GRANVOX_DIMS) {
+    // 2D N = 32, seed 6, p_t = 1e-7: jammed at p = 1.5e-4 and 7.1e-5, the secant through them
+    // lands below jamming (p ~ 1e-17); taking that secant again from there repeated the state
+    // until the cap of 200 000 minimisations.
+    constexpr int D = C::D;
+    auto j = make<D>(32, 1e-7, 6, jamming_protocol::fast);
+    CAPTURE(j.result.diagnosis);
+    REQUIRE(j.result.converged);
+    CHECK(j.result.steps < 1000);
+    CHECK(std::abs(j.scene.pressure(j.x) - 1e-7) / 1e-7 < 1e-3);
 }
 
 TEST_CASE_TEMPLATE("long double relaxation agrees with double", C, GRANVOX_DIMS) {

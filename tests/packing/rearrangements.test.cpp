@@ -5,6 +5,7 @@
 /// threshold changes by decades.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "granvox/packing/rearrangements.hpp"
@@ -188,8 +189,17 @@ void check_jammed(const Scene& s, const Eigen::VectorXd& x) {
         CHECK(shear[k].changes.made == shear[0].changes.made);
         CHECK(shear[k].changes.broken == shear[0].changes.broken);
         CHECK(std::abs(held[k].gamma_b - held[0].gamma_b) <= 2e-3 * held[0].gamma_b);
-        CHECK(held[k].changes.made == held[0].changes.made);
-        CHECK(held[k].changes.broken == held[0].changes.broken);
+        // At fixed pressure a grain can unload continuously: its contacts' overlaps all go to
+        // zero together as gamma -> gamma_b (3D fixed walls, seed 3: grain 7's four). The larger
+        // threshold sees the first of them go a little earlier, the smaller one all of them:
+        // the same event at the same strain, one set of changes inside the other.
+        auto nested = [](const auto& a, const auto& b) {
+            return std::includes(a.begin(), a.end(), b.begin(), b.end()) ||
+                   std::includes(b.begin(), b.end(), a.begin(), a.end());
+        };
+        CHECK(nested(held[k].changes.made, held[0].changes.made));
+        CHECK(nested(held[k].changes.broken, held[0].changes.broken));
+        CHECK(held[k].changes.count() + held[0].changes.count() > 0);
     }
 }
 

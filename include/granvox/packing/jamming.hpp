@@ -157,6 +157,24 @@ periodic<D, T> cube_for_fraction(const Eigen::Matrix<T, Eigen::Dynamic, 1>& radi
     return periodic<D, T>(cell_for_fraction<D, T>(radius, phi, mat<D, T>::Identity()));
 }
 
+/// dp/d ln phi under an affine compression of `scene` at x (fractional positions held, no
+/// relaxation): with s = ln lambda for x -> lambda x, U_s = tr(dU/dF) = -D V p and
+/// U_ss = tr(dU/dF) + sum_ab d2U/dF_aa dF_bb, so dp/ds = -sum_ab d2U/dF_aa dF_bb / (D V) - (D - 1)
+/// p and d ln phi = -D ds. For pair forces the double sum is sum_pairs k r^2 (the affine bulk
+/// modulus at p = 0). Relaxation only softens: the measured slope (the bulk modulus B = dp/d ln
+/// phi) is at most this.
+template <class Scene>
+typename Scene::scalar affine_pressure_slope(Scene& scene, const typename Scene::dof_vector& x) {
+    using T = typename Scene::scalar;
+    constexpr int D = Scene::dim;
+    const auto h = scene.strain_hessian(x);
+    T sum = 0;
+    for (int a = 0; a < D; ++a)
+        for (int b = 0; b < D; ++b)
+            sum += h(a * D + a, b * D + b);
+    return sum / (T(D * D) * scene.volume(x)) + T(D - 1) * scene.pressure(x) / T(D);
+}
+
 namespace detail {
 /// Whether jam() can run the enthalpy protocol on Scene with minimiser callable Minimize: a scene
 /// enthalpy_objective accepts, and a callable on that objective (minimize::relaxer).
@@ -283,13 +301,25 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
         }
     } else {
         // Growth until p > p_t, then regula falsi (Illinois variant) on the bracket [lo, hi]
-        // of q(phi) = p^(1/(alpha-1)) - p_t^(1/(alpha-1)), q(lo) < 0 < q(hi).
+        // of q(phi) = p^(1/(alpha-1)) - p_t^(1/(alpha-1)), q(lo) < 0 < q(hi). From a jammed
+        // state the next packing fraction is a Newton step on q in ln phi instead, wherever it
+        // stays inside the bracket and the growth step: the slope is the secant through this and
+        // the latest jammed state before it, or the affine slope (affine_pressure_slope) until
+        // there is one. From an unjammed state the regula falsi or bisection steps (the secant
+        // through the jammed states has just been tried there).
+        // The affine slope bounds the relaxed one from above, so the first step falls short of
+        // p_t and the secant then lands close to it: a packing taken to a nearby pressure (a
+        // sweep) is compressed quasi-statically in two or three minimisations, instead of a
+        // growth step that overshoots to p ~ 1e-3 and may rearrange it.
         const T e = T(1) / (alpha - T(1));
         const T qt = pow(pt, e);
         T lo = 0, hi = 0, qlo = 0, qhi = 0;
         bool bracketed = false;
         int last_end = 0; // which end moved last: -1 lo, +1 hi (Illinois halving)
         T growth = prm.fast_growth;
+        // The latest jammed state before this one: ln phi and q.
+        T jam_lphi = 0, jam_q = 0;
+        bool jammed_before = false;
         while (out.steps < prm.max_steps) {
             if (!relax())
                 return out;
@@ -330,6 +360,26 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
                 }
                 next = hi - qhi * (hi - lo) / (qhi - qlo);
             }
+            // Jammed: a pressure on the scale of p_t. Below jamming the relaxed state keeps
+            // overlaps of the force tolerance's size, a pressure of ~1e-14 off any branch.
+            if (out.pressure > T(1e-3) * pt) {
+                using std::exp, std::log;
+                const T lphi = log(out.phi);
+                T slope = 0; // dq / d ln phi
+                if (jammed_before && lphi != jam_lphi)
+                    slope = (q - jam_q) / (lphi - jam_lphi);
+                if (!(slope > 0)) // a rearrangement between them, or the first jammed state
+                    slope = e * pow(out.pressure, e - T(1)) * affine_pressure_slope(scene, x);
+                jam_lphi = lphi;
+                jam_q = q;
+                jammed_before = true;
+                if (slope > 0) {
+                    const T newton = out.phi * exp(-q / slope);
+                    if (newton < out.phi * (T(1) + growth) && newton > out.phi / (T(1) + growth) &&
+                        (!bracketed || (newton > lo && newton < hi)))
+                        next = newton;
+                }
+            }
             if (bracketed && !(next > lo && next < hi))
                 next = T(0.5) * (lo + hi);
             // A rearrangement can make p jump across p_t: the bracket then collapses onto the
@@ -339,6 +389,7 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
                 bracketed = false;
                 lo = hi = qlo = qhi = 0;
                 last_end = 0;
+                jammed_before = false;
                 growth = prm.fast_growth / T(100);
                 next = q < 0 ? out.phi * (T(1) + growth) : out.phi / (T(1) + growth);
             }
