@@ -10,8 +10,9 @@ random placements), computes the
 modulus tensor of each by linear response (`granvox moduli`, stress definition), and compares the
 distributions of the packing fraction phi, the excess contact number N_c - N_c^iso, the rattlers
 and the moduli B_DC, G_DC, A_C with the two-sample Kolmogorov-Smirnov test
-(scipy.stats.ks_2samp), and the means with their standard errors. Prints one line per quantity
-and the total jamming time per protocol.
+(scipy.stats.ks_2samp), the means with their standard errors, and the per-seed differences
+(the same placement for both) with the Wilcoxon signed-rank test (scipy.stats.wilcoxon). Prints
+one line per quantity and the total jamming time per protocol.
 
 With --sweep K each packing is jammed at --pressure and carried through K log-spaced pressures up
 to --pmax (`granvox sweep`, the moduli at each), and the distributions are compared at the sweep
@@ -27,7 +28,7 @@ import sys
 import tempfile
 
 import numpy as np
-from scipy.stats import ks_2samp
+from scipy.stats import ks_2samp, wilcoxon
 
 
 def compare(rows_a, rows_b, A, B, keys):
@@ -35,17 +36,25 @@ def compare(rows_a, rows_b, A, B, keys):
     prints one line per key."""
     summary = {}
     for key in keys:
-        x = np.array([j[key] for j in rows_a], float)
-        y = np.array([j[key] for j in rows_b], float)
-        x, y = x[np.isfinite(x)], y[np.isfinite(y)]  # A_C is undefined where G_DC B_DC <= 0
+        xa = np.array([j[key] for j in rows_a], float)
+        ya = np.array([j[key] for j in rows_b], float)
+        # Row k of both lists is seed k + 1, the same random placement: the per-seed differences
+        # are paired (Wilcoxon signed-rank), sharper than the two-sample KS test when the
+        # placement explains much of the spread.
+        both = np.isfinite(xa) & np.isfinite(ya)
+        x, y = xa[np.isfinite(xa)], ya[np.isfinite(ya)]  # A_C is undefined where G_DC B_DC <= 0
         ks = ks_2samp(x, y)
+        d = (ya - xa)[both]
+        paired = wilcoxon(d).pvalue if np.count_nonzero(d) > 0 else 1.0
         summary[key] = {A + "_mean": x.mean(), A + "_sem": x.std(ddof=1) / np.sqrt(len(x)),
                         B + "_mean": y.mean(), B + "_sem": y.std(ddof=1) / np.sqrt(len(y)),
-                        "ks_statistic": ks.statistic, "ks_pvalue": ks.pvalue}
+                        "ks_statistic": ks.statistic, "ks_pvalue": ks.pvalue,
+                        "paired_mean_difference": d.mean(), "wilcoxon_pvalue": paired}
         s = summary[key]
         print(f"  {key:16s} {A} {s[A + '_mean']:.5f} +- {s[A + '_sem']:.5f}   {B} "
               f"{s[B + '_mean']:.5f} +- {s[B + '_sem']:.5f}   KS D = {ks.statistic:.3f}, "
-              f"p = {ks.pvalue:.3f}")
+              f"p = {ks.pvalue:.3f}; paired {B} - {A} {d.mean():+.5f}, Wilcoxon p = "
+              f"{paired:.3f}")
     return summary
 
 
