@@ -32,8 +32,8 @@ from scipy.stats import ks_2samp, wilcoxon
 
 
 def compare(rows_a, rows_b, A, B, keys):
-    """Means, standard errors and the KS test of each key between two lists of records;
-    prints one line per key."""
+    """Means, standard errors, the two-sample KS test and the paired Wilcoxon test of each key
+    between two lists of records, row k of each from seed k + 1; prints one line per key."""
     summary = {}
     for key in keys:
         xa = np.array([j[key] for j in rows_a], float)
@@ -74,13 +74,15 @@ def main():
     names = a.protocols.split(",")
     if len(names) != 2 or names[0] == names[1]:
         sys.exit("--protocols: two different protocols, e.g. fast,enthalpy")
-    data = {name: [] for name in names}
+    # Rows per (protocol, sweep entry); the entry is None for a plain jamming.
+    entries = [None]
     if a.sweep:
         entries = ([int(k) for k in a.entries.split(",")] if a.entries else
                    sorted({0, (a.sweep - 1) // 2, a.sweep - 1}))
         if any(k < 0 or k >= a.sweep for k in entries):
             sys.exit(f"--entries: indices in 0 ... {a.sweep - 1}")
-        data = {(name, k): [] for name in names for k in entries}
+    data = {(name, k): [] for name in names for k in entries}
+    seconds = {name: 0.0 for name in names}
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "j.h5")
         for seed in range(1, a.seeds + 1):
@@ -92,54 +94,45 @@ def main():
                 if a.sweep:
                     cmd = [a.bin, "sweep", "--pressures", str(a.sweep), "--pmin", a.pressure,
                            "--pmax", a.pmax] + common
-                    rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
-                                                    text=True).stdout)
-                    for k in entries:
-                        e = dict(rec["sweep"][k])
-                        e["seconds"] = rec["seconds"] / len(entries)
-                        data[(proto, k)].append(e)
                 else:
                     cmd = [a.bin, "jam", "--pressure", a.pressure] + common
-                    rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
-                                                    text=True).stdout)
+                rec = json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                                text=True).stdout)
+                seconds[proto] += rec["seconds"]
+                if a.sweep:
+                    for k in entries:
+                        data[(proto, k)].append(rec["sweep"][k])
+                else:
                     mod = json.loads(subprocess.run(
                         [a.bin, "moduli", "--in", out, "--json"], check=True,
                         capture_output=True, text=True).stdout)
                     for key in ("B_DC", "G_DC", "A_C"):
                         rec[key] = mod[key]
-                    data[proto].append(rec)
+                    data[(proto, None)].append(rec)
                 os.remove(out)
+    A, B = names
+    summary = {}
     if a.sweep:
-        summary = {}
-        A, B = names
         print(f"D={a.dim} N={a.n} sweeps of {a.sweep} pressures {a.pressure} ... {a.pmax}, "
               f"{a.seeds} packings per protocol")
         for k in entries:
             print(f"  entry {k}: p_t = {data[(A, k)][0]['target_pressure']:.3g}")
             summary[k] = compare(data[(A, k)], data[(B, k)], A, B,
                                  ("phi", "excess_contacts", "rattlers", "G_DC", "A_C", "A_G"))
-        for proto in names:
-            t = sum(j["seconds"] for k in entries for j in data[(proto, k)])
-            summary[proto + "_seconds"] = t
-            print(f"  {proto:5s}: {t:.2f} s in all, {t / a.seeds:.3f} s per sweep")
-        if a.json:
-            with open(a.json, "w") as f:
-                json.dump({"summary": summary, "runs": {f"{p}/{k}": v for (p, k), v in
-                                                        data.items()}}, f, indent=1)
-        return 0
-    summary = {}
-    print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
-    A, B = names
-    summary.update(compare(data[A], data[B], A, B,
-                           ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C")))
-    for proto, rows in data.items():
-        t = sum(j["seconds"] for j in rows)
-        summary[proto + "_seconds"] = t
-        print(f"  {proto:5s}: {t:.2f} s in all, {t / len(rows):.3f} s per packing")
+    else:
+        print(f"D={a.dim} N={a.n} p_t={a.pressure}, {a.seeds} packings per protocol")
+        summary.update(compare(data[(A, None)], data[(B, None)], A, B,
+                               ("phi", "excess_contacts", "rattlers", "B_DC", "G_DC", "A_C")))
+    for proto in names:
+        summary[proto + "_seconds"] = seconds[proto]
+        print(f"  {proto:5s}: {seconds[proto]:.2f} s in all, {seconds[proto] / a.seeds:.3f} s "
+              f"per {'sweep' if a.sweep else 'packing'}")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"summary": summary, "runs": data}, f, indent=1)
-
+            json.dump({"summary": summary,
+                       "runs": {p if k is None else f"{p}/{k}": v for (p, k), v in data.items()}},
+                      f, indent=1)
+    return 0
 
 if __name__ == "__main__":
     sys.exit(main())
