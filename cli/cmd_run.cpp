@@ -308,6 +308,8 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
                 try {
                     const member_result<D> r = compute_member<D, Potential>(c, m);
                     const std::lock_guard<std::mutex> lock(write_lock);
+                    if (stop) // another write failed: this process's HDF5 saw it, write no more
+                        return;
                     write_member<D>(parts / (m.name() + ".h5"), c, m, r, who);
                     if (mpi.rank() == 0)
                         bar.step();

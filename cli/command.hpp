@@ -169,8 +169,11 @@ enum class writer {
 /// or the signal that ended it) and goes on. `fill` must not change the parent's state (it runs
 /// in the child's copy). A process with other threads running (`granvox run --threads K`, MPI,
 /// Python) passes writer::this_one: a child forked there can deadlock on a lock another thread
-/// held (AddressSanitizer's allocator did, in CI), so there a full disk is reported as well but
-/// the library may then crash (docs/FUZZING.md).
+/// held (AddressSanitizer's allocator did, in CI), so there the write fails in this process: the
+/// failure is reported as well, the partial file removed, and the program ends without HDF5's
+/// exit clean-up, which would crash on the refused file (io::detail::failed_close_seen,
+/// cli/main.cpp). The Python module cannot skip it: there a refused write raises, the files
+/// already written are intact, and the interpreter may crash at exit (docs/FUZZING.md).
 template <class Fill>
 void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill,
                          writer who = writer::child) {

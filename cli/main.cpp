@@ -1,11 +1,14 @@
 /// @file main.cpp  The granvox command line: `granvox <subcommand> [options]`, like git.
 #include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <span>
 #include <string_view>
 
 #include "command.hpp"
 #include "granvox/core/allocator.hpp"
+#include "granvox/io/hdf5.hpp"
 #include "granvox/version.hpp"
 
 namespace granvox::cli {
@@ -87,8 +90,17 @@ int main(int argc, char** argv) {
         return granvox::cli::exit_ok;
     }
     for (const auto& c : commands)
-        if (c.name == name)
-            return c.run(std::span<char*>(argv + 1, static_cast<std::size_t>(argc - 1)));
+        if (c.name == name) {
+            const int code = c.run(std::span<char*>(argv + 1, static_cast<std::size_t>(argc - 1)));
+            // After a file the disk refused (reported by now), HDF5's exit clean-up would crash
+            // (io::detail::failed_close_seen): end without it, the output flushed.
+            if (granvox::io::detail::failed_close_seen()) {
+                std::cout.flush();
+                std::fflush(nullptr);
+                std::_Exit(code);
+            }
+            return code;
+        }
     std::cerr << "granvox: unknown command '" << name << "'\n\n";
     print_usage(std::cerr);
     return granvox::cli::exit_bad_input;

@@ -101,6 +101,16 @@ rc=$?
 [ "$(ls "$tmp/full.h5.parts"/*.h5 2>/dev/null | wc -l)" = 9 ] && ok || bad "a full disk: $(ls "$tmp/full.h5.parts" 2>/dev/null | wc -l) parts kept, not 9"
 "$bin" run "$tmp/c.json" --out "$tmp/full.h5" --resume --json > /dev/null && ok || bad "--resume after a full disk"
 same "$tmp/a.h5" "$tmp/full.h5" && ok || bad "the store after a full disk differs"
+# the same with 2 threads, where the members are written in this process: 4 members first, then
+# a resumed run whose member writes all fail (no file past 16 kB): exit non-zero, the 4 parts
+# intact and nothing half-written beside them; --resume without the limit finishes, bit for bit
+"$bin" run "$tmp/c.json" --out "$tmp/fullt.h5" --max-members 4 --json > /dev/null && ok || bad "run --max-members 4"
+( trap '' XFSZ; ulimit -f 16; exec "$bin" run "$tmp/c.json" --out "$tmp/fullt.h5" --resume --threads 2 --json ) > /dev/null 2> "$tmp/fullt.err"
+rc=$?
+[ $rc -ne 0 ] && grep -q "granvox run: " "$tmp/fullt.err" && ok || bad "a full disk with 2 threads: exit $rc, $(head -c 300 "$tmp/fullt.err")"
+[ "$(ls "$tmp/fullt.h5.parts" | wc -l)" = 4 ] && [ "$(ls "$tmp/fullt.h5.parts"/*.h5 | wc -l)" = 4 ] && [ ! -e "$tmp/fullt.h5" ] && ok || bad "a full disk with 2 threads: parts $(ls "$tmp/fullt.h5.parts" | tr '\n' ' ')"
+"$bin" run "$tmp/c.json" --out "$tmp/fullt.h5" --resume --threads 2 --json > /dev/null && ok || bad "--resume after a full disk with 2 threads"
+same "$tmp/a.h5" "$tmp/fullt.h5" && ok || bad "the store after a full disk with 2 threads differs"
 
 # --- killed with SIGKILL at 20 random moments, resumed each time, then finished. Each moment is
 # uniform in [0, W]; W starts at T/5 (T: the uninterrupted run) and adapts to the machine's load:

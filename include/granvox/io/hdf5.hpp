@@ -8,6 +8,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <atomic>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -136,6 +137,16 @@ class error_stack_kept {
     hid_t stack_;
 };
 
+/// Set once an HDF5 file failed to close (a file whose writes the disk refused): HDF5
+/// 1.10 keeps such a file in its tables, and its clean-up at exit (H5_term_library, an atexit
+/// handler) then crashes on it (measured: SIGSEGV in H5F__close_cb after a full disk, `granvox run
+/// --threads 2`, tests/cli/run.test.sh). A program that has reported the failure ends without
+/// that clean-up (std::_Exit; cli/main.cpp).
+inline std::atomic<bool>& failed_close_seen() noexcept {
+    static std::atomic<bool> seen{false};
+    return seen;
+}
+
 /// Owner of one HDF5 identifier and the function that closes it; move-only.
 class handle {
   public:
@@ -167,6 +178,8 @@ class handle {
         if (id_ >= 0 && close_ != nullptr) {
             const error_scope scope;
             status = close_(id_);
+            if (status < 0 && close_ == &H5Fclose)
+                failed_close_seen() = true;
         }
         id_ = H5I_INVALID_HID;
         return status;
