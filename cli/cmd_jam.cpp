@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "jam_common.hpp"
+#include "progress.hpp"
 
 namespace granvox::cli {
 
@@ -23,12 +24,19 @@ struct jam_options : jam_setup {
 template <int D, class Potential>
 int jam_run(const jam_options& o) {
     std::vector<std::pair<io::packing_record<D, double>, packing_report>> out;
-    const auto jr = jam_and_sweep<D, Potential>(o, o.sweep, o.sweep_max,
+    // Progress on stderr: the minimisation under way, and the pressures of a sweep.
+    progress bar("granvox jam", "pressures", o.sweep > 1 ? std::size_t(o.sweep) : 0, 0, o.json);
+    jam_setup setup = o;
+    setup.observer = [&](const jamming_result<double>& r) { bar.detail(jamming_detail(r)); };
+    const auto jr = jam_and_sweep<D, Potential>(setup, o.sweep, o.sweep_max,
                                                 [&](auto&, const Eigen::VectorXd&,
                                                     io::packing_record<D, double> rec,
                                                     const packing_report& r) {
                                                     out.push_back({std::move(rec), r});
+                                                    if (o.sweep > 1)
+                                                        bar.step();
                                                 });
+    bar.clear();
 
     std::vector<io::packing_record<D, double>> records;
     for (const auto& e : out)

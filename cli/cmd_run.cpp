@@ -111,45 +111,6 @@ void write_member(const fs::path& file, const run_config& c, const member& m,
         who);
 }
 
-/// Progress on stderr: a live bar with rate and time left on a terminal (status_line), a plain
-/// line at every tenth of the members (or minute) in a log, nothing in --json mode.
-class progress {
-  public:
-    progress(std::size_t total, std::size_t done, bool quiet)
-        : total_(total), done_(done), first_(done), quiet_(quiet), line_(!quiet && isatty(2) == 1),
-          t0_(std::chrono::steady_clock::now()), last_(t0_) {}
-    void step() {
-        ++done_;
-        if (quiet_)
-            return;
-        const double secs = seconds_since(t0_);
-        const double rate = double(done_ - first_) / std::max(secs, 1e-9);
-        const double left = rate > 0 ? double(total_ - done_) / rate : 0;
-        char text[160];
-        if (line_.on()) {
-            const int width = 30, filled = int(width * double(done_) / double(total_));
-            std::snprintf(text, sizeof text, "[%s%s] %zu/%zu members  %.2f/s  %.0f s left ",
-                          std::string(std::size_t(filled), '#').c_str(),
-                          std::string(std::size_t(width - filled), '.').c_str(), done_, total_,
-                          rate, left);
-            line_.show(text);
-            if (done_ == total_)
-                line_.finish();
-        } else if (done_ == total_ || seconds_since(last_) > 60 ||
-                   (done_ * 10) / total_ != ((done_ - 1) * 10) / total_) {
-            std::fprintf(stderr, "granvox run: %zu/%zu members, %.3g members/s, %.0f s left\n",
-                         done_, total_, rate, left);
-            last_ = std::chrono::steady_clock::now();
-        }
-    }
-
-  private:
-    std::size_t total_, done_, first_;
-    bool quiet_;
-    status_line line_;
-    std::chrono::steady_clock::time_point t0_, last_;
-};
-
 /// Copies object `name` of `from`, with everything in it, to `as` in `to` (H5Ocopy).
 void copy_object(const io::h5_group& from, const std::string& name, io::h5_group& to,
                  const std::string& as) {
@@ -286,7 +247,8 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
     std::fflush(stdout);
 
     // 2. The members still to do, handed out one at a time to the threads of every rank.
-    progress bar(members.size(), members.size() - plan.left, ro.json || mpi.rank() != 0);
+    progress bar("granvox run", "members", members.size(), members.size() - plan.left,
+                 ro.json || mpi.rank() != 0);
     // Writes in a child process only where no other thread runs (write_h5_atomically).
     const writer who = ro.threads == 1 && !mpi.parallel() ? writer::child : writer::this_one;
     std::atomic<bool> stop{false};

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "progress.hpp"
 #include "sweep_common.hpp"
 
 namespace granvox::cli {
@@ -38,7 +39,12 @@ int sweep_run(const sweep_options& o) {
             std::string(to_string(o.mod.def)).c_str(), std::string(to_string(o.mod.conv)).c_str(),
             o.n, "k", "p", "phi", "contacts", "rattlers", "pN^2", "G_DC", "A_G", "A_C",
             "min_eig(C)", o.finite ? "  finite_vs_linear" : "");
-    measured_sweep<D, Potential>(o, o.pressures, o.pmax, o.mod, [&](sweep_entry<D> e) {
+    // Progress on stderr: the pressures done, rate and time left, the minimisation under way.
+    progress bar("granvox sweep", "pressures", std::size_t(o.pressures), 0, o.json);
+    sweep_options setup = o;
+    setup.observer = [&](const jamming_result<double>& r) { bar.detail(jamming_detail(r)); };
+    measured_sweep<D, Potential>(setup, o.pressures, o.pmax, o.mod, [&](sweep_entry<D> e) {
+        bar.clear();
         if (!o.json) {
             const auto& r = e.shown();
             const packing_report& rep = e.report;
@@ -54,6 +60,7 @@ int sweep_run(const sweep_options& o) {
             std::fflush(stdout);
         }
         entries.push_back(std::move(e));
+        bar.step();
     });
 
     write_h5_atomically(o.out, "sweep", [&](io::h5_file& f) {

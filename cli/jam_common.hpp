@@ -3,10 +3,12 @@
 /// cell (voxel) shape fixed, and the packing record that io::write_packing stores.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,7 +29,17 @@ struct jam_setup {
     std::string protocol = "paper", potential = "harmonic";
     minimizer_options m;
     boundary_options b;
+    /// Called after every minimisation (jamming_params::observer): progress. Empty: none.
+    std::function<void(const jamming_result<double>&)> observer;
 };
+
+/// The state of a jamming under way, as progress shows it.
+inline std::string jamming_detail(const jamming_result<double>& r) {
+    char text[160];
+    std::snprintf(text, sizeof text, "minimisation %ld: phi %.6f, p %.3e, %ld iterations", r.steps,
+                  r.phi, r.pressure, r.minimizer_iterations);
+    return text;
+}
 
 /// Checks and parses the options of o that jam and sweep share (dimension, N, boundary,
 /// minimiser, protocol, potential); a usage error (exit 2) names the option. The Python module
@@ -85,6 +97,7 @@ record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_
                    {"pressure", r.pressure},
                    {"energy", r.energy},
                    {"max_force", r.max_force},
+                   {"force_floor", r.force_floor},
                    {"contacts", double(r.contacts)},
                    {"rattlers", double(r.rattlers)},
                    {"isostatic_contacts", double(r.isostatic)},
@@ -109,8 +122,10 @@ inline std::string sweep_group(std::size_t k) {
 struct jamming_failure : computation_failed {
     jamming_failure(const std::string& what, minimize::status s)
         : computation_failed(what + (s == minimize::status::stalled
-                                         ? " (a stall at the round-off limit: a larger --tol is "
-                                           "reachable, docs/BENCHMARKS.md \"Jamming at scale\")"
+                                         ? " (no progress within the stall window; a stall "
+                                           "of the scene's minimisation within the round-off "
+                                           "floor of double coordinates would have been "
+                                           "accepted: docs/BENCHMARKS.md \"Stall test\")"
                                          : "")),
           status(s) {}
     minimize::status status;
@@ -135,9 +150,12 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
     if constexpr (Scene::has_vertices)
         if (s.free_vertices() > 0)
             x = s.hold_vertices(x);
-    const packing_report rep =
-        report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
+    packing_report rep = report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
+    rep.force_floor = jr.force_floor;
     visit(s, x, record_of(s, x, o, prm, rep, o.pressure), rep);
+    // A floor met instead of the force criterion (jamming_result::force_floor) stays the
+    // criterion of the sweep steps, which would otherwise each stall there again.
+    double force_floor = jr.force_floor;
 
     // Pressure sweep with the cell shape fixed: log-spaced targets from the jamming pressure
     // upward.
@@ -149,13 +167,15 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
             sp.protocol = jamming_protocol::fast;
         sp.enthalpy_quench = false;
         sp.target_pressure = sweep_pressure(o.pressure, p_max, k, count);
+        sp.minimiser.force_tol = std::max(sp.minimiser.force_tol, force_floor);
         const auto t1 = std::chrono::steady_clock::now();
         const auto r = jam(s, x, sp);
         if (!r.converged)
             throw jamming_failure("sweep step " + std::to_string(k) + " failed: " + r.diagnosis,
                                   r.minimizer_status);
-        const packing_report rk =
-            report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
+        force_floor = std::max(force_floor, r.force_floor);
+        packing_report rk = report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
+        rk.force_floor = force_floor;
         visit(s, x, record_of(s, x, o, sp, rk, sp.target_pressure), rk);
     }
     return jr;
@@ -169,6 +189,7 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
     prm.protocol = parse_jamming_protocol(o.protocol);
     prm.target_pressure = o.pressure;
     prm.minimiser = o.m.choice;
+    prm.observer = o.observer;
     const auto radius = bidisperse_radii<double>(o.n);
     const double phi0 = prm.protocol == jamming_protocol::paper
                             ? prm.phi_start

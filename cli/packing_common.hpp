@@ -51,6 +51,9 @@ inline void finish_minimizer_options(minimizer_options& m) {
 struct packing_report {
     long n = 0;
     double phi = 0, pressure = 0, energy = 0, max_force = 0;
+    /// 0, or the force criterion met instead of --tol, which lay below the round-off floor of
+    /// double coordinates (jamming_result::force_floor).
+    double force_floor = 0;
     long contacts = 0, rattlers = 0, isostatic = 0, excess = 0;
     long iterations = 0;
     double seconds = 0;
@@ -81,6 +84,7 @@ inline nlohmann::json to_json(const packing_report& r) {
             {"pressure", io::json_number(r.pressure)},
             {"energy", io::json_number(r.energy)},
             {"max_force", io::json_number(r.max_force)},
+            {"force_floor", io::json_number(r.force_floor)},
             {"contacts", r.contacts},
             {"rattlers", r.rattlers},
             {"isostatic_contacts", r.isostatic},
@@ -94,6 +98,11 @@ inline void print_report(const packing_report& r) {
                 "excess %ld)  rattlers %ld  energy %.6e  iterations %ld  time %.3f s\n",
                 r.n, r.phi, r.pressure, r.max_force, r.contacts, r.isostatic, r.excess, r.rattlers,
                 r.energy, r.iterations, r.seconds);
+    if (r.force_floor > 0)
+        std::printf("max force criterion %.3e: --tol lies below the round-off floor of double "
+                    "coordinates here "
+                    "(docs/BENCHMARKS.md \"Jamming at scale\")\n",
+                    r.force_floor);
 }
 
 } // namespace granvox::cli

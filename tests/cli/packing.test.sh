@@ -27,10 +27,32 @@ g = h5py.File(sys.argv[1], 'r')['sweep/00']
 p = g['protocol_parameters'].attrs
 assert p['phi_quench'] == 0.86 and p['cell_scale'] == 1.0 and 'growth' not in p, dict(p)
 PY
-# a jamming that stalls (a criterion below the round-off limit): exit 1 with the diagnosis and a
-# hint, not an internal error, and no file
-out=$("$bin" jam --dim 2 --n 8 --pressure 1e-3 --tol 1e-20 --out "$tmp/stall.h5" 2>&1); rc=$?
-[ $rc -eq 1 ] && grep -q "stalled: no progress in" <<<"$out" && grep -q "a larger --tol is reachable" <<<"$out" && ! grep -q "internal error" <<<"$out" && [ ! -e "$tmp/stall.h5" ] && ok || bad "stalled jamming: exit $rc: $out"
+# a criterion below the round-off floor of double coordinates: the first minimisation that stalls
+# within the floor is accepted, the rest stop there; JSON and text say so
+"$bin" jam --dim 2 --n 8 --pressure 1e-3 --tol 1e-20 --out "$tmp/floor.h5" --json > "$tmp/floor.json" && ok || bad "jam below the round-off floor"
+json_check "$tmp/floor.json" "1e-20 < j['force_floor'] < 1e-14 and j['max_force'] <= j['force_floor'] and abs(j['pressure']-1e-3)/1e-3<1e-3"
+"$bin" jam --dim 2 --n 8 --pressure 1e-3 --tol 1e-20 --out "$tmp/floor2.h5" | grep -q "below the round-off floor" && ok || bad "text output: no word of the round-off floor"
+$py - "$tmp/floor.h5" "$tmp/j2.h5" <<'PY' && ok || bad "force_floor in the records"
+import sys, h5py
+f, j = (h5py.File(p, 'r')['packing/results'].attrs for p in sys.argv[1:3])
+assert 0 < f['force_floor'] < 1e-14 and f['max_force'] <= f['force_floor'], dict(f)
+assert j['force_floor'] == 0, dict(j)
+PY
+# a stall the round-off floor does not cover (the enthalpy objective's, cell included): exit 1
+# with the diagnosis and the hint, not an internal error, and no file
+out=$("$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol enthalpy --tol 1e-20 --out "$tmp/stall.h5" 2>&1); rc=$?
+[ $rc -eq 1 ] && grep -q "stalled: no progress in" <<<"$out" && grep -q "within the round-off floor" <<<"$out" && ! grep -q "internal error" <<<"$out" && [ ! -e "$tmp/stall.h5" ] && ok || bad "stalled jamming: exit $rc: $out"
+# progress on stderr: plain lines in a log (one per pressure of a sweep), nothing with --json, a
+# line rewritten in place on a terminal (script gives the command one)
+"$bin" sweep --dim 2 --n 16 --pmin 1e-4 --pmax 1e-2 --pressures 3 --protocol fast --out "$tmp/pg.h5" > /dev/null 2> "$tmp/pg.err" && ok || bad "sweep for progress"
+[ "$(grep -c '^granvox sweep: [123]/3 pressures, .* pressures/s, .* s left$' "$tmp/pg.err")" = 3 ] && ok || bad "sweep progress in a log: $(head -c 300 "$tmp/pg.err")"
+"$bin" sweep --dim 2 --n 16 --pmin 1e-4 --pmax 1e-2 --pressures 3 --protocol fast --out "$tmp/pg.h5" --json > /dev/null 2> "$tmp/pgj.err" && [ ! -s "$tmp/pgj.err" ] && ok || bad "progress in --json mode: $(head -c 300 "$tmp/pgj.err")"
+if command -v script > /dev/null; then
+    script -qec "'$bin' jam --dim 3 --n 64 --pressure 1e-4 --protocol fast --out '$tmp/pt.h5'" /dev/null > "$tmp/pt.tty" 2>&1
+    grep -q $'\r''granvox jam: minimisation [0-9]*: phi 0\.[0-9]*, p [0-9.e+-]*, [0-9]* iterations, [0-9]* s' "$tmp/pt.tty" && grep -q "^N 64 " <(tr '\r' '\n' < "$tmp/pt.tty") && ok || bad "jam progress on a terminal: $(head -c 300 "$tmp/pt.tty" | tr '\r' '|')"
+else
+    bad "script (bsdutils) missing: progress on a terminal untested"
+fi
 expect 2 "--protocol enthalpy needs --boundary pbc" "$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol enthalpy --boundary fix --out "$tmp/x.h5"
 "$bin" jam --dim 2 --n 16 --pressure 1e-5 --seed 2 --protocol fast --sweep 4 --out "$tmp/s.h5" --json > "$tmp/s.json" && ok || bad "sweep"
 json_check "$tmp/s.json" "len(j['sweep'])==4 and all(abs(e['pressure']-e['target_pressure'])/e['target_pressure']<1e-3 for e in j['sweep']) and abs(j['sweep'][-1]['target_pressure']-1e-2)<1e-12 and all(a['phi']<b['phi'] for a,b in zip(j['sweep'],j['sweep'][1:]))"

@@ -1,6 +1,7 @@
 /// @file jamming.test.cpp  Jammed periodic packings in 2D and 3D: target pressure met, force
 /// tolerance reached, isostatic contact counts at p = 1e-7, rattlers, determinism, the paper
 /// and fast protocols, long double against double; the enthalpy objective and protocol.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -119,6 +120,57 @@ TEST_CASE_TEMPLATE("jam() relaxes in centred coordinates: 1e-14 from a start far
     CHECK(x.cwiseAbs().maxCoeff() <= 0.5 * s.boundary().cell()(0, 0) + 1.0);
     CHECK(res.longest_stagnation > 0);
     CHECK(res.minimizer_status == minimize::status::converged);
+}
+
+TEST_CASE_TEMPLATE("a force criterion below round-off: converged at the floor, which bounds what "
+                   "one unit in the last place changes",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // 1e-18 lies far below what doubles resolve at |x| ~ 2 (spacing 4.4e-16): the first jammed
+    // minimisation stalls, is accepted within roundoff_force(), and the rest stop at that floor.
+    jamming_params<double> prm;
+    prm.protocol = jamming_protocol::fast;
+    prm.target_pressure = 1e-4;
+    prm.minimiser.force_tol = 1e-18;
+    const auto r = bidisperse_radii<double>(16);
+    const auto box = cube_for_fraction<D, double>(r, prm.fast_phi_start_3d);
+    periodic_scene<D, harmonic, double> s(box, r);
+    Eigen::VectorXd x = random_positions<D, double>(box, 16, 2);
+    const auto res = jam(s, x, prm);
+    CAPTURE(res.diagnosis);
+    REQUIRE(res.converged);
+    CHECK(std::abs(res.pressure - 1e-4) / 1e-4 < 1e-3);
+    CHECK(res.force_floor > 1e-18);
+    CHECK(res.force_floor < 1e-14);
+    Eigen::VectorXd g(s.dof()), gp(s.dof());
+    s.energy_gradient(x, g);
+    CHECK(g.cwiseAbs().maxCoeff() <= res.force_floor);
+    CHECK(g.cwiseAbs().maxCoeff() > 1e-18);
+    // The floor against forces evaluated: moving every coordinate by one spacing of the largest
+    // coordinate, with random signs, changes the forces by at most the floor (the linearised
+    // bound; 1.5 times it for the rounding of the pair distances) and by more than a hundredth
+    // of it (the bound is not idle).
+    const double m = x.cwiseAbs().maxCoeff();
+    const double ulp = std::nextafter(m, 2 * m) - m;
+    std::mt19937_64 rng(5);
+    double largest = 0;
+    for (int k = 0; k < 20; ++k) {
+        Eigen::VectorXd y = x;
+        for (Eigen::Index i = 0; i < y.size(); ++i)
+            y[i] += (rng() & 1) ? ulp : -ulp;
+        s.energy_gradient(y, gp);
+        const double change = (gp - g).cwiseAbs().maxCoeff();
+        CHECK(change <= 1.5 * roundoff_force(s, x));
+        largest = std::max(largest, change);
+    }
+    CHECK(largest > 0.01 * roundoff_force(s, x));
+    // A reachable criterion never meets the floor: the default run reports none.
+    prm.minimiser.force_tol = 1e-14;
+    Eigen::VectorXd x2 = random_positions<D, double>(box, 16, 2);
+    periodic_scene<D, harmonic, double> s2(box, r);
+    const auto res2 = jam(s2, x2, prm);
+    REQUIRE(res2.converged);
+    CHECK(res2.force_floor == 0);
 }
 
 TEST_CASE_TEMPLATE("a higher target pressure gives a denser packing with more contacts", C,

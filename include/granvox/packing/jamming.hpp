@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,7 @@
 #include <type_traits>
 
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/instances.hpp"
@@ -55,6 +58,9 @@ inline jamming_protocol parse_jamming_protocol(std::string_view s) {
     return jamming_protocol_names.parse(s);
 }
 
+template <class T>
+struct jamming_result;
+
 /// Parameters of the jamming protocols.
 template <class T>
 struct jamming_params {
@@ -87,6 +93,9 @@ struct jamming_params {
     bool centre = true;
     jamming_protocol protocol = jamming_protocol::paper;
     minimize::choice<T> minimiser; ///< the relaxation after every step (overload of jam below)
+    /// Called after every minimisation with the result so far (steps, iterations, phi and
+    /// pressure of the state just relaxed): progress reports. Empty: none.
+    std::function<void(const jamming_result<T>&)> observer;
 };
 
 /// Outcome of a jamming run.
@@ -102,6 +111,10 @@ struct jamming_result {
     /// How the last minimisation ended: converged, or why the protocol stopped (stalled:
     /// the minimiser's stall test or another stop for lack of progress).
     minimize::status minimizer_status = minimize::status::converged;
+    /// 0 when every minimisation met the minimiser's force_tol; otherwise the force criterion
+    /// the minimisations met instead, after one stalled within the round-off floor
+    /// (roundoff_force; jam with prm.minimiser only).
+    T force_floor = 0;
     std::string diagnosis; ///< why it stopped, when not converged
 };
 
@@ -175,6 +188,31 @@ typename Scene::scalar affine_pressure_slope(Scene& scene, const typename Scene:
     return sum / (T(D * D) * scene.volume(x)) + T(D - 1) * scene.pressure(x) / T(D);
 }
 
+/// The max force that rounding the coordinates of x to doubles can leave (linearised):
+/// ||d2U/dx dx||_inf ulp(max_i |x_i|), a force change of the Hessian's largest absolute row sum
+/// for a shift of one unit in the last place of the largest coordinate in every coordinate.
+/// Rounding to the nearest double is half that; the other half is the margin for the rounding of
+/// the minimiser's updates. A force criterion below it need not be reachable by any state of
+/// doubles: in 2D cells of 4096 grains (|x| up to 37, spacing 7.1e-15) FIRE stalls at 1e-14
+/// (docs/BENCHMARKS.md "Jamming at scale").
+template <class Scene>
+typename Scene::scalar roundoff_force(Scene& scene, const typename Scene::dof_vector& x) {
+    using T = typename Scene::scalar;
+    using std::abs, std::nextafter;
+    if (x.size() == 0)
+        return T(0);
+    const Eigen::SparseMatrix<T> h = scene.hessian(x);
+    T norm = 0; // the largest absolute row sum, from the columns (h is symmetric)
+    for (Eigen::Index k = 0; k < h.outerSize(); ++k) {
+        T sum = 0;
+        for (typename Eigen::SparseMatrix<T>::InnerIterator it(h, k); it; ++it)
+            sum += abs(it.value());
+        norm = std::max(norm, sum);
+    }
+    const T m = x.cwiseAbs().maxCoeff();
+    return norm * (nextafter(m, std::numeric_limits<T>::infinity()) - m);
+}
+
 namespace detail {
 /// Whether jam() can run the enthalpy protocol on Scene with minimiser callable Minimize: a scene
 /// enthalpy_objective accepts, and a callable on that objective (minimize::relaxer).
@@ -224,6 +262,8 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
         }
         out.pressure = scene.pressure(x);
         out.phi = scene.packing_fraction(x);
+        if (prm.observer)
+            prm.observer(out);
         return true;
     };
     auto relax = [&]() -> bool {
@@ -257,9 +297,16 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
                 rest.protocol = jamming_protocol::fast;
                 rest.centre = false;
                 rest.max_steps = prm.max_steps - out.steps;
-                const auto f = jam(scene, x, rest, minimize);
                 const long steps = out.steps;
                 const long iterations = out.minimizer_iterations;
+                if (prm.observer) // counts continued from the enthalpy minimisation
+                    rest.observer = [&](const jamming_result<T>& r) {
+                        auto all = r;
+                        all.steps += steps;
+                        all.minimizer_iterations += iterations;
+                        prm.observer(all);
+                    };
+                const auto f = jam(scene, x, rest, minimize);
                 const long stagnation = out.longest_stagnation;
                 out = f;
                 out.steps += steps;
@@ -401,11 +448,37 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     return out;
 }
 
-/// The same, relaxing with the minimiser chosen in prm.minimiser.
+/// The same, relaxing with the minimiser chosen in prm.minimiser. A minimisation of the scene
+/// that stalls with its max force within roundoff_force() of force balance counts as converged,
+/// and the later ones stop at twice the max force it reached, at most the floor
+/// (jamming_result::force_floor): in large 2D cells the criterion 1e-14 lies below what double
+/// coordinates resolve. Every other run takes the same steps as minimize::relaxer(prm.minimiser).
 template <class Scene>
 jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vector& x,
                                            const jamming_params<typename Scene::scalar>& prm) {
-    return jam(scene, x, prm, minimize::relaxer(prm.minimiser));
+    using T = typename Scene::scalar;
+    minimize::choice<T> c = prm.minimiser;
+    T floor = 0;
+    auto relax = [&](auto& objective, auto& y) {
+        auto r = minimize::run(objective, y, c);
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(objective)>, Scene>) {
+            if (r.stat == minimize::status::stalled) {
+                const T f = roundoff_force(objective, y);
+                if (r.max_force <= f) {
+                    r.stat = minimize::status::converged;
+                    r.diagnosis.clear();
+                    // Twice the max force this minimisation reached (what the rest can reach
+                    // too), at most the floor: a later stall is accepted at the floor again.
+                    c.force_tol = std::max(c.force_tol, std::min(f, 2 * r.max_force));
+                    floor = c.force_tol;
+                }
+            }
+        }
+        return r;
+    };
+    auto out = jam(scene, x, prm, relax);
+    out.force_floor = floor;
+    return out;
 }
 
 } // namespace granvox
