@@ -117,3 +117,20 @@ add_test(NAME install/consumer
             -P "${PROJECT_SOURCE_DIR}/cmake/granvoxInstallTest.cmake")
 set_tests_properties(install/consumer PROPERTIES TIMEOUT 900 LABELS "install")
 
+
+# --- The fuzz harnesses (fuzz/harnesses.cpp) built with this compiler and replayed on their
+# corpus (fuzz/corpus/<target>/: seeds and inputs that once failed) -> ctest "fuzz/<target>".
+# HDF5 1.10 leaks its structures of a file it refuses (docs/FUZZING.md): no leak check there.
+if(GRANVOX_BUILD_CLI)
+    add_executable(fuzz_replay "${PROJECT_SOURCE_DIR}/fuzz/harnesses.cpp"
+                               "${PROJECT_SOURCE_DIR}/fuzz/replay.cpp")
+    target_include_directories(fuzz_replay PRIVATE "${PROJECT_SOURCE_DIR}/cli")
+    target_link_libraries(fuzz_replay PRIVATE granvox::io Boost::program_options)
+    granvox_target_setup(fuzz_replay NO_INSTANCES QUICK)
+    foreach(_target config matrix_lines grain_lines hdf5)
+        add_test(NAME "fuzz/${_target}"
+                 COMMAND fuzz_replay "${_target}" "${PROJECT_SOURCE_DIR}/fuzz/corpus/${_target}")
+        set_tests_properties("fuzz/${_target}" PROPERTIES LABELS unit)
+    endforeach()
+    set_tests_properties(fuzz/hdf5 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
