@@ -28,24 +28,39 @@
 #include "granvox/scene/walled_scene.hpp"
 #include "run_config.hpp"
 
+/// The target names, for messages (fuzz/replay.cpp checks its argument with the same parser).
+extern const char* const granvox_fuzz_targets = "config, matrix_lines, grain_lines or hdf5";
+
+/// Whether `name` is a target of LLVMFuzzerTestOneInput (GRANVOX_FUZZ_TARGET).
+bool granvox_fuzz_target_known(std::string_view name);
+
 namespace {
 
 using namespace granvox;
 
 enum class target { config, matrix_lines, grain_lines, hdf5 };
 
-target chosen_target() {
-    const char* t = std::getenv("GRANVOX_FUZZ_TARGET");
-    const std::string_view s = t ? t : "";
+/// The target of a name; false if there is none.
+bool parse_target(std::string_view s, target& t) {
     if (s == "config")
-        return target::config;
-    if (s == "matrix_lines")
-        return target::matrix_lines;
-    if (s == "grain_lines")
-        return target::grain_lines;
-    if (s == "hdf5")
-        return target::hdf5;
-    std::fprintf(stderr, "set GRANVOX_FUZZ_TARGET to config, matrix_lines, grain_lines or hdf5\n");
+        t = target::config;
+    else if (s == "matrix_lines")
+        t = target::matrix_lines;
+    else if (s == "grain_lines")
+        t = target::grain_lines;
+    else if (s == "hdf5")
+        t = target::hdf5;
+    else
+        return false;
+    return true;
+}
+
+target chosen_target() {
+    const char* name = std::getenv("GRANVOX_FUZZ_TARGET");
+    target t{};
+    if (parse_target(name ? name : "", t))
+        return t;
+    std::fprintf(stderr, "set GRANVOX_FUZZ_TARGET to %s\n", granvox_fuzz_targets);
     std::abort();
 }
 
@@ -133,6 +148,11 @@ void fuzz_hdf5(const std::string& bytes) {
 }
 
 } // namespace
+
+bool granvox_fuzz_target_known(std::string_view name) {
+    target t{};
+    return parse_target(name, t);
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     static const target t = chosen_target();

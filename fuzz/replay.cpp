@@ -16,21 +16,21 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <vector>
 
+// fuzz/harnesses.cpp
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+extern const char* const granvox_fuzz_targets;
+bool granvox_fuzz_target_known(std::string_view name);
 
 int main(int argc, char** argv) {
     if (argc < 3) {
         std::fprintf(stderr, "usage: fuzz_replay TARGET DIR...\n");
         return 2;
     }
-    const std::string target = argv[1];
-    if (target != "config" && target != "matrix_lines" && target != "grain_lines" &&
-        target != "hdf5") {
-        std::fprintf(stderr,
-                     "fuzz_replay: TARGET must be config, matrix_lines, grain_lines or "
-                     "hdf5, got '%s'\n",
+    if (!granvox_fuzz_target_known(argv[1])) {
+        std::fprintf(stderr, "fuzz_replay: TARGET must be %s, got '%s'\n", granvox_fuzz_targets,
                      argv[1]);
         return 2;
     }
