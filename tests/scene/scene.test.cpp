@@ -1,7 +1,8 @@
-/// @file scene.test.cpp  The scene (scene.hpp, periodic_scene.hpp): its state layout and
-/// accessors, and the periodic pair energy against independent routes: finite differences
-/// (gradient, Hessian, virial), brute-force image sums, and the pair list against brute force; in
-/// 2D and 3D, double and long double.
+/// @file scene.test.cpp  The scene (basic_scene.hpp, scene.hpp, periodic_scene.hpp): a scene
+/// built from term values against the packing scene, the term concept (energy/term.hpp), the
+/// state layout and accessors, and the periodic pair energy against independent routes: finite
+/// differences (gradient, Hessian, virial), brute-force image sums, and the pair list against brute
+/// force; in 2D and 3D, double and long double.
 #include <doctest/doctest.h>
 
 #include <random>
@@ -9,6 +10,7 @@
 #include <tuple>
 
 #include "granvox/scene/periodic_scene.hpp"
+#include "granvox/scene/walled_scene.hpp"
 #include "support/configs.hpp"
 
 using namespace granvox;
@@ -255,4 +257,52 @@ TEST_CASE_TEMPLATE("state layout, radii, packing fraction and affine deformation
                   .cwiseAbs()
                   .maxCoeff() <= T(1e-14));
     CHECK(close(s.volume(), h0.determinant() * F.determinant(), T(1e-14)));
+}
+
+namespace {
+/// A term that lacks add_contacts: not an energy_term.
+struct incomplete_term {
+    static constexpr bool material = true, translation_invariant = true, contact_term = false;
+    template <class V>
+    double energy(const V&) {
+        return 0;
+    }
+};
+} // namespace
+
+TEST_CASE_TEMPLATE("a scene built from a list of term values (basic_scene) is the packing scene", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    using pair_t = pair_term<D, double, hertzian, periodic<D, double>>;
+    using view_t = scene_view<D, double, periodic<D, double>>;
+    static_assert(energy_term<pair_t, view_t, D, double>);
+    static_assert(!energy_term<incomplete_term, view_t, D, double>);
+    using packing = periodic_scene<D, hertzian>;
+    using built = basic_scene<periodic<D, double>, pair_t>;
+    // The declarations of the null space, rattlers and structure terms follow from the terms.
+    static_assert(packing::translation_invariant && built::translation_invariant);
+    static_assert(packing::has_contact_terms && !packing::has_structure_terms);
+    static_assert(packing::term_count == 1);
+    static_assert(!fixed_scene<D>::translation_invariant && fixed_scene<D>::has_contact_terms);
+    static_assert(flexible_scene<D>::has_structure_terms && flexible_scene<D>::term_count == 3);
+
+    auto [s, x] = random_scene<D, double, hertzian>(40, D == 2 ? 0.9 : 0.7, 11,
+                                                    test::skewed_shape<D, double>());
+    // The term as a value: its potential and skin travel with it.
+    built b(s.boundary(), s.radius(), pair_t(hertzian{}, 0.3));
+    Eigen::VectorXd g1, g2;
+    CHECK(s.energy_gradient(x, g1) == b.energy_gradient(x, g2));
+    CHECK(g1 == g2);
+    CHECK(s.stress(x) == b.stress(x)); // both through the pair term's virial sum
+    CHECK((Eigen::MatrixXd(s.hessian(x)) - Eigen::MatrixXd(b.hessian(x))).norm() == 0);
+    CHECK(s.strain_hessian(x) == b.strain_hessian(x));
+    CHECK(s.contacts(x).size() == b.contacts(x).size());
+    // stress() = -dU/dF / V, the virial sum against the strain gradient.
+    const mat<D, double> sigma = -b.strain_gradient(x) / b.volume();
+    CHECK((b.stress(x) - sigma).norm() <= 1e-13 * sigma.norm());
+    CHECK(sigma.norm() > 0);
+    // A point may carry radius 0 (a node), never a negative one.
+    Eigen::VectorXd bad = s.radius();
+    bad[0] = -1;
+    CHECK_THROWS_AS(built(s.boundary(), bad, pair_t()), std::invalid_argument);
 }

@@ -226,8 +226,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     // "rattlers that touch", boundary/walls). Their radii are
     // shrunk by 1e-9, so that they touch nothing and H, Xi, A and the stress are those of the
     // packing without them.
+    // Only terms whose contacts come and go (overlaps) make rattlers: a node of a spring network
+    // is held by its bonds whatever their number.
+    const bool remove_rattlers = prm.remove_rattlers && Scene::has_contact_terms;
     std::optional<Scene> without;
-    if (prm.remove_rattlers && net.n_rattlers > 0) {
+    if (remove_rattlers && net.n_rattlers > 0) {
         without.emplace(s);
         typename Scene::radius_vector r = s.radius();
         for (int k = 0; k < n; ++k)
@@ -252,12 +255,12 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     const Eigen::SparseMatrix<T> H = m.hessian(x);
 
     // Free coordinates: non-rattler grains, then free boundary vertices.
-    out.rattlers = prm.remove_rattlers ? net.n_rattlers : 0;
+    out.rattlers = remove_rattlers ? net.n_rattlers : 0;
     out.contacts = net.n_contacts;
     std::vector<int> active_of(std::size_t(s.dof()), -1); // dof -> active index
     std::vector<Eigen::Index> dof_of;                     // active index -> dof
     for (int k = 0; k < n; ++k)
-        if (!prm.remove_rattlers || !net.rattler[std::size_t(k)])
+        if (!remove_rattlers || !net.rattler[std::size_t(k)])
             for (int a = 0; a < D; ++a) {
                 active_of[std::size_t(D * k + a)] = int(dof_of.size());
                 dof_of.push_back(D * k + a);
@@ -420,9 +423,35 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             if (!factored) { // Eigen stops at an exactly zero pivot
                 out.factorisation = std::string(simplicial_factor<T>::name());
                 out.ok = false;
-                out.zero_pivots = 1;
-                out.diagnosis = "Hessian over the free coordinates is singular (an exactly zero "
-                                "pivot beyond the removed rattlers and translations)";
+                // How singular: the zero and negative eigenvalues of H over the reduced
+                // coordinates (dense, where that is affordable), else at least one zero mode.
+                const Eigen::Index dense_limit = 3000;
+                if (n_reduced <= dense_limit) {
+                    using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+                    const dense hd = dense(Hr).template selfadjointView<Eigen::Lower>();
+                    Eigen::SelfAdjointEigenSolver<dense> es(hd, Eigen::EigenvaluesOnly);
+                    using std::abs;
+                    const T big = es.eigenvalues().cwiseAbs().maxCoeff();
+                    // Round-off of an eigenvalue is ~ n eps max|lambda|.
+                    const T tol = T(n_reduced) * prm.pivot_tol * big;
+                    out.zero_pivots = 0;
+                    for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) {
+                        const T lambda = es.eigenvalues()[k];
+                        if (abs(lambda) <= tol)
+                            ++out.zero_pivots;
+                        else if (lambda < T(0))
+                            ++out.negative_pivots;
+                    }
+                    out.diagnosis = "Hessian over the free coordinates is singular: " +
+                                    std::to_string(out.zero_pivots) + " zero and " +
+                                    std::to_string(out.negative_pivots) +
+                                    " negative eigenvalues beyond the removed rattlers and "
+                                    "translations (floppy or unstable: no modulus tensor)";
+                } else {
+                    out.zero_pivots = 1;
+                    out.diagnosis = "Hessian over the free coordinates is singular (an exactly "
+                                    "zero pivot beyond the removed rattlers and translations)";
+                }
             } else {
                 finish(f);
             }

@@ -22,6 +22,8 @@ template <int D, real_scalar T, pair_potential<T> Potential, class Geometry = pe
 class pair_term {
   public:
     static constexpr bool material = true;
+    static constexpr bool translation_invariant = true;
+    static constexpr bool contact_term = true;
     using view = grain_view<D, T, Geometry>;
 
     explicit pair_term(Potential pot = {}, T skin = T(0.3),

@@ -220,6 +220,9 @@ template <int D, class T>
 class shape_term {
   public:
     static constexpr bool material = false;
+    /// The shape energy sees the vertices only.
+    static constexpr bool translation_invariant = true;
+    static constexpr bool contact_term = false;
 
     template <class View, class G>
     T energy_gradient(const View& v, G& g) {
