@@ -8,7 +8,7 @@
 # then ran 142 s instead of 30 s in the check tree (docs/BENCHMARKS.md, "Compile time and CI").
 set(_granvox_series
     00_tour 01_anisotropy 02_periodic_packing 03_elastic_tensor 04_custom_policies 05_walls
-    06_tessellation)
+    06_tessellation 07_spring_network)
 foreach(_ex IN LISTS _granvox_series)
     add_executable(${_ex} ${_ex}.cpp)
     target_link_libraries(${_ex} PRIVATE granvox::granvox)

@@ -163,5 +163,15 @@ if run 06_tessellation 6 10 2; then
         x['layered unjammed'] == 1 or x['layered |C_tess - C_mean|/|C_mean|'] < 0.2"
 fi
 
+# --- 07: spring networks against their closed forms; the floppy one reports its zero modes
+if run 07_spring_network 3 0.5; then
+    check 07_spring_network "
+        x['ok'] == 1 and x['closed_form_error'] < 1e-12;
+        x['nodes'] == 3 ** D and x['bonds'] == (9 if D == 3 else 4) * 3 ** D;
+        abs(x['C11'] - (2.0 if D == 3 else 1.5)) < 1e-12 and abs(x['C12'] - 0.5) < 1e-12;
+        abs(x['C_shear'] - 0.5) < 1e-12;
+        x['floppy_ok'] == 0 and x['floppy_zero_modes'] == x['floppy_expected_zero_modes'] > 0"
+fi
+
 echo "series: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

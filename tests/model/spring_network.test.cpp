@@ -1,0 +1,166 @@
+/// @file spring_network.test.cpp  The spring-network model (model/spring_network.hpp) and its
+/// bond term (energy/bond_term.hpp): the term's derivatives by the generic checker, C of the
+/// classic lattices against their closed forms (docs/ELASTIC.md, "Spring networks"), C^E of a
+/// pre-stressed disordered network against second differences of relaxed energies, floppy
+/// networks reported with their zero modes, bad networks refused.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "granvox/elastic/linear_response.hpp"
+#include "granvox/minimize/fire.hpp"
+#include "granvox/model/spring_network.hpp"
+#include "granvox/tensor/random.hpp"
+#include "support/configs.hpp"
+#include "support/term_check.hpp"
+
+using namespace granvox;
+
+namespace {
+
+/// A cubic (square) network with next-nearest springs, its nodes displaced by up to `jiggle` a
+/// and every rest length scaled by `rest_scale` (so the bonds carry tension), in a sheared cell.
+template <int D>
+spring_network<D> disordered_network(int copies, double jiggle, double rest_scale,
+                                     std::uint64_t seed) {
+    auto net = cubic_network<D>(copies, 1.0, 1.0, 0.5);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-jiggle, jiggle);
+    for (Eigen::Index k = 0; k < net.nodes.size(); ++k)
+        net.nodes.data()[k] += u(rng);
+    for (auto& b : net.bonds)
+        b.rest *= rest_scale;
+    mat<D, double> F = mat<D, double>::Identity();
+    F(0, 1) = 0.1;
+    net.cell.deform(F);
+    net.nodes = F * net.nodes;
+    return net;
+}
+
+template <int D>
+double rel(const voigt_matrix<D>& a, const voigt_matrix<D>& b) {
+    return (a - b).norm() / b.norm();
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("the bond term passes the generic term check", C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto net = disordered_network<D>(3, 0.1, 0.9, 1);
+    const auto s = net.scene();
+    const auto err = test::check_term<0>(s, net.state());
+    CHECK(err.all_nonzero());
+    CHECK(err.worst() < 1e-7);
+}
+
+TEST_CASE("C of the simple cubic network with next-nearest springs: (k1 + 2 k2)/a, k2/a, k2/a") {
+    const double a = 1.3, k1 = 1.0, k2 = 0.3;
+    for (const int copies : {2, 3}) {
+        const auto net = cubic_network<3>(copies, a, k1, k2);
+        CHECK(net.bonds.size() == std::size_t(9 * copies * copies * copies)); // 3 + 6 a node
+        auto s = net.scene();
+        const auto lr = elastic::linear_response(s, net.state());
+        REQUIRE(lr.ok);
+        CHECK(lr.rattlers == 0);
+        const auto expected = cubic_tensor<3, double>((k1 + 2 * k2) / a, k2 / a, k2 / a);
+        CHECK(rel<3>(lr.C_energy, expected) < 1e-12);
+        CHECK(rel<3>(lr.C_stress, expected) < 1e-12); // no pre-stress: the definitions agree
+    }
+}
+
+TEST_CASE("C of the FCC nearest-neighbour network: 2k/a, k/a, k/a") {
+    const double a = 1.1, k = 0.7;
+    const auto net = fcc_network<double>(2, a, k);
+    CHECK(net.size() == 32);
+    CHECK(net.bonds.size() == std::size_t(6 * 32)); // 12 neighbours a node
+    auto s = net.scene();
+    const auto lr = elastic::linear_response(s, net.state());
+    REQUIRE(lr.ok);
+    CHECK(rel<3>(lr.C_energy, cubic_tensor<3, double>(2 * k / a, k / a, k / a)) < 1e-12);
+}
+
+TEST_CASE("C of the square network with diagonals (k1 + k2, k2, k2) and of the triangular "
+          "network (isotropic, C11 = 3 C12 = 3 sqrt(3) k / 4, C66 = C12)") {
+    const double a = 0.9, k1 = 1.0, k2 = 0.4, k = 0.8;
+    auto sq = cubic_network<2>(4, a, k1, k2);
+    auto ss = sq.scene();
+    const auto lsq = elastic::linear_response(ss, sq.state());
+    REQUIRE(lsq.ok);
+    CHECK(rel<2>(lsq.C_energy, cubic_tensor<2, double>(k1 + k2, k2, k2)) < 1e-12);
+
+    auto tri = triangular_network<double>(4, a, k);
+    CHECK(tri.bonds.size() == std::size_t(3 * 16));
+    auto st = tri.scene();
+    const auto lt = elastic::linear_response(st, tri.state());
+    REQUIRE(lt.ok);
+    const double c12 = std::sqrt(3.0) / 4 * k;
+    CHECK(rel<2>(lt.C_energy, cubic_tensor<2, double>(3 * c12, c12, c12)) < 1e-12);
+    CHECK(rel<2>(lt.C_stress, cubic_tensor<2, double>(3 * c12, c12, c12)) < 1e-12);
+}
+
+TEST_CASE_TEMPLATE("C^E of a pre-stressed disordered network equals second differences of its "
+                   "relaxed energy",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto net = disordered_network<D>(3, 0.15, 0.97, 2);
+    auto s = net.scene();
+    Eigen::VectorXd x = net.state();
+    minimize::fire2_params<double> fp;
+    fp.force_tol = 1e-13;
+    REQUIRE(minimize::fire2(s, x, fp).converged());
+    const auto lr = elastic::linear_response(s, x);
+    REQUIRE(lr.ok);
+    CHECK(lr.stress.norm() > 1e-3); // the bonds are stretched: C^S and C^E differ
+    CHECK(rel<D>(lr.C_stress, lr.C_energy) > 1e-3);
+
+    const double V = s.volume(), h = 1e-4;
+    // W(I + h E): the energy relaxed at a strain, from the relaxed state, every point moved.
+    auto relaxed = [&](const mat<D, double>& E, double t) {
+        auto sc = s;
+        Eigen::VectorXd y = x;
+        sc.deform(y, mat<D, double>(mat<D, double>::Identity() + t * E));
+        REQUIRE(minimize::fire2(sc, y, fp).converged());
+        return sc.energy(y);
+    };
+    const double w0 = s.energy(x);
+    for (int m = 0; m < voigt_size<D>; ++m)
+        for (int n = m; n < voigt_size<D>; ++n) {
+            const mat<D, double> E =
+                elastic::strain_direction<D, double>(m) + elastic::strain_direction<D, double>(n);
+            // E_m + E_n probes C_mm + 2 C_mn + C_nn; m == n: 4 C_mm.
+            const double q = (relaxed(E, h) - 2 * w0 + relaxed(E, -h)) / (h * h * V);
+            const double c = lr.C_energy(m, m) + lr.C_energy(n, n) + 2 * lr.C_energy(m, n);
+            CHECK(std::abs(q - c) <= 1e-5 * lr.C_energy.norm());
+        }
+}
+
+TEST_CASE_TEMPLATE("a floppy network is reported with its zero modes, not as a modulus tensor", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // Nearest neighbours only: each line of n nodes along an axis slides freely along it, one
+    // zero mode per line and axis, n^(D-1) D in all, less the D translations removed.
+    const int n = 3;
+    const auto net = cubic_network<D>(n, 1.0, 1.0);
+    auto s = net.scene();
+    const auto lr = elastic::linear_response(s, net.state());
+    CHECK_FALSE(lr.ok);
+    const long lines = D * long(std::pow(n, D - 1));
+    CHECK(lr.zero_pivots == lines - D);
+    CHECK(lr.negative_pivots == 0);
+    CHECK(lr.diagnosis.find("zero") != std::string::npos);
+}
+
+TEST_CASE("bad networks are refused with a message") {
+    auto net = cubic_network<2>(2, 1.0, 1.0);
+    const Eigen::Vector2i none = Eigen::Vector2i::Zero();
+    net.bonds.push_back({0, 9, none, 1.0, 1.0});
+    CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("names node 9"), std::invalid_argument);
+    net.bonds.back() = {0, 1, none, 1.0, -1.0};
+    CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("stiffness"), std::invalid_argument);
+    net.bonds.back() = {2, 2, none, 1.0, 1.0};
+    CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("itself"), std::invalid_argument);
+    net.bonds.pop_back();
+    net.nodes(0, 0) = std::nan("");
+    CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("finite"), std::invalid_argument);
+}
