@@ -4,9 +4,9 @@
 /// The mesh is one voxel's or a tessellation's (many voxels, shared vertices and facets, each
 /// voxel's grains apart from the others'). The boundary owns the mesh, the position of every
 /// vertex and which vertices are free. The
-/// positions of free vertices live in the scene's state vector (scene.hpp): the copy here is
-/// then the one of the last scene::hold or scene::set_free. Energy terms: the grain-wall term,
-/// and for FLEX the shape term.
+/// positions of free vertices live in the scene's state vector (scene/basic_scene.hpp): the copy
+/// here is then the one of the last set_free or hold_vertices of the scene. Energy terms: the
+/// grain-wall term, and for FLEX the shape term.
 #pragma once
 
 #include <array>

@@ -4,10 +4,11 @@
 ///
 /// granvox is header-only, and nothing changes for a program that just includes it. A program
 /// built with GRANVOX_COMPILED_INSTANCES defined and linked with the instances (the CMake target
-/// granvox::instances, built from src/instances/) sees an explicit instantiation declaration
+/// granvox::instances, generated and built by src/CMakeLists.txt) sees an explicit instantiation
+/// declaration
 /// (`extern template`) of each function below for each scene in GRANVOX_INSTANCE_SCENES, so it
 /// compiles the calls but not the bodies: the same code, built once. Each heavy header ends by
-/// declaring its instances with the X-macro pattern below; src/instances/ defines them.
+/// declaring its instances with the X-macro pattern below; src/ defines them.
 #pragma once
 
 #include "granvox/scene/periodic_scene.hpp"
@@ -57,4 +58,5 @@ using flex3 = flexible_scene<3, harmonic, double>;
 //   #undef GRANVOX_INSTANTIATE
 //   #endif
 //
-// and src/instances/ defines GRANVOX_INSTANTIATE as `template` to compile the same list.
+// and src/CMakeLists.txt's generated units define GRANVOX_INSTANTIATE as `template` to compile the
+// same list.

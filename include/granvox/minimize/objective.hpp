@@ -88,8 +88,8 @@ struct result {
     bool converged() const { return stat == status::converged; }
 };
 
-/// A minimizer policy M, so that a scene can be templated on its minimizer: M::params<T> is its
-/// parameter struct and M::minimize(p, x, params) runs it on objective P from x.
+/// A minimizer policy M, so that an algorithm can be templated on its minimizer: M::params<T> is
+/// its parameter struct and M::minimize(p, x, params) runs it on objective P from x.
 template <class M, class P>
 concept minimizer = objective<P> && requires {
     typename M::template params<typename P::scalar>;
