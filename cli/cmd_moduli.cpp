@@ -22,9 +22,9 @@ struct moduli_cli {
     minimizer_options relax; ///< finite: the relaxation after each strain
 };
 
-template <class Scene, int D = Scene::dim>
-int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x,
-               const io::packing_record<D, double>& rec, const std::string& path) {
+template <class Scene, class Record, int D = Scene::dim>
+int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x, const Record& rec,
+               const std::string& path) {
     const auto r = elastic::measure(s, x, o.m);
 
     const std::string stored = o.store ? store_moduli<D>(o.in, path, r) : std::string();
@@ -33,13 +33,15 @@ int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x,
         j["command"] = "moduli";
         j["in"] = o.in;
         j["path"] = path;
+        j["model"] = io::model_name(rec);
         j["potential"] = rec.potential;
         j["boundary"] = rec.boundary;
         j["stored"] = stored.empty() ? nlohmann::json(nullptr) : nlohmann::json(stored);
         print_json(j);
     } else {
-        std::printf("# granvox moduli: %s, packing '%s' (%s potential, %s)\n", o.in.c_str(),
-                    path.c_str(), rec.potential.c_str(), rec.boundary.c_str());
+        std::printf("# granvox moduli: %s, %s '%s' (%s potential, %s)\n", o.in.c_str(),
+                    io::model_name(rec).c_str(), path.c_str(), rec.potential.c_str(),
+                    rec.boundary.c_str());
         print_moduli(r);
         if (!stored.empty())
             std::printf("stored: %s:/%s\n", o.in.c_str(), stored.c_str());

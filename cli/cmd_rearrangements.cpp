@@ -229,7 +229,13 @@ int run_rearrangements(std::span<char*> args) {
         return with_stored_packing(
             o.in, o.path, o.dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& path) {
-                return rearrangements_run(o, s, x, path, rec.boundary);
+                if constexpr (contact_changes_possible<std::decay_t<decltype(s)>>)
+                    return rearrangements_run(o, s, x, path, rec.boundary);
+                else
+                    throw io::input_error(o.in, "'" + path + "' holds a " + io::model_name(rec) +
+                                                    ", whose contacts never change: "
+                                                    "rearrangements needs a packing");
+                return exit_ok;
             });
     });
 }

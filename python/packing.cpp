@@ -227,11 +227,20 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
 packing read_packing_py(const std::string& path, const std::string& group, int dim) {
     cli::check_stored_packing_options(dim);
     return packing(released([&] {
-        return cli::with_stored_packing(
+        return io::with_stored_model(
             path, group, dim,
-            [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& g) {
-                nlohmann::json info = {{"file", path}, {"path", g}};
-                return make_state(s, x, rec, std::move(info));
+            [&](auto& s, const Eigen::VectorXd& x, const auto& rec,
+                const std::string& g) -> any_state {
+                if constexpr (std::is_same_v<
+                                  std::decay_t<decltype(rec)>,
+                                  io::packing_record<std::decay_t<decltype(s)>::dim, double>>) {
+                    nlohmann::json info = {{"file", path}, {"path", g}};
+                    return make_state(s, x, rec, std::move(info));
+                } else {
+                    throw io::input_error(path, "'" + g + "' holds a " + io::model_name(rec) +
+                                                    ", which is not a granvox.Packing yet "
+                                                    "(granvox.moduli measures it)");
+                }
             });
     }));
 }
@@ -311,7 +320,7 @@ py::dict moduli_py(const std::string& in, const std::string& path, int dim,
                    const elastic::measure_params<double>& m, bool store) {
     cli::check_stored_packing_options(dim);
     auto [table, extra] = released([&] {
-        return cli::with_stored_packing(
+        return io::with_stored_model(
             in, path, dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& g) {
                 constexpr int D = std::decay_t<decltype(s)>::dim;
@@ -321,6 +330,7 @@ py::dict moduli_py(const std::string& in, const std::string& path, int dim,
                     {"command", "moduli"},
                     {"in", in},
                     {"path", g},
+                    {"model", io::model_name(rec)},
                     {"potential", rec.potential},
                     {"boundary", rec.boundary},
                     {"stored", stored.empty() ? nlohmann::json(nullptr) : nlohmann::json(stored)}};

@@ -67,7 +67,7 @@ $py - "$tmp/tf.json" "$tmp/tf.txt" <<'PY' && ok || bad "text and JSON fields dif
 import json, sys, re
 j = json.load(open(sys.argv[1]))
 text = {m.group(1) for m in re.finditer(r'^([A-Za-z_]+):', open(sys.argv[2]).read(), re.M)}
-extra = {'command', 'in', 'path', 'potential', 'boundary', 'stored'}  # the header line
+extra = {'command', 'in', 'path', 'model', 'potential', 'boundary', 'stored'}  # the header line
 assert set(j) - extra == text, (set(j) - extra) ^ text
 PY
 

@@ -1,6 +1,7 @@
 /// @file packing.test.cpp  A packing written to HDF5 reads back bit for bit (2D, 3D, double and
 /// long double), a tessellation's lattice and voxel grains too (bad ones refused); the extended
-/// XYZ export holds the wrapped positions OVITO expects.
+/// XYZ export holds the wrapped positions OVITO expects; a spring network (io/network.hpp) reads
+/// back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones refused.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -11,7 +12,9 @@
 
 #include <unistd.h>
 
+#include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/io/stored_model.hpp"
 #include "support/configs.hpp"
 
 using namespace granvox;
@@ -213,5 +216,82 @@ TEST_CASE_TEMPLATE("a tessellation's lattice and voxel grains round-trip, and ba
         CHECK(read_error<D>(f, g).find("'voxel_grains' must give the grains of each of the " +
                                        std::to_string(1 << D) + " voxels") != std::string::npos);
     }
+    std::filesystem::remove(path);
+}
+
+TEST_CASE_TEMPLATE("a spring network reads back bit for bit, through the stored-model dispatch", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto net = cubic_network<D>(3, 1.1, 1.0, 0.5);
+    net.nodes(0, 4) += 1.0 / 3; // a value not representable in few digits
+    net.bonds[5].stiffness = 0.123456789012345;
+    const auto path = temp_path("network").string() + ".h5";
+    {
+        io::h5_file f(path, io::file_mode::create);
+        io::write_network<D>(f, "network", net);
+    }
+    io::h5_file f(path, io::file_mode::read_only);
+    const auto back = io::read_network<D>(f, "network");
+    CHECK(back.network.nodes == net.nodes);
+    CHECK(back.network.cell.cell() == net.cell.cell());
+    REQUIRE(back.network.bonds.size() == net.bonds.size());
+    bool same = true;
+    for (std::size_t b = 0; b < net.bonds.size(); ++b) {
+        const auto &p = net.bonds[b], &q = back.network.bonds[b];
+        same = same && p.i == q.i && p.j == q.j && p.image == q.image && p.rest == q.rest &&
+               p.stiffness == q.stiffness;
+    }
+    CHECK(same);
+    CHECK(io::stored_model_name(f, path, "network") == "spring_network");
+    f.close();
+    // The dispatch gives the network's scene and state: its energy is the network's own.
+    auto s0 = net.scene();
+    const double u0 = s0.energy(net.state());
+    CHECK(u0 > 0);
+    const double u = io::with_stored_model(
+        path, "", D, [](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& g) {
+            CHECK(g == "network");
+            CHECK(io::model_name(rec) == "spring_network");
+            return double(s.energy(x));
+        });
+    CHECK(u == u0);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("bad spring networks are refused with the group and the entry named") {
+    const auto path = temp_path("bad_network").string() + ".h5";
+    auto net = cubic_network<2>(2, 1.0, 1.0);
+    auto write = [&](const spring_network<2>& n) {
+        std::filesystem::remove(path);
+        io::h5_file f(path, io::file_mode::create);
+        io::write_network<2>(f, "network", n);
+    };
+    auto error = [&] {
+        try {
+            io::h5_file f(path, io::file_mode::read_only);
+            (void)io::read_network<2>(f, "network");
+        } catch (const io::input_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    write(net);
+    CHECK(error() == "no error");
+    auto bad = net;
+    bad.bonds[3].j = 4;
+    write(bad);
+    CHECK(error().find("bond 3 names a node outside 0 .. 3") != std::string::npos);
+    bad = net;
+    bad.bonds[1].rest = -1;
+    write(bad);
+    CHECK(error().find("bond 1 has a negative rest length") != std::string::npos);
+    bad = net;
+    bad.bonds[2].stiffness = 0;
+    write(bad);
+    CHECK(error().find("'stiffness' has a non-positive value") != std::string::npos);
+    bad = net;
+    bad.nodes(1, 2) = std::numeric_limits<double>::infinity();
+    write(bad);
+    CHECK(error().find("'positions' has a non-finite value") != std::string::npos);
     std::filesystem::remove(path);
 }

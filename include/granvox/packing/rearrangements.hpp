@@ -151,8 +151,13 @@ struct compression_result {
     std::string diagnosis;      ///< why not ok
 };
 
-/// The compression test of scene s at its relaxed state x (docs/PHYSICS.md, section 4.5).
+/// Whether the contacts of Scene can change: some term's contacts come and go with the state (a
+/// packing; a spring network's bonds never change).
 template <class Scene>
+concept contact_changes_possible = Scene::has_contact_terms;
+
+/// The compression test of scene s at its relaxed state x (docs/PHYSICS.md, section 4.5).
+template <contact_changes_possible Scene>
 compression_result<Scene::dim, typename Scene::scalar>
 compression_test(const Scene& s, const typename Scene::dof_vector& x,
                  const rearrangement_params<typename Scene::scalar>& prm = {}) {
@@ -224,7 +229,7 @@ struct shear_result {
 /// the simple shear of Voigt component m (elementary_strain), then relaxed (docs/PHYSICS.md,
 /// section 4.5). The contacts may change and change back as gamma grows; the bisection finds a
 /// change inside the first bracket [gamma / 2, gamma] of the doubling where they differ.
-template <class Scene>
+template <contact_changes_possible Scene>
 shear_result<Scene::dim, typename Scene::scalar>
 shear_test(const Scene& s, const typename Scene::dof_vector& x,
            const rearrangement_params<typename Scene::scalar>& prm = {}) {

@@ -1,0 +1,246 @@
+/// @file stored_model.hpp  The models a file can hold and the one dispatch that reads them: a
+/// group of an HDF5 file becomes the scene and state of its model, every check in the library
+/// with a message naming the file and the group. The CLI's commands that read a stored model
+/// (moduli, rearrangements) and the Python module call it.
+///
+///   io::with_stored_model("net.h5", "", 0, [](auto& scene, const Eigen::VectorXd& x,
+///                                             const auto& record, const std::string& group) {
+///       return elastic::linear_response(scene, x).C_energy(0, 0);
+///   });
+///
+/// The registry is `stored_models`: a model is a type with its `name` (the group's attribute
+/// `model`; a group without one is a packing, as every file before models were named),
+/// `default_group` and `with_scene<D>(file, name, group, f)`. Adding a model is one such type and
+/// one entry in the list.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "granvox/io/error.hpp"
+#include "granvox/io/hdf5.hpp"
+#include "granvox/io/network.hpp"
+#include "granvox/io/packing.hpp"
+#include "granvox/io/scene_record.hpp"
+#include "granvox/scene/periodic_scene.hpp"
+#include "granvox/scene/walled_scene.hpp"
+
+namespace granvox::io {
+
+/// Grains in a periodic cell or in walls (boundary "pbc", "fix" or "flex"; harmonic or Hertzian
+/// in a periodic cell, harmonic in walls): io/packing.hpp's record.
+struct packing_model {
+    static constexpr std::string_view name = "packing";
+    static constexpr std::string_view default_group = "packing";
+
+    /// Calls f(scene, x, record, group) with the scene and state of the packing record `rec`.
+    template <int D, class F>
+    static auto with_record(const std::string& file, const packing_record<D, double>& rec,
+                            const std::string& group, F&& f) {
+        const std::string where = "packing '" + group + "'";
+        if (!rec.positions.allFinite() || !rec.radius.allFinite())
+            throw input_error(file, where + ": non-finite grain position or radius");
+        if (rec.potential != "harmonic" && rec.potential != "hertzian")
+            throw input_error(file, where + ": unknown potential '" + rec.potential +
+                                        "' (expected harmonic or hertzian)");
+        Eigen::VectorXd x = grain_state(rec);
+        if (rec.boundary == "pbc") {
+            if (!(rec.cell.determinant() > 0))
+                throw input_error(file, where + ": cell with det <= 0");
+            const periodic<D, double> box(rec.cell);
+            if (rec.potential == "harmonic") {
+                periodic_scene<D, harmonic, double> s(box, rec.radius);
+                return f(s, x, rec, group);
+            }
+            periodic_scene<D, hertzian, double> s(box, rec.radius);
+            return f(s, x, rec, group);
+        }
+        if (rec.boundary != "fix" && rec.boundary != "flex")
+            throw input_error(file, where + ": unknown boundary '" + rec.boundary +
+                                        "' (expected pbc, fix or flex)");
+        if (rec.potential != "harmonic")
+            throw input_error(file, where + ": walls are built for the harmonic potential only");
+        const bool any_free =
+            std::find_if(rec.free_vertices.begin(), rec.free_vertices.end(),
+                         [](auto v) { return v != 0; }) != rec.free_vertices.end();
+        if (rec.boundary == "fix") {
+            if (any_free)
+                throw input_error(file, where + ": fixed walls with free vertices");
+            fixed_scene<D> s(walls_of<fixed_walls<D>>(rec, file), rec.radius);
+            return f(s, x, rec, group);
+        }
+        flexible_scene<D> s(walls_of<flexible_walls<D>>(rec, file), rec.radius);
+        if (any_free) {
+            std::vector<bool> mask;
+            for (const auto v : rec.free_vertices)
+                mask.push_back(v != 0);
+            x = s.set_free(x, mask);
+        }
+        return f(s, x, rec, group);
+    }
+
+    /// Reads the packing in `group` of h (closing the file before f runs) and calls f.
+    template <int D, class F>
+    static auto with_scene(h5_file& h, const std::string& file, const std::string& group, F&& f) {
+        auto rec = read_packing<D, double>(h, group);
+        h.close();
+        return with_record<D>(file, rec, group, f);
+    }
+};
+
+/// A periodic spring network (model/spring_network.hpp, io/network.hpp).
+struct spring_network_model {
+    static constexpr std::string_view name = spring_network_model_name;
+    static constexpr std::string_view default_group = "network";
+
+    template <int D, class F>
+    static auto with_scene(h5_file& h, const std::string& file, const std::string& group, F&& f) {
+        const network_record<D> rec = read_network<D>(h, group);
+        h.close();
+        auto s = [&] {
+            try {
+                return rec.network.scene();
+            } catch (const std::invalid_argument& e) {
+                throw input_error(file, "network '" + group + "': " + e.what());
+            }
+        }();
+        const Eigen::VectorXd x = rec.network.state();
+        return f(s, x, rec, group);
+    }
+};
+
+/// The name of the model a record describes.
+template <int D>
+std::string model_name(const packing_record<D, double>&) {
+    return std::string(packing_model::name);
+}
+template <int D>
+std::string model_name(const network_record<D>& r) {
+    return r.model;
+}
+
+/// Every model a file can hold: the one list the readers dispatch on.
+using stored_models = std::tuple<packing_model, spring_network_model>;
+
+/// The names of the stored models, "packing, spring_network".
+inline std::string stored_model_names() {
+    std::string out;
+    std::apply(
+        [&](auto... m) {
+            ((out += (out.empty() ? "" : ", ") + std::string(decltype(m)::name)), ...);
+        },
+        stored_models{});
+    return out;
+}
+
+/// The group to read: `path` if given, else the first default group of a model that the file
+/// has ("packing", then "network"); a sweep file needs a path.
+inline std::string stored_group(const h5_file& f, const std::string& file,
+                                const std::string& path) {
+    if (!path.empty()) {
+        if (!f.is_group(path))
+            throw input_error(file, "no packing group '" + path + "'");
+        return path;
+    }
+    std::string found;
+    std::apply(
+        [&](auto... m) {
+            ((found.empty() && f.is_group(std::string(decltype(m)::default_group))
+                  ? void(found = std::string(decltype(m)::default_group))
+                  : void()),
+             ...);
+        },
+        stored_models{});
+    if (!found.empty())
+        return found;
+    if (f.is_group("sweep")) {
+        const auto names = f.open_group("sweep").member_names();
+        throw input_error(file, "no group 'packing' but a sweep of " +
+                                    std::to_string(names.size()) +
+                                    " packings: choose one with --path sweep/" +
+                                    (names.empty() ? std::string("00") : names.front()));
+    }
+    throw input_error(file, "no packing in this file (no group 'packing'; written by "
+                            "granvox jam or granvox sweep?)");
+}
+
+/// The dimension of the model at `group`, 2 or 3, and `expected` unless 0.
+inline int stored_dimension(const h5_file& f, const std::string& file, const std::string& group,
+                            int expected) {
+    std::int64_t dim = 0;
+    {
+        const h5_group g = f.open_group(group);
+        if (!g.is_dataset("positions"))
+            throw input_error(file,
+                              "group '" + group + "' is not a packing (no dataset 'positions')");
+        dim = g.attribute_int64("dimension");
+    }
+    if (dim != 2 && dim != 3)
+        throw input_error(file, "packing '" + group + "' has dimension " + std::to_string(dim) +
+                                    " (expected 2 or 3)");
+    if (expected != 0 && dim != expected)
+        throw input_error(file, "packing '" + group + "' has dimension " + std::to_string(dim) +
+                                    ", but --dim " + std::to_string(expected) + " was asked for");
+    return int(dim);
+}
+
+/// The model stored at `group` (its attribute `model`; "packing" without one).
+inline std::string stored_model_name(const h5_file& f, const std::string& file,
+                                     const std::string& group) {
+    const h5_group g = f.open_group(group);
+    if (!g.has_attribute("model"))
+        return std::string(packing_model::name);
+    std::string name = g.attribute_string("model");
+    bool known = false;
+    std::apply([&](auto... m) { ((known = known || name == decltype(m)::name), ...); },
+               stored_models{});
+    if (!known)
+        throw input_error(file, "group '" + group + "' holds the model '" + name +
+                                    "', which this granvox does not know (it reads " +
+                                    stored_model_names() + ")");
+    return name;
+}
+
+namespace detail {
+template <int D, class F, class Model, class... Rest>
+auto with_model(std::string_view name, h5_file& h, const std::string& file,
+                const std::string& group, F& f) {
+    if constexpr (sizeof...(Rest) == 0)
+        return Model::template with_scene<D>(h, file, group, f); // the name was checked
+    else {
+        if (name == Model::name)
+            return Model::template with_scene<D>(h, file, group, f);
+        return with_model<D, F, Rest...>(name, h, file, group, f);
+    }
+}
+template <int D, class F, class... Models>
+auto with_models(std::tuple<Models...>*, std::string_view name, h5_file& h, const std::string& file,
+                 const std::string& group, F& f) {
+    return with_model<D, F, Models...>(name, h, file, group, f);
+}
+} // namespace detail
+
+/// Opens `file`, finds its group (stored_group of `path`), checks its dimension (`expected`, 0
+/// for either) and model, reads it and closes the file (so that f may rewrite it), then calls
+/// f(scene, x, record, group) with the model's scene, state and record (packing_record or
+/// network_record: both name their `potential` and `boundary`) and returns what f returns, which
+/// must be one type for every model.
+template <class F>
+auto with_stored_model(const std::string& file, const std::string& path, int expected, F&& f) {
+    h5_file h(file, file_mode::read_only);
+    const std::string group = stored_group(h, file, path);
+    const int dim = stored_dimension(h, file, group, expected);
+    const std::string model = stored_model_name(h, file, group);
+    if (dim == 2)
+        return detail::with_models<2>(static_cast<stored_models*>(nullptr), model, h, file, group,
+                                      f);
+    return detail::with_models<3>(static_cast<stored_models*>(nullptr), model, h, file, group, f);
+}
+
+} // namespace granvox::io
