@@ -2,6 +2,8 @@
 /// error handling (exit 2 for bad input or usage), and text/JSON output.
 #pragma once
 
+#include <charconv>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -48,11 +50,17 @@ struct usage_error : std::runtime_error {
 template <class E, std::size_t K>
 E parse_option(const enum_names<E, K>& names, std::string_view option, std::string_view s) {
     try {
-        return names.parse(s);
-    } catch (const std::invalid_argument&) {
-        throw usage_error(std::string(option) + " must be " + names.expected() + ", got '" +
-                          std::string(s) + "'");
+        return names.parse_option(option, s);
+    } catch (const std::invalid_argument& e) {
+        throw usage_error(e.what());
     }
+}
+
+/// The shortest text that reads back as v ("1e-09", "0.05"): how --help shows a default number.
+inline std::string shortest(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
 }
 
 /// One subcommand: its name, a one-line summary, and its entry point.

@@ -1,9 +1,9 @@
-# The Python module `granvox` (pybind11): python/module.cpp (the module, tensors) and
-# python/packing.cpp (granvox.Packing). It links the compiled instances (src/, built as
+# The Python module `granvox` (pybind11): python/module.cpp (the module, tensors),
+# python/packing.cpp (granvox.Packing) and python/workflows.cpp (the library's workflows). It links the compiled instances (src/, built as
 # position-independent code for it) and includes the CLI's option headers (cli/), whose checks
 # and messages it shares. Built into <build>/python/, where the tests import it from; installed
 # where the interpreter finds it (GRANVOX_PYTHON_INSTALL_DIR, relative to the install prefix).
-pybind11_add_module(granvox_python MODULE NO_EXTRAS module.cpp packing.cpp)
+pybind11_add_module(granvox_python MODULE NO_EXTRAS module.cpp packing.cpp workflows.cpp)
 set_target_properties(granvox_python PROPERTIES
     OUTPUT_NAME granvox
     LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python")

@@ -281,7 +281,10 @@ Packings
     periodic_packing(...)    a packing of your own grains in a periodic cell
     Packing                  energy, forces, stress, Hessian (scipy.sparse), contacts and
                              rattlers, minimise, moduli (linear response or finite strain)
-    moduli(path)             `granvox moduli` on a stored packing
+    moduli(path)             `granvox moduli` on a stored packing or spring network
+Workflows
+    voxel_modes(dim, plane)  the zero modes of an empty FLEX voxel (`granvox voxel-modes`)
+    rearrangements(path)     the first contact change under compression or shear
 
 Every option has the name of the CLI's (--sweep-max -> sweep_max) and the same default; bad
 values raise ValueError with the CLI's message, bad files granvox.InputError, failed writes
@@ -311,4 +314,5 @@ order, Hessians scipy.sparse.csc_matrix.)doc";
 
     gp::bind_tensors(m);
     gp::bind_packings(m);
+    gp::bind_workflows(m);
 }

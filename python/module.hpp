@@ -132,5 +132,6 @@ inline py::object to_python(const nlohmann::json& j) {
 
 void bind_tensors(py::module_& m);
 void bind_packings(py::module_& m);
+void bind_workflows(py::module_& m);
 
 } // namespace granvox::python

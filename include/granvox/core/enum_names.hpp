@@ -58,6 +58,16 @@ struct enum_names {
         throw std::invalid_argument("unknown " + std::string(what) + " '" + std::string(s) +
                                     "' (expected " + expected() + ")");
     }
+
+    /// The value named s, given as `option`; throws std::invalid_argument "<option> must be a, b
+    /// or c, got 's'" (the message of the CLI and of the Python module).
+    E parse_option(std::string_view option, std::string_view s) const {
+        for (const auto& [v, n] : table)
+            if (n == s)
+                return v;
+        throw std::invalid_argument(std::string(option) + " must be " + expected() + ", got '" +
+                                    std::string(s) + "'");
+    }
 };
 
 } // namespace granvox

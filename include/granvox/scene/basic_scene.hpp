@@ -103,12 +103,11 @@ class basic_scene {
     /// Whether some term's contacts come and go with the state (then rattlers may exist).
     static constexpr bool has_contact_terms = (Terms::contact_term || ...);
 
-    /// `radius`: one entry per point (its number); terms in the order of Terms.
+    /// `radius`: one entry per point (its number; none for a scene of walls alone, such as the
+    /// empty voxel of workflow/voxel_modes.hpp); terms in the order of Terms.
     basic_scene(Boundary b, radius_vector radius, Terms... terms)
         : boundary_(std::move(b)), radius_(std::move(radius)), terms_(std::move(terms)...) {
-        if (radius_.size() < 1)
-            throw std::invalid_argument("a scene needs at least one point");
-        if (!(radius_.minCoeff() >= scalar(0)))
+        if (radius_.size() > 0 && !(radius_.minCoeff() >= scalar(0)))
             throw std::invalid_argument("radii cannot be negative or NaN");
         if constexpr (has_vertices)
             if (boundary_.grains() >= 0 && boundary_.grains() != radius_.size())
