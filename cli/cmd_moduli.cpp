@@ -58,17 +58,11 @@ int run_moduli(std::span<char*> args) {
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout");
         add_stored_packing_options(opts, o.in, o.path, o.dim);
-        opts.add_options()("method", po::value(&names.method)->default_value(names.method),
-                           "linear (linear response) | finite (paper: strain, relax, difference)")(
-            "definition", po::value(&names.definition)->default_value(names.definition),
-            "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)")(
-            "step", po::value(&o.m.finite.gamma)->default_value(1e-9), "finite: strain step gamma")(
-            "scheme", po::value(&names.scheme)->default_value(names.scheme),
-            "finite: forward (paper) | central differences")(
-            "factorisation", po::value(&names.factorisation)->default_value(names.factorisation),
-            "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
-            "convention", po::value(&names.convention)->default_value(names.convention),
-            "anisotropy convention: paper | engineering")(
+        add_moduli_options(
+            opts, names, o.m,
+            "linear (linear response) | finite (paper: strain, relax, difference)",
+            "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)");
+        opts.add_options()(
             "balance-tol", po::value(&o.m.balance_tol)->default_value(o.m.balance_tol),
             "flag the packing (not ok) when its max |dU/dx| exceeds this: linear response holds "
             "at force balance only")(

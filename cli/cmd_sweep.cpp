@@ -138,20 +138,12 @@ int run_sweep(std::span<char*> args) {
             "pmax", po::value(&o.pmax)->default_value(1e-2),
             "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
                              "jamming protocol: paper | fast | enthalpy")(
-            "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
-            "method", po::value(&names.method)->default_value(names.method),
-            "linear (linear response only) | finite (also the paper's finite strains)")(
-            "definition", po::value(&names.definition)->default_value(names.definition),
-            "definition shown: stress (the paper's) | energy (both are stored)")(
-            "step", po::value(&o.mod.finite.gamma)->default_value(1e-9),
-            "finite: strain step gamma")("scheme",
-                                         po::value(&names.scheme)->default_value(names.scheme),
-                                         "finite: forward (paper) | central")(
-            "factorisation", po::value(&names.factorisation)->default_value(names.factorisation),
-            "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)")(
-            "convention", po::value(&names.convention)->default_value(names.convention),
-            "anisotropy convention: paper | engineering")("out", po::value(&o.out)->required(),
-                                                          "output HDF5 file");
+            "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian");
+        add_moduli_options(opts, names, o.mod,
+                           "linear (linear response only) | finite (also the paper's finite "
+                           "strains)",
+                           "definition shown: stress (the paper's) | energy (both are stored)");
+        opts.add_options()("out", po::value(&o.out)->required(), "output HDF5 file");
         add_minimizer_options(opts, o.m);
         add_boundary_options(opts, o.b);
         po::positional_options_description pos;

@@ -22,6 +22,7 @@
 #include "granvox/energy/shape_term.hpp"
 #include "granvox/packing/design.hpp"
 #include "granvox/packing/tessellate.hpp"
+#include "granvox/potential/names.hpp"
 #include "granvox/tensor/report.hpp"
 #include "moduli_common.hpp"
 #include "progress.hpp"
@@ -148,9 +149,10 @@ std::vector<library_entry<D>> read_library(const std::vector<std::string>& files
                 throw io::input_error(file, where + " has boundary '" + r.boundary +
                                                 "': a tessellation is built from voxel packings "
                                                 "(--boundary fix or flex)");
-            if (r.potential != "harmonic")
-                throw io::input_error(file, where + ": walls are built for the harmonic "
-                                                    "potential only");
+            if (!names_potential<wall_potentials>(r.potential))
+                throw io::input_error(file, where + ": walls are built for the " +
+                                                potential_choices<wall_potentials>() +
+                                                " potential only");
             if (r.lattice != 1)
                 throw io::input_error(file, where + " is a tessellation, not a voxel");
             const auto mesh = voxel_mesh<D, double>(r.cell);
@@ -659,17 +661,11 @@ int run_tessellate(std::span<char*> args) {
                     "exterior vertices freed at random (the paper: 6)")(
             "seed", po::value(&o.seed)->default_value(0), "seed of the freed exterior vertices")(
             "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
-            "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
-            "method", po::value(&names.method)->default_value(names.method),
-            "C by linear | finite (the paper's strains)")(
-            "definition", po::value(&names.definition)->default_value(names.definition),
-            "stress | energy")("step", po::value(&o.m.finite.gamma)->default_value(1e-9),
-                               "finite: strain step gamma")(
-            "scheme", po::value(&names.scheme)->default_value(names.scheme),
-            "finite: forward (paper) | central differences")(
-            "convention", po::value(&names.convention)->default_value(names.convention),
-            "anisotropy convention: paper | engineering")(
-            "out", po::value(&o.out), "HDF5 file for the tessellation (group 'tessellation')");
+            "3D: the faces whose diagonals carry no spring: xy | xz | yz");
+        add_moduli_options(opts, names, o.m, "C by linear | finite (the paper's strains)",
+                           "stress | energy", false);
+        opts.add_options()("out", po::value(&o.out),
+                           "HDF5 file for the tessellation (group 'tessellation')");
         add_minimizer_options(opts, o.relax, "relaxation: ", true);
         po::positional_options_description pos;
         po::variables_map vm;

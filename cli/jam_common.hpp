@@ -17,6 +17,7 @@
 #include "granvox/io/packing.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "granvox/packing/voxel_start.hpp"
+#include "granvox/potential/names.hpp"
 #include "packing_common.hpp"
 
 namespace granvox::cli {
@@ -56,8 +57,9 @@ inline void check_jam_setup(jam_setup& o) {
     if (o.protocol == "enthalpy" && o.b.kind != boundary_kind::pbc)
         throw usage_error("--protocol enthalpy needs --boundary pbc (the cell's scale is its "
                           "degree of freedom); with walls use fast or paper");
-    if (o.potential != "harmonic" && o.potential != "hertzian")
-        throw usage_error("--potential must be harmonic or hertzian, got '" + o.potential + "'");
+    if (!names_potential(o.potential))
+        throw usage_error("--potential must be " + potential_choices() + ", got '" + o.potential +
+                          "'");
 }
 
 /// Calls f.template operator()<D, Potential>() for the dimension and potential of o (checked).
@@ -210,7 +212,8 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
             voxel_start<flexible_scene<D>>(radius, phi0, shape, o.seed, o.b.form, o.b.plane);
         return jam_and_sweep_scene(s, x, o, prm, count, p_max, visit);
     } else {
-        throw usage_error("--boundary fix and flex are built for the harmonic potential only");
+        throw usage_error("--boundary fix and flex are built for the " +
+                          potential_choices<wall_potentials>() + " potential only");
     }
 }
 

@@ -23,6 +23,29 @@ struct moduli_names {
                 factorisation = "automatic";
 };
 
+/// The modulus options, declared once for moduli, sweep and tessellate: --method, --definition,
+/// --step, --scheme, --factorisation (where `factorisation`), --convention, with the defaults of
+/// moduli_names and of m (--step: elastic::finite_strain_params::gamma, the paper's 1e-9).
+/// `method_help` and `definition_help` say what the command does with the first two.
+inline void add_moduli_options(po::options_description& opts, moduli_names& names,
+                               elastic::measure_params<double>& m, const char* method_help,
+                               const char* definition_help, bool factorisation = true) {
+    opts.add_options()("method", po::value(&names.method)->default_value(names.method),
+                       method_help)("definition",
+                                    po::value(&names.definition)->default_value(names.definition),
+                                    definition_help)(
+        "step", po::value(&m.finite.gamma)->default_value(m.finite.gamma, shortest(m.finite.gamma)),
+        "finite: strain step gamma")("scheme",
+                                     po::value(&names.scheme)->default_value(names.scheme),
+                                     "finite: forward (paper) | central differences");
+    if (factorisation)
+        opts.add_options()(
+            "factorisation", po::value(&names.factorisation)->default_value(names.factorisation),
+            "linear response: automatic | simplicial (Eigen LDL^T) | supernodal (CHOLMOD)");
+    opts.add_options()("convention", po::value(&names.convention)->default_value(names.convention),
+                       "anisotropy convention: paper | engineering");
+}
+
 /// Parses `names` into m and checks m's numbers (--step, --hessian-eigenvalues); a usage error
 /// (exit 2) names the option. moduli, sweep and the Python module all check with it.
 inline void finish_moduli_options(const moduli_names& names, elastic::measure_params<double>& m) {

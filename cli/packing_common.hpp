@@ -25,9 +25,11 @@ inline void add_minimizer_options(po::options_description& opts, minimizer_optio
                                   const std::string& prefix = "", bool with_cap = false) {
     opts.add_options()("minimizer", po::value(&m.name)->default_value(m.name),
                        (prefix + minimize::method_names.choices()).c_str())(
-        "tol", po::value(&m.choice.force_tol)->default_value(m.choice.force_tol),
+        "tol",
+        po::value(&m.choice.force_tol)
+            ->default_value(m.choice.force_tol, shortest(m.choice.force_tol)),
         (prefix + "max force component of every minimisation").c_str())(
-        "dt", po::value(&m.choice.dt0)->default_value(m.choice.dt0),
+        "dt", po::value(&m.choice.dt0)->default_value(m.choice.dt0, shortest(m.choice.dt0)),
         (prefix + "FIRE initial time step dt0").c_str());
     if (with_cap)
         opts.add_options()(

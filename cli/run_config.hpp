@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "granvox/potential/names.hpp"
 #include "jam_common.hpp"
 #include "moduli_common.hpp"
 
@@ -141,11 +142,12 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     o.b.kind_name = r.choice("boundary", boundary_kind_names, "pbc");
     o.b.shape_name = r.choice("shape", voxel_shape_names, "cubic");
     o.potential = r.text("potential", "harmonic");
-    if (o.potential != "harmonic" && o.potential != "hertzian")
-        r.fail(r.field("potential"), "must be harmonic or hertzian, got '" + o.potential + "'");
-    if (o.b.kind_name != "pbc" && o.potential != "harmonic")
+    if (!names_potential(o.potential))
         r.fail(r.field("potential"),
-               "must be harmonic with walls (boundary " + o.b.kind_name + ")");
+               "must be " + potential_choices() + ", got '" + o.potential + "'");
+    if (o.b.kind_name != "pbc" && !names_potential<wall_potentials>(o.potential))
+        r.fail(r.field("potential"), "must be " + potential_choices<wall_potentials>() +
+                                         " with walls (boundary " + o.b.kind_name + ")");
     if (o.b.kind_name == "pbc" && o.b.shape_name != "cubic")
         r.fail(r.field("shape"), "describes voxels (boundary fix or flex)");
     if (o.dim == 2 && o.b.shape_name != "cubic")
@@ -196,7 +198,7 @@ inline run_config parse_config(const std::string& text, const std::string& file)
         names.definition = m.choice("definition", elastic::definition_names, "stress");
         names.convention = m.choice("convention", convention_names, "paper");
         names.scheme = m.choice("scheme", elastic::difference_names, "forward");
-        c.mod.finite.gamma = m.positive("step", 1e-9);
+        c.mod.finite.gamma = m.positive("step", elastic::finite_strain_params<double>{}.gamma);
         m.finish();
     }
     c.out = r.text("out", "");

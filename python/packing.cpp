@@ -283,8 +283,9 @@ periodic_packing(const py::array_t<double, py::array::c_style | py::array::force
     const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(positions.data(), D * n);
     if (!x.allFinite())
         throw py::value_error("non-finite coordinate");
-    if (potential != "harmonic" && potential != "hertzian")
-        throw cli::usage_error("--potential must be harmonic or hertzian, got '" + potential + "'");
+    if (!names_potential(potential))
+        throw cli::usage_error("--potential must be " + potential_choices() + ", got '" +
+                               potential + "'");
     if (D == 2)
         return packing(potential == "harmonic" ? periodic_state<2, harmonic>(cell, r, x)
                                                : periodic_state<2, hertzian>(cell, r, x));
@@ -388,7 +389,8 @@ py::dict contacts_dict(const contact_network<D, double>& c) {
 }
 
 #define GRANVOX_MODULI_ARGS                                                                        \
-    py::arg("method") = "linear", py::arg("definition") = "stress", py::arg("step") = 1e-9,        \
+    py::arg("method") = "linear", py::arg("definition") = "stress",                                \
+    py::arg("step") = elastic::finite_strain_params<double>{}.gamma,                               \
     py::arg("scheme") = "forward", py::arg("factorisation") = "automatic",                         \
     py::arg("convention") = "paper", py::arg("hessian_eigenvalues") = 0,                           \
     py::arg("minimizer") = "fire2", py::arg("tol") = 1e-14, py::arg("dt") = 0.05

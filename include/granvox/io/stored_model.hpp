@@ -28,6 +28,7 @@
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
+#include "granvox/potential/names.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
 
@@ -46,9 +47,9 @@ struct packing_model {
         const std::string where = "packing '" + group + "'";
         if (!rec.positions.allFinite() || !rec.radius.allFinite())
             throw input_error(file, where + ": non-finite grain position or radius");
-        if (rec.potential != "harmonic" && rec.potential != "hertzian")
+        if (!names_potential(rec.potential))
             throw input_error(file, where + ": unknown potential '" + rec.potential +
-                                        "' (expected harmonic or hertzian)");
+                                        "' (expected " + potential_choices() + ")");
         Eigen::VectorXd x = grain_state(rec);
         if (rec.boundary == "pbc") {
             if (!(rec.cell.determinant() > 0))
@@ -64,8 +65,9 @@ struct packing_model {
         if (rec.boundary != "fix" && rec.boundary != "flex")
             throw input_error(file, where + ": unknown boundary '" + rec.boundary +
                                         "' (expected pbc, fix or flex)");
-        if (rec.potential != "harmonic")
-            throw input_error(file, where + ": walls are built for the harmonic potential only");
+        if (!names_potential<wall_potentials>(rec.potential))
+            throw input_error(file, where + ": walls are built for the " +
+                                        potential_choices<wall_potentials>() + " potential only");
         const bool any_free =
             std::find_if(rec.free_vertices.begin(), rec.free_vertices.end(),
                          [](auto v) { return v != 0; }) != rec.free_vertices.end();
