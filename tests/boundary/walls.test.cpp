@@ -156,7 +156,14 @@ TEST_CASE_TEMPLATE("every energy term passes the generic checker", C, GRANVOX_DI
         {
             Eigen::VectorXd g = Eigen::VectorXd::Zero(s.dof());
             s.template visit_term<2>(x, [&](auto& t, const auto& v) { t.energy_gradient(v, g); });
-            CHECK(g.norm() < 1e-12);
+            // Zero against the gradient a displacement of the voxel's size would give.
+            std::vector<Eigen::Triplet<double>> trip;
+            s.template visit_term<2>(x, [&](auto& t, const auto& v) { t.add_hessian(v, trip); });
+            Eigen::SparseMatrix<double> hb(s.dof(), s.dof());
+            hb.setFromTriplets(trip.begin(), trip.end());
+            const double scale = Eigen::MatrixXd(hb).norm() * h.norm();
+            CHECK(scale > 0);
+            CHECK(g.norm() <= 64 * std::numeric_limits<double>::epsilon() * scale);
         }
         // Squash one face almost flat onto a line: vertex 1 towards vertex 0 (3D: a triangle of
         // near-zero area; 2D: a short segment).
@@ -426,6 +433,14 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         CHECK(net.zero_modes == 0);
         CHECK(net.n_wall_contacts > 0);
         CHECK(net.isostatic_count() == D * net.n_active() + 1);
+        // Jammed: at least the isostatic count, counted again from the contact list (pairs and
+        // wall contacts of non-rattlers).
+        long counted = 0;
+        for (const auto& c : s.contacts(x))
+            counted +=
+                !net.rattler[std::size_t(c.i)] && (c.wall() || !net.rattler[std::size_t(c.j)]);
+        CHECK(counted == net.n_contacts);
+        CHECK(counted - (D * net.n_active() + 1) == net.excess());
         CHECK(net.excess() >= 0);
         check_methods_agree(s, x, 1e-6);
         // The fast protocol's Newton steps use the affine pressure slope: walls included.
@@ -730,7 +745,7 @@ TEST_CASE_TEMPLATE("tessellation: a voxel's grains feel its own facets only, not
     CHECK(e == doctest::Approx(2 * facets * harmonic{}.value(0.5)).epsilon(1e-14));
     CHECK(g[0] > 0); // dU/dx > 0: pushed towards -x, back into voxel 0
     CHECK(g[D] < 0);
-    CHECK(std::abs(g[1]) < 1e-15);
+    CHECK(std::abs(g[1]) <= 16 * std::numeric_limits<double>::epsilon() * std::abs(g[0]));
     CHECK_THROWS_AS(fixed_scene<D>(w, Eigen::VectorXd::Constant(3, 0.2)), std::invalid_argument);
     std::vector<int> negative = grains;
     negative[1] = -1;

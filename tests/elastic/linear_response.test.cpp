@@ -194,8 +194,11 @@ TEST_CASE_TEMPLATE("the smallest Hessian eigenvalues: Lanczos on H^+ against a d
                 keep.push_back(D * k + a);
     const Eigen::MatrixXd h = Eigen::MatrixXd(j.scene.hessian(j.x))(keep, keep);
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(h, Eigen::EigenvaluesOnly);
-    for (int i = 0; i < D; ++i) // the translations
-        CHECK(std::abs(es.eigenvalues()[i]) < 1e-12);
+    // The translations: zero to the round-off of a dense eigensolver, ~ n eps max |lambda|.
+    const double lambda_max = es.eigenvalues().cwiseAbs().maxCoeff();
+    for (int i = 0; i < D; ++i)
+        CHECK(std::abs(es.eigenvalues()[i]) <=
+              double(h.rows()) * std::numeric_limits<double>::epsilon() * lambda_max);
     for (int i = 0; i < 5; ++i)
         CHECK(lr.hessian_eigenvalues[std::size_t(i)] ==
               doctest::Approx(es.eigenvalues()[D + i]).epsilon(1e-8));
@@ -261,7 +264,7 @@ TEST_CASE_TEMPLATE("the factorisations agree; supernodal falls back where H is i
         const auto b = elastic::linear_response(s, x, pn);
         CHECK_FALSE(b.ok);
         CHECK(b.factorisation == "simplicial");
-        CHECK(!b.factorisation_note.empty());
+        CHECK(b.factorisation_note.find("supernodal LL^T failed") == 0);
         CHECK(b.negative_pivots == a.negative_pivots);
         CHECK(rel(b.C_stress, a.C_stress) < 1e-12);
     }

@@ -191,7 +191,10 @@ TEST_CASE_TEMPLATE("design scores: isotropic tensors, targets, refused targets",
     // An indefinite tensor (a negative shear modulus) scores unless positive definite is asked.
     auto soft = iso;
     soft(D, D) = -0.2;
-    CHECK(std::isfinite(design_score<D, double>(soft, g)));
+    const auto a_soft = anisotropy<D, double>(soft, g.conv);
+    CHECK(a_soft.G_DC != 0);
+    CHECK(design_score<D, double>(soft, g) == doctest::Approx(a_soft.G_AC / a_soft.G_DC));
+    CHECK(std::abs(design_score<D, double>(soft, g)) > 0.01);
     g.positive_definite = true;
     CHECK(design_score<D, double>(soft, g) == -std::numeric_limits<double>::infinity());
     CHECK(design_score<D, double>(aniso, g) > 0.01);

@@ -111,7 +111,9 @@ TEST_CASE_TEMPLATE("energy is invariant under translation and periodic wrapping"
     Eigen::VectorXd net = Eigen::VectorXd::Zero(D);
     for (int k = 0; k < 60; ++k)
         net += g.template segment<D>(D * k);
-    CHECK(net.norm() < 1e-12);
+    // Newton's third law: zero to the round-off of summing the pair forces.
+    CHECK(net.norm() <= 64 * std::numeric_limits<double>::epsilon() * g.cwiseAbs().sum());
+    CHECK(g.norm() > 0);
     Eigen::VectorXd y = x;
     vec<D, T> c = vec<D, T>::Constant(T(0.37));
     for (int k = 0; k < 60; ++k) // a translation plus lattice jumps of every second grain
