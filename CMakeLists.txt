@@ -105,7 +105,7 @@ endif()
 
 # ---------------------------------------------------------------------------
 # granvox::cholmod (optional) — CHOLMOD's supernodal LL^T for linear response
-# (elastic/factorisation.hpp): defines GRANVOX_HAVE_CHOLMOD and links libcholmod. Only programs
+# (linalg/factorisation.hpp): defines GRANVOX_HAVE_CHOLMOD and links libcholmod. Only programs
 # that link it pay for it; granvox's own programs do when it exists (granvox_target_setup).
 # CHOLMOD is as fast as its BLAS: scripts/setup.sh installs OpenBLAS (serial) with it.
 # ---------------------------------------------------------------------------
@@ -180,7 +180,7 @@ endif()
 if(GRANVOX_BUILD_TESTS)
     enable_testing()
 endif()
-# The compiled instances every program of the project links (core/instances.hpp).
+# The compiled instances every program of the project links (instances.hpp).
 option(GRANVOX_BUILD_INSTANCES "Compile the heavy templates once for the project's programs (src/)" ${PROJECT_IS_TOP_LEVEL})
 if(GRANVOX_BUILD_INSTANCES)
     add_subdirectory(src)

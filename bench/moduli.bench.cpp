@@ -82,12 +82,12 @@ void run(int n, double p, std::uint64_t seed, bool finite) {
             iters, int(ok), t_jam, int(ref.ok), factor_secs, t_grad);
         std::fflush(stdout);
     };
-    // Linear response in double, each factorisation (elastic/factorisation.hpp) and the automatic
+    // Linear response in double, each factorisation (linalg/factorisation.hpp) and the automatic
     // choice: best of 5 (it is fast; the first call warms the caches). scheme = factorisation.
-    std::vector<elastic::factorisation> facts = {elastic::factorisation::simplicial};
-    if constexpr (elastic::have_supernodal<double>)
-        facts.push_back(elastic::factorisation::supernodal);
-    facts.push_back(elastic::factorisation::automatic);
+    std::vector<linalg::factorisation> facts = {linalg::factorisation::simplicial};
+    if constexpr (linalg::have_supernodal<double>)
+        facts.push_back(linalg::factorisation::supernodal);
+    facts.push_back(linalg::factorisation::automatic);
     for (const auto f : facts) {
         double best = 1e300, best_factor = 0;
         elastic::linear_response_result<D, double> lr;
@@ -104,9 +104,9 @@ void run(int n, double p, std::uint64_t seed, bool finite) {
                 best_factor = lr.seconds_factor;
             }
         }
-        const std::string name = f == elastic::factorisation::automatic
+        const std::string name = f == linalg::factorisation::automatic
                                      ? "automatic:" + lr.factorisation
-                                     : std::string(elastic::to_string(f));
+                                     : std::string(linalg::to_string(f));
         line("linear", 0, name.c_str(), 0, best, err(lr.C_stress, ref.C_stress),
              err(lr.C_energy, ref.C_energy), 0, 0, lr.ok, best_factor);
     }

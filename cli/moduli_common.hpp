@@ -54,9 +54,9 @@ inline void finish_moduli_options(const moduli_names& names, elastic::measure_pa
     m.finite.scheme = parse_option(elastic::difference_names, "--scheme", names.scheme);
     m.conv = parse_option(convention_names, "--convention", names.convention);
     m.linear.factorisation =
-        parse_option(elastic::factorisation_names, "--factorisation", names.factorisation);
-    if (m.linear.factorisation == elastic::factorisation::supernodal &&
-        !elastic::have_supernodal<double>)
+        parse_option(linalg::factorisation_names, "--factorisation", names.factorisation);
+    if (m.linear.factorisation == linalg::factorisation::supernodal &&
+        !linalg::have_supernodal<double>)
         throw usage_error("--factorisation supernodal: this granvox was built without CHOLMOD "
                           "(install libsuitesparse-dev and reconfigure)");
     if (!(m.finite.gamma > 0) || !std::isfinite(m.finite.gamma)) {

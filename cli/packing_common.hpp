@@ -8,7 +8,7 @@
 #include "command.hpp"
 #include "granvox/core/clock.hpp"
 #include "granvox/minimize/choice.hpp"
-#include "granvox/packing/contacts.hpp"
+#include "granvox/analysis/contacts.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox::cli {

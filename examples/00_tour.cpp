@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include <granvox/elastic/linear_response.hpp>
-#include <granvox/packing/contacts.hpp>
+#include <granvox/analysis/contacts.hpp>
 #include <granvox/packing/jamming.hpp>
 #include <granvox/tensor/anisotropy.hpp>
 #include <granvox/tensor/random.hpp>

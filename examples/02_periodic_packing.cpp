@@ -36,7 +36,7 @@
 
 #include <granvox/io/packing.hpp>
 #include <granvox/io/scene_record.hpp>
-#include <granvox/packing/contacts.hpp>
+#include <granvox/analysis/contacts.hpp>
 #include <granvox/packing/jamming.hpp>
 
 namespace {

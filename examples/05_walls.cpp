@@ -36,7 +36,7 @@
 #include <granvox/core/allocator.hpp>
 #include <granvox/elastic/finite_strain.hpp>
 #include <granvox/elastic/linear_response.hpp>
-#include <granvox/packing/contacts.hpp>
+#include <granvox/analysis/contacts.hpp>
 #include <granvox/packing/jamming.hpp>
 #include <granvox/packing/tessellate.hpp>
 #include <granvox/packing/voxel_start.hpp>

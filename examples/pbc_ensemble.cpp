@@ -3,7 +3,7 @@
 /// measure C (linear response, stress definition = the paper's) and its anisotropy at each.
 /// One CSV line per packing and pressure, flushed as it goes (tools/plot_ensemble.py plots the
 /// ensemble means of A_G and A_C against p N^2, the paper's Fig. 2c); `network` fingerprints the
-/// contact list (packing/contacts.hpp).
+/// contact list (analysis/contacts.hpp).
 ///
 /// usage: pbc_ensemble DIM NS SEEDS [PRESSURES=30] [PMIN=1e-7] [PMAX=1e-2] [FIRST_SEED=1]
 ///   NS: comma-separated grain numbers, e.g. 16,32,64

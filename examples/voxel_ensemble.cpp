@@ -16,7 +16,7 @@
 ///     C by linear response (stress definition, the paper's) and its anisotropy A_G, A_C.
 ///
 /// One CSV line per packing and pressure, flushed as it goes; `network` is a fingerprint of the
-/// contact list (packing/contacts.hpp), equal along a stretch of pressures with the same contacts
+/// contact list (analysis/contacts.hpp), equal along a stretch of pressures with the same contacts
 /// (tools/plot_voxels.py plots A_G against A_C coloured by p N^2, the ensemble means beside the PBC
 /// curve, and fits G = G_0 + lambda_c p within each contact network).
 ///

@@ -1,6 +1,6 @@
 /// @file packing.cpp  granvox.Packing and the functions that make one (jam, read_packing,
 /// periodic_packing) or measure a stored one (moduli): one Python type over every scene the
-/// library compiles (core/instances.hpp), each call dispatched to the scene it holds.
+/// library compiles (instances.hpp), each call dispatched to the scene it holds.
 #include <memory>
 #include <mutex>
 #include <string>
@@ -12,7 +12,7 @@
 #include "../cli/jam_common.hpp"
 #include "../cli/moduli_common.hpp"
 #include "../cli/packing_scene.hpp"
-#include "granvox/core/instances.hpp"
+#include "granvox/instances.hpp"
 
 namespace granvox::python {
 

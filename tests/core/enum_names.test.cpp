@@ -7,9 +7,9 @@
 #include <string>
 
 #include "granvox/core/enum_names.hpp"
-#include "granvox/elastic/factorisation.hpp"
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/moduli.hpp"
+#include "granvox/linalg/factorisation.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "granvox/tensor/anisotropy.hpp"
 
@@ -43,17 +43,17 @@ void round_trip(const enum_names<E, K>& names) {
 TEST_CASE("enumeration names parse back to their values; unknown names are refused") {
     round_trip(elastic::definition_names);
     round_trip(elastic::difference_names);
-    round_trip(elastic::factorisation_names);
+    round_trip(linalg::factorisation_names);
     round_trip(jamming_protocol_names);
     round_trip(convention_names);
     // The free functions are the tables.
-    CHECK(elastic::to_string(elastic::factorisation::supernodal) == "supernodal");
+    CHECK(linalg::to_string(linalg::factorisation::supernodal) == "supernodal");
     CHECK(elastic::parse_definition("stress") == elastic::definition::stress);
     CHECK(parse_jamming_protocol("fast") == jamming_protocol::fast);
 }
 
 TEST_CASE("the list of accepted names reads as a sentence") {
-    CHECK(elastic::factorisation_names.expected() == "automatic, simplicial or supernodal");
+    CHECK(linalg::factorisation_names.expected() == "automatic, simplicial or supernodal");
     CHECK(elastic::definition_names.expected() == "energy or stress");
     constexpr enum_names<int, 1> one{"thing", {{{0, "only"}}}};
     CHECK(one.expected() == "only");

@@ -212,20 +212,20 @@ TEST_CASE_TEMPLATE("the factorisations agree; supernodal falls back where H is i
         auto j = make<D>(16, 1e-3, 1);
         auto w = widen<D>(j);
         elastic::linear_response_params<long double> prm;
-        prm.factorisation = elastic::factorisation::supernodal;
+        prm.factorisation = linalg::factorisation::supernodal;
         CHECK_THROWS_AS(elastic::linear_response(w.scene, w.x, prm), std::invalid_argument);
     }
-    if constexpr (!elastic::have_supernodal<double>) {
+    if constexpr (!linalg::have_supernodal<double>) {
         MESSAGE("built without CHOLMOD: supernodal is refused");
         auto j = make<D>(16, 1e-3, 1);
         elastic::linear_response_params<double> prm;
-        prm.factorisation = elastic::factorisation::supernodal;
+        prm.factorisation = linalg::factorisation::supernodal;
         CHECK_THROWS_AS(elastic::linear_response(j.scene, j.x, prm), std::invalid_argument);
     } else {
         auto j = make<D>(D == 2 ? 128 : 96, 1e-4, 5);
         elastic::linear_response_params<double> ps, pn;
-        ps.factorisation = elastic::factorisation::simplicial;
-        pn.factorisation = elastic::factorisation::supernodal;
+        ps.factorisation = linalg::factorisation::simplicial;
+        pn.factorisation = linalg::factorisation::supernodal;
         const auto a = elastic::linear_response(j.scene, j.x, ps);
         const auto b = elastic::linear_response(j.scene, j.x, pn);
         REQUIRE(a.ok);
@@ -254,13 +254,13 @@ TEST_CASE_TEMPLATE("the factorisations agree; supernodal falls back where H is i
     periodic_scene<D, harmonic, double> s(box, r);
     const Eigen::VectorXd x = random_positions<D, double>(box, n, 7);
     elastic::linear_response_params<double> ps;
-    ps.factorisation = elastic::factorisation::simplicial;
+    ps.factorisation = linalg::factorisation::simplicial;
     const auto a = elastic::linear_response(s, x, ps);
     CHECK_FALSE(a.ok);
     CHECK(a.negative_pivots > 0);
-    if constexpr (elastic::have_supernodal<double>) {
+    if constexpr (linalg::have_supernodal<double>) {
         elastic::linear_response_params<double> pn;
-        pn.factorisation = elastic::factorisation::supernodal;
+        pn.factorisation = linalg::factorisation::supernodal;
         const auto b = elastic::linear_response(s, x, pn);
         CHECK_FALSE(b.ok);
         CHECK(b.factorisation == "simplicial");

@@ -14,7 +14,7 @@ using namespace granvox;
 TEST_CASE_TEMPLATE("without CHOLMOD: supernodal is refused, automatic is simplicial", C,
                    GRANVOX_DIMS) {
     constexpr int D = C::D;
-    static_assert(!elastic::have_supernodal<double>);
+    static_assert(!linalg::have_supernodal<double>);
     auto j = test::make_jammed<D>(64, 1e-4, 5);
     REQUIRE(j.result.converged);
     elastic::linear_response_params<double> prm;
@@ -26,6 +26,6 @@ TEST_CASE_TEMPLATE("without CHOLMOD: supernodal is refused, automatic is simplic
     CHECK(a.hessian_eigenvalues.empty()); // none by default
     prm.hessian_eigenvalues = 4;
     CHECK(elastic::linear_response(j.scene, j.x, prm).hessian_eigenvalues.size() == 4);
-    prm.factorisation = elastic::factorisation::supernodal;
+    prm.factorisation = linalg::factorisation::supernodal;
     CHECK_THROWS_AS(elastic::linear_response(j.scene, j.x, prm), std::invalid_argument);
 }

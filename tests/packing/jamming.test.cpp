@@ -9,7 +9,7 @@
 #include <doctest/doctest.h>
 
 #include "granvox/minimize/fire.hpp"
-#include "granvox/packing/contacts.hpp"
+#include "granvox/analysis/contacts.hpp"
 #include "granvox/packing/enthalpy.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "support/configs.hpp"

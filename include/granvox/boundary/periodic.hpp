@@ -28,9 +28,6 @@ class periodic {
     static constexpr bool translation_invariant = true;
     static constexpr bool has_vertices = false;
     using geometry_type = periodic;
-    /// The energy terms a periodic cell adds to the grain-grain term: none.
-    template <class Potential>
-    using terms = std::tuple<>;
 
     periodic() : periodic(mat<D, T>::Identity()) {}
     /// A cell with lattice vectors the columns of h; throws std::invalid_argument if det h <= 0.

@@ -28,6 +28,13 @@
 
 namespace granvox {
 
+/// How the grain-wall term weighs the facets of a face (energy/wall_term.hpp): each facet fully
+/// (per_triangle, the paper's) or one plane's worth per face (per_face).
+enum class wall_form { per_triangle, per_face };
+
+inline constexpr enum_names<wall_form, 2> wall_form_names{
+    "wall form", {{{wall_form::per_triangle, "per_triangle"}, {wall_form::per_face, "per_face"}}}};
+
 /// The (unnormalised) normal of a facet with vertices p_0 .. p_{D-1}: in 2D the segment direction
 /// turned by +90 degrees, in 3D (p_1 - p_0) x (p_2 - p_0). Its length is the facet's area (2D:
 /// length; 3D: twice the area).

@@ -20,9 +20,8 @@
 
 #include "granvox/boundary/open_space.hpp"
 #include "granvox/boundary/wall_mesh.hpp"
+#include "granvox/boundary/wall_shape.hpp"
 #include "granvox/core/sample.hpp"
-#include "granvox/energy/shape_term.hpp"
-#include "granvox/energy/wall_term.hpp"
 
 namespace granvox {
 
@@ -41,10 +40,6 @@ class walls {
     static constexpr bool flexible = Flexible;
     using geometry_type = open_space<D, T>;
     using vertex_matrix = Eigen::Matrix<T, D, Eigen::Dynamic>;
-    template <class Potential>
-    using terms =
-        std::conditional_t<Flexible, std::tuple<wall_term<D, T, Potential>, shape_term<D, T>>,
-                           std::tuple<wall_term<D, T, Potential>>>;
 
     /// Walls of mesh m (vertex positions as in m), every vertex held. `frame`: a matrix that
     /// follows the deformations (open_space), the edge matrix of the voxel or tessellation.

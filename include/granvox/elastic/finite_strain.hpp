@@ -20,7 +20,11 @@
 #include <Eigen/Dense>
 
 #include "granvox/core/clock.hpp"
-#include "granvox/core/instances.hpp"
+#if defined(GRANVOX_COMPILED_INSTANCES)
+// The compiled-instances mode only: the scenes whose instances are declared at the end (the top
+// floor, granvox/instances.hpp); a program of the headers alone does not see the walls.
+#include "granvox/instances.hpp"
+#endif
 #include "granvox/elastic/moduli.hpp"
 #include "granvox/minimize/choice.hpp"
 
@@ -130,7 +134,7 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
 
 } // namespace granvox::elastic
 
-/// finite_strain with the chosen minimiser for scene S (core/instances.hpp).
+/// finite_strain with the chosen minimiser for scene S (instances.hpp).
 #define GRANVOX_FINITE_STRAIN_INSTANCES(S)                                                         \
     GRANVOX_INSTANTIATE granvox::elastic::finite_strain_result<S::dim, S::scalar>                  \
     granvox::elastic::finite_strain<S>(                                                            \

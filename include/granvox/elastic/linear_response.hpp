@@ -1,7 +1,7 @@
 /// @file linear_response.hpp  The elastic modulus tensor by linear response,
 ///   G2 = d2U/dF dF - Xi^T H^+ Xi,   C from G2 and G1 = dU/dF (elastic/moduli.hpp),
 /// with a sparse factorisation of the Hessian H over the free degrees of freedom (Eigen's
-/// simplicial LDL^T, or CHOLMOD's supernodal LL^T where built: elastic/factorisation.hpp).
+/// simplicial LDL^T, or CHOLMOD's supernodal LL^T where built: linalg/factorisation.hpp).
 ///
 /// Null space, handled exactly rather than by a tether:
 /// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
@@ -36,10 +36,14 @@
 #include <Spectra/SymEigsSolver.h>
 
 #include "granvox/core/clock.hpp"
-#include "granvox/core/instances.hpp"
-#include "granvox/elastic/factorisation.hpp"
+#if defined(GRANVOX_COMPILED_INSTANCES)
+// The compiled-instances mode only: the scenes whose instances are declared at the end (the top
+// floor, granvox/instances.hpp); a program of the headers alone does not see the walls.
+#include "granvox/instances.hpp"
+#endif
+#include "granvox/analysis/contacts.hpp"
 #include "granvox/elastic/moduli.hpp"
-#include "granvox/packing/contacts.hpp"
+#include "granvox/linalg/factorisation.hpp"
 
 namespace granvox::elastic {
 
@@ -55,9 +59,9 @@ struct linear_response_params {
     int hessian_eigenvalues = 0;
     /// A pivot d of LDL^T is counted as zero when |d| <= pivot_tol max|d|.
     T pivot_tol = T(64) * std::numeric_limits<T>::epsilon();
-    /// The factorisation of H (elastic/factorisation.hpp). supernodal throws
+    /// The factorisation of H (linalg/factorisation.hpp). supernodal throws
     /// std::invalid_argument where it is not built (no CHOLMOD, or T is not double).
-    elastic::factorisation factorisation = elastic::factorisation::automatic;
+    linalg::factorisation factorisation = linalg::factorisation::automatic;
     /// automatic: supernodal from this many free coordinates on (where built); -1: by dimension,
     /// from the crossover measured on PBC packings (docs/BENCHMARKS.md): 3D from 1400 on (N ~ 470),
     /// 2D never (simplicial was 2-3x faster up to N = 2048, 4100 coordinates).
@@ -208,7 +212,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     constexpr int D = Scene::dim;
     using T = typename Scene::scalar;
     using vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-    if (prm.factorisation == factorisation::supernodal && !have_supernodal<T>)
+    if (prm.factorisation == linalg::factorisation::supernodal && !linalg::have_supernodal<T>)
         throw std::invalid_argument(
             "linear_response: the supernodal factorisation needs granvox built with CHOLMOD "
             "(Debian libsuitesparse-dev) and the scalar double");
@@ -397,14 +401,15 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         const auto factor_seconds = [&] { return seconds_since(tf); };
         bool done = false;
 #if defined(GRANVOX_HAVE_CHOLMOD) // supernodal_factor exists only then
-        if constexpr (have_supernodal<T>) {
+        if constexpr (linalg::have_supernodal<T>) {
             // automatic: the measured crossover unless the caller set one (see the params).
             const long supernodal_from = prm.supernodal_min_dof >= 0 ? prm.supernodal_min_dof
                                          : D == 3                    ? 1400
                                                   : std::numeric_limits<long>::max();
-            if (prm.factorisation == factorisation::supernodal ||
-                (prm.factorisation == factorisation::automatic && n_reduced >= supernodal_from)) {
-                supernodal_factor f;
+            if (prm.factorisation == linalg::factorisation::supernodal ||
+                (prm.factorisation == linalg::factorisation::automatic &&
+                 n_reduced >= supernodal_from)) {
+                linalg::supernodal_factor f;
                 if (f.compute(Hr)) {
                     out.seconds_factor = factor_seconds();
                     finish(f);
@@ -417,11 +422,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         }
 #endif
         if (!done) {
-            simplicial_factor<T> f;
+            linalg::simplicial_factor<T> f;
             const bool factored = f.compute(Hr);
             out.seconds_factor = factor_seconds();
             if (!factored) { // Eigen stops at an exactly zero pivot
-                out.factorisation = std::string(simplicial_factor<T>::name());
+                out.factorisation = std::string(linalg::simplicial_factor<T>::name());
                 out.ok = false;
                 // How singular: the zero and negative eigenvalues of H over the reduced
                 // coordinates (dense, where that is affordable), else at least one zero mode.
@@ -470,7 +475,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
 
 } // namespace granvox::elastic
 
-/// linear_response for scene S (core/instances.hpp).
+/// linear_response for scene S (instances.hpp).
 #define GRANVOX_LINEAR_RESPONSE_INSTANCES(S)                                                       \
     GRANVOX_INSTANTIATE granvox::elastic::linear_response_result<S::dim, S::scalar>                \
     granvox::elastic::linear_response<S>(                                                          \

@@ -22,7 +22,11 @@
 #include "granvox/core/clock.hpp"
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/fields.hpp"
-#include "granvox/core/instances.hpp"
+#if defined(GRANVOX_COMPILED_INSTANCES)
+// The compiled-instances mode only: the scenes whose instances are declared at the end (the top
+// floor, granvox/instances.hpp); a program of the headers alone does not see the walls.
+#include "granvox/instances.hpp"
+#endif
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/objective.hpp"
@@ -254,7 +258,7 @@ std::vector<field> fields(const measurement<D, T>& r) {
 
 } // namespace granvox::elastic
 
-/// measure for scene S (core/instances.hpp).
+/// measure for scene S (instances.hpp).
 #define GRANVOX_MEASUREMENT_INSTANCES(S)                                                           \
     GRANVOX_INSTANTIATE granvox::elastic::measurement<S::dim, S::scalar>                           \
     granvox::elastic::measure<S>(S&, const S::dof_vector&,                                         \

@@ -26,12 +26,6 @@
 
 namespace granvox {
 
-/// How a grain-wall term weighs the facets of a face.
-enum class wall_form { per_triangle, per_face };
-
-inline constexpr enum_names<wall_form, 2> wall_form_names{
-    "wall form", {{{wall_form::per_triangle, "per_triangle"}, {wall_form::per_face, "per_face"}}}};
-
 /// One grain against one facet: points (grain, p_0 .. p_{D-1}), coordinates q (D (D + 1)).
 /// Writes u and the gradient g; the signed distance and unit normal in *d_out, *n_out.
 /// Templated on the scalar for the forward-mode Hessian (energy/local_term.hpp).

@@ -12,7 +12,11 @@
 #include <utility>
 
 #include "granvox/core/enum_names.hpp"
-#include "granvox/core/instances.hpp"
+#if defined(GRANVOX_COMPILED_INSTANCES)
+// The compiled-instances mode only: the scenes whose instances are declared at the end (the top
+// floor, granvox/instances.hpp); a program of the headers alone does not see the walls.
+#include "granvox/instances.hpp"
+#endif
 #include "granvox/minimize/fire.hpp"
 #include "granvox/minimize/lbfgs.hpp"
 #include "granvox/minimize/newton.hpp"
@@ -103,7 +107,7 @@ auto relaxer(const choice<T>& c) {
 
 } // namespace granvox::minimize
 
-/// The minimisers and their dispatch for scene S (core/instances.hpp).
+/// The minimisers and their dispatch for scene S (instances.hpp).
 #define GRANVOX_MINIMIZE_INSTANCES(S)                                                              \
     GRANVOX_INSTANTIATE granvox::minimize::result<S::scalar> granvox::minimize::fire2<S>(          \
         S&, ::granvox::minimize::dof_vector<S::scalar>&,                                           \

@@ -7,7 +7,7 @@
 /// crawls along them to 1e-14 (docs/BENCHMARKS.md, walls). With harmonic contacts the energy is
 /// quadratic within one contact network, so one full Newton step lands on the minimum of that
 /// network and the next one confirms it. Each iteration factorises H + mu I with Eigen's
-/// SimplicialLDLT (elastic/factorisation.hpp, the factorisation of linear response), so the cost
+/// SimplicialLDLT (linalg/factorisation.hpp, the factorisation of linear response), so the cost
 /// is one sparse factorisation an iteration: the method for small scenes (a voxel: tens of
 /// coordinates), not for 1e4 grains, where FIRE's steps are cheaper.
 ///
@@ -25,7 +25,7 @@
 
 #include <Eigen/Sparse>
 
-#include "granvox/elastic/factorisation.hpp"
+#include "granvox/linalg/factorisation.hpp"
 #include "granvox/minimize/detail_state.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/minimize/objective.hpp"
@@ -121,7 +121,7 @@ result<typename P::scalar> newton_steps(P& p, dof_vector<typename P::scalar>& x,
     if (auto done = st.start(prm.force_tol))
         return std::move(*done);
 
-    elastic::simplicial_factor<T> factor;
+    linalg::simplicial_factor<T> factor;
     // The pattern of the last analysed Hessian: its ordering and symbolic factorisation are
     // reused while the contact network (and so the pattern) stays the same.
     std::vector<typename Eigen::SparseMatrix<T>::StorageIndex> outer, inner;

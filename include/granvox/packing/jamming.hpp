@@ -18,7 +18,11 @@
 #include <Eigen/Sparse>
 
 #include "granvox/core/enum_names.hpp"
-#include "granvox/core/instances.hpp"
+#if defined(GRANVOX_COMPILED_INSTANCES)
+// The compiled-instances mode only: the scenes whose instances are declared at the end (the top
+// floor, granvox/instances.hpp); a program of the headers alone does not see the walls.
+#include "granvox/instances.hpp"
+#endif
 #include "granvox/minimize/choice.hpp"
 #include "granvox/packing/enthalpy.hpp"
 #include "granvox/scene/periodic_scene.hpp"
@@ -483,7 +487,7 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
 
 } // namespace granvox
 
-/// jam with the chosen minimiser for scene S (core/instances.hpp).
+/// jam with the chosen minimiser for scene S (instances.hpp).
 #define GRANVOX_JAMMING_INSTANCES(S)                                                               \
     GRANVOX_INSTANTIATE granvox::jamming_result<S::scalar> granvox::jam<S>(                        \
         S&, S::dof_vector&, const ::granvox::jamming_params<S::scalar>&);

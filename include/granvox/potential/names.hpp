@@ -1,5 +1,5 @@
 /// @file names.hpp  The pair potentials that files, options and configurations may name (those
-/// the project compiles scenes for, core/instances.hpp), and those walls are built for: the one
+/// the project compiles scenes for, instances.hpp), and those walls are built for: the one
 /// list every reader and option check uses.
 #pragma once
 

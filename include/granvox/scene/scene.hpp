@@ -15,6 +15,16 @@
 
 namespace granvox {
 
+/// The energy terms that a packing scene over Boundary adds to the pair term, as a std::tuple:
+/// none for a periodic cell; the walls' are composed where walled scenes are
+/// (scene/walled_scene.hpp). Undefined for a boundary nobody composed a scene for.
+template <class Boundary, class Potential>
+struct boundary_terms;
+template <int D, class T, class Potential>
+struct boundary_terms<periodic<D, T>, Potential> {
+    using type = std::tuple<>;
+};
+
 namespace detail {
 /// basic_scene<Boundary, Pair, the boundary's terms...>.
 template <class Boundary, class Pair, class BoundaryTerms>
@@ -26,14 +36,14 @@ struct grain_scene_base<Boundary, Pair, std::tuple<BoundaryTerms...>> {
 } // namespace detail
 
 /// Grains inside a boundary with a pair potential: the pair term over the boundary's geometry,
-/// then Boundary::terms<Potential>. Satisfies minimize::objective.
+/// then boundary_terms<Boundary, Potential>. Satisfies minimize::objective.
 template <boundary_policy Boundary, class Potential = harmonic>
 requires pair_potential<Potential, typename Boundary::scalar>
 class scene
     : public detail::grain_scene_base<Boundary,
                                       pair_term<Boundary::dim, typename Boundary::scalar, Potential,
                                                 typename Boundary::geometry_type>,
-                                      typename Boundary::template terms<Potential>>::type {
+                                      typename boundary_terms<Boundary, Potential>::type>::type {
     using T = typename Boundary::scalar;
     static constexpr int D = Boundary::dim;
 
@@ -43,7 +53,7 @@ class scene
                                 typename Boundary::geometry_type>;
     using base_type =
         typename detail::grain_scene_base<Boundary, pair_type,
-                                          typename Boundary::template terms<Potential>>::type;
+                                          typename boundary_terms<Boundary, Potential>::type>::type;
     using typename base_type::dof_vector;
     using typename base_type::radius_vector;
     using typename base_type::scalar;
@@ -77,7 +87,7 @@ class scene
         return [&]<class... BoundaryTerms>(std::tuple<BoundaryTerms...>*) {
             return base_type(std::move(b), std::move(radius), pair_type(pot, skin, method),
                              make_term<BoundaryTerms>(pot)...);
-        }(static_cast<typename Boundary::template terms<Potential>*>(nullptr));
+        }(static_cast<typename boundary_terms<Boundary, Potential>::type*>(nullptr));
     }
     template <class Term>
     static Term make_term(const Potential& pot) {

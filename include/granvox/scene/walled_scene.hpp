@@ -1,10 +1,23 @@
 /// @file walled_scene.hpp  Grains held by walls: fixed (FIX) and flexible (FLEX) voxels.
 #pragma once
 
+#include <tuple>
+#include <type_traits>
+
 #include "granvox/boundary/walls.hpp"
+#include "granvox/energy/shape_term.hpp"
+#include "granvox/energy/wall_term.hpp"
 #include "granvox/scene/scene.hpp"
 
 namespace granvox {
+
+/// Walls add the grain-wall term and, when flexible, the shape term of their vertices.
+template <int D, class T, bool Flexible, class Potential>
+struct boundary_terms<walls<D, T, Flexible>, Potential> {
+    using type =
+        std::conditional_t<Flexible, std::tuple<wall_term<D, T, Potential>, shape_term<D, T>>,
+                           std::tuple<wall_term<D, T, Potential>>>;
+};
 
 /// Grains in a voxel (or mesh) with fixed walls.
 template <int D, class Potential = harmonic, real_scalar T = double>

@@ -1,4 +1,5 @@
-/// @file factorisation.hpp  The sparse symmetric factorisations behind linear response.
+/// @file factorisation.hpp  The sparse symmetric factorisations behind linear response and the
+/// damped Newton minimiser.
 ///
 /// - simplicial: Eigen's SimplicialLDLT with AMD ordering. Any scalar type (long double for
 ///   references), and an LDL^T of an indefinite matrix, so negative pivots are counted.
@@ -27,7 +28,7 @@
 
 #include "granvox/core/enum_names.hpp"
 
-namespace granvox::elastic {
+namespace granvox::linalg {
 
 /// Which factorisation of the Hessian linear_response() uses.
 enum class factorisation { automatic, simplicial, supernodal };
@@ -135,4 +136,4 @@ class supernodal_factor
 };
 #endif
 
-} // namespace granvox::elastic
+} // namespace granvox::linalg

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "granvox/packing/contacts.hpp"
+#include "granvox/analysis/contacts.hpp"
 #include "support/configs.hpp"
 
 using namespace granvox;

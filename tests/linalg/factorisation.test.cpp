@@ -8,9 +8,9 @@
 
 #include <Eigen/Dense>
 
-#include "granvox/elastic/factorisation.hpp"
+#include "granvox/linalg/factorisation.hpp"
 
-using namespace granvox::elastic;
+using namespace granvox::linalg;
 
 namespace {
 
