@@ -19,9 +19,9 @@ inline void add_stored_packing_options(po::options_description& opts, std::strin
         "in", po::value(&in)->required(),
         "packing file written by granvox jam or sweep, or a spring network (docs/FORMAT.md)")(
         "path", po::value(&path),
-        "packing group (default 'packing'; a sweep entry is e.g. sweep/03)")(
-        "dim", po::value(&dim)->default_value(0),
-        "expected dimension, 2 or 3 (0: take the file's)");
+        "group (default 'packing', or 'network' in a network file; a sweep entry is e.g. "
+        "sweep/03)")("dim", po::value(&dim)->default_value(0),
+                     "expected dimension, 2 or 3 (0: take the file's)");
 }
 
 inline void check_stored_packing_options(int dim) {

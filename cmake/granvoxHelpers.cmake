@@ -31,7 +31,7 @@ endif()
 
 # granvox_target_setup(<target> [NO_INSTANCES] [QUICK])
 #   Put the project's warning flags (and -Werror when GRANVOX_WERROR) on one of granvox's own
-#   compiled targets, and link the compiled instances (src/, core/instances.hpp) unless
+#   compiled targets, and link the compiled instances (src/, include/granvox/instances.hpp) unless
 #   NO_INSTANCES. Call it for every executable/library in src/, tests/, cli/, examples/, bench/.
 #   QUICK: the target's own code is glue whose heavy calls go to the compiled instances, so with
 #   GRANVOX_QUICK_TESTS (the check tree) it is compiled at -O0, about twice as fast to build. Not

@@ -1,5 +1,6 @@
 /// @file workflows.cpp  The library's workflows (include/granvox/workflow/) in Python: each the
 /// function the CLI command of the same name calls, returning its JSON report as a dict.
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -55,6 +56,9 @@ py::dict rearrangements_py(const std::string& path, const std::string& group, in
     setup.hold = hold.value_or("volume");
     setup.hold_given = hold.has_value();
     setup.prm.threshold = threshold;
+    if (increments > std::numeric_limits<int>::max() ||
+        increments < std::numeric_limits<int>::min())
+        throw std::invalid_argument("--increments is out of range");
     setup.prm.increments = int(increments);
     setup.prm.dp_min = dp_min;
     setup.prm.dp_max = dp_max;

@@ -293,5 +293,11 @@ TEST_CASE("bad spring networks are refused with the group and the entry named") 
     bad.nodes(1, 2) = std::numeric_limits<double>::infinity();
     write(bad);
     CHECK(error().find("'positions' has a non-finite value") != std::string::npos);
+    write(net);
+    {
+        io::h5_file f(path, io::file_mode::read_write);
+        f.open_group("network").set_attribute("n_nodes", std::int64_t(5));
+    }
+    CHECK(error().find("attribute n_nodes 5 for 4 positions") != std::string::npos);
     std::filesystem::remove(path);
 }

@@ -160,7 +160,26 @@ TEST_CASE("bad networks are refused with a message") {
     CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("stiffness"), std::invalid_argument);
     net.bonds.back() = {2, 2, none, 1.0, 1.0};
     CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("itself"), std::invalid_argument);
-    net.bonds.pop_back();
+    net.bonds.back() = {0, 1, none, 1.0, 1.0};
+    net.nodes.col(1) = net.nodes.col(0); // two nodes at one place: a bond without a direction
+    CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("at its own place"), std::invalid_argument);
+    net = cubic_network<2>(2, 1.0, 1.0);
     net.nodes(0, 0) = std::nan("");
     CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("finite"), std::invalid_argument);
+}
+
+TEST_CASE_TEMPLATE("dilate is a change of the unit of length for a network: rest lengths follow", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto net = disordered_network<D>(3, 0.1, 0.95, 4);
+    auto s = net.scene();
+    Eigen::VectorXd x = net.state();
+    const double u = s.energy(x);
+    const mat<D, double> sigma = s.stress(x);
+    CHECK(u > 0);
+    const double f = 1.7;
+    s.dilate(x, f);
+    // U = sum k/2 (l - l0)^2 scales as f^2, the stress -dU/dF / V as f^(2 - D).
+    CHECK(s.energy(x) == doctest::Approx(f * f * u).epsilon(1e-13));
+    CHECK((s.stress(x) - std::pow(f, 2 - D) * sigma).norm() <= 1e-13 * sigma.norm());
 }

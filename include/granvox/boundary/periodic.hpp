@@ -21,7 +21,7 @@ class periodic {
   public:
     static constexpr int dim = D;
     using scalar = T;
-    /// Boundary-policy traits (scene.hpp): a periodic cell has no vertices and no energy of its
+    /// Boundary-policy traits (scene/basic_scene.hpp): a periodic cell has no vertices and no energy of its
     /// own, grains interact through images, and U is invariant under a uniform translation of all
     /// grains (D global zero modes). The cell is its own pair geometry.
     static constexpr bool has_images = true;

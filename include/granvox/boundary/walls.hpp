@@ -5,8 +5,9 @@
 /// voxel's grains apart from the others'). The boundary owns the mesh, the position of every
 /// vertex and which vertices are free. The
 /// positions of free vertices live in the scene's state vector (scene/basic_scene.hpp): the copy
-/// here is then the one of the last set_free or hold_vertices of the scene. Energy terms: the
-/// grain-wall term, and for FLEX the shape term.
+/// here is then the one of the last set_free or hold_vertices of the scene. The energy terms (the
+/// grain-wall term, and for FLEX the shape term) are the scene's: boundary_terms in
+/// scene/walled_scene.hpp.
 #pragma once
 
 #include <array>

@@ -6,7 +6,7 @@
 /// Null space, handled exactly rather than by a tether:
 /// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
 ///   coordinates are not relaxed (their contacts carry no force in a relaxed packing);
-/// - held boundary vertices are not coordinates at all: they move with F only (scene.hpp), and
+/// - held boundary vertices are not coordinates at all: they move with F only (scene/basic_scene.hpp), and
 ///   free ones are relaxed with the grains;
 /// - a translation-invariant scene (PBC) has the D uniform translations of the active grains in
 ///   the null space of H, and every column of Xi is orthogonal to them (Newton's third law). The
@@ -250,7 +250,7 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     const auto xi = m.mixed_hessian(x);
     // The relaxation responds to every term: with free vertices the shape energy of flexible
     // walls adds to the right-hand side, d x / d F = -H^+ (Xi + Xi_structure), while dU/dF is
-    // of the material terms (scene.hpp). Then G2 = A - Xi^T H^+ (Xi + Xi_structure).
+    // of the material terms (scene/basic_scene.hpp). Then G2 = A - Xi^T H^+ (Xi + Xi_structure).
     const bool structure = Scene::has_structure_terms && s.free_vertices() > 0;
     typename Scene::mixed_matrix xi_structure;
     if (structure)

@@ -1,6 +1,8 @@
 /// @file bond_term.hpp  Permanent two-sided harmonic springs between points: U = sum_bonds
-/// k/2 (l - l0)^2, l = |x_j + H n - x_i| through the bond's image shift n (zero in open space).
-/// The term carries its bonds; energy, gradient, Hessian and strain derivatives in closed form.
+/// k/2 (l - l0)^2, l = |x_j + H n - x_i| through the bond's image shift n (in a space without
+/// images the shift is not applied). A bond of length zero has no direction: the model refuses
+/// one (model/spring_network.hpp). The term carries its bonds; energy, gradient, Hessian and strain
+/// derivatives in closed form.
 #pragma once
 
 #include <algorithm>
@@ -149,6 +151,12 @@ class bond_term {
                         xi(D * b.i + c, a * D + bb) -= val;
                     }
         }
+    }
+
+    /// A change of the unit of length by f (basic_scene::dilate): every rest length times f.
+    void dilate(T f) {
+        for (auto& b : bonds_)
+            b.rest *= f;
     }
 
     /// Bonds are permanent: they are not contacts of the network analysis.

@@ -8,7 +8,7 @@
 /// granvox uses b = (theta - theta0)^2 (radians) for dihedral hinges. A 2D hinge is the angle at a
 /// vertex between its two segments, never 0 in a cell, with the paper's b = (theta/theta0 - 1)^2.
 /// The shape energy holds the walls together; it is not part of the stress of the grains
-/// (material = false): see scene.hpp.
+/// (material = false): see energy/term.hpp.
 #pragma once
 
 #include <algorithm>

@@ -77,6 +77,11 @@ network_record<D> read_network(const h5_file& file, const std::string& path) {
     detail::require_finite(file, path, "positions", pos);
     if (pos.rows() < 1)
         throw input_error(file.file_name(), where + " has no nodes");
+    if (g.has_attribute("n_nodes") && g.attribute_int64("n_nodes") != pos.rows())
+        throw input_error(file.file_name(), where + ": attribute n_nodes " +
+                                                std::to_string(g.attribute_int64("n_nodes")) +
+                                                " for " + std::to_string(pos.rows()) +
+                                                " positions");
     r.network.nodes = pos.transpose();
     const mat<D, double> cell = g.read_matrix<double, D, D>("cell");
     detail::require_finite(file, path, "cell", cell);

@@ -9,9 +9,9 @@
 ///   });
 ///
 /// The registry is `stored_models`: a model is a type with its `name` (the group's attribute
-/// `model`; a group without one is a packing, as every file before models were named),
-/// `default_group` and `with_scene<D>(file, name, group, f)`. Adding a model is one such type and
-/// one entry in the list.
+/// `model`; a group without one is a packing), `default_group` and `with_scene<D>(h5, file, group,
+/// f)`, which reads its record from the open file, closes it and calls f. Adding a model is one
+/// such type and one entry in the list.
 #pragma once
 
 #include <algorithm>
@@ -179,8 +179,8 @@ inline int stored_dimension(const h5_file& f, const std::string& file, const std
     {
         const h5_group g = f.open_group(group);
         if (!g.is_dataset("positions"))
-            throw input_error(file,
-                              "group '" + group + "' is not a packing (no dataset 'positions')");
+            throw input_error(file, "group '" + group +
+                                        "' is not a packing or network (no dataset 'positions')");
         dim = g.attribute_int64("dimension");
     }
     if (dim != 2 && dim != 3)

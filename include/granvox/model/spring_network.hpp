@@ -38,8 +38,8 @@ struct spring_network {
     Eigen::Index size() const { return nodes.cols(); }
 
     /// The network's scene (nodes carry radius 0). Throws std::invalid_argument on no nodes, a
-    /// non-finite position or a bond naming a node that does not exist (and on the bond errors
-    /// of bond_term).
+    /// non-finite position, a bond naming a node that does not exist, a bond of length zero (its
+    /// direction, and so its force, undefined) and on the bond errors of bond_term.
     spring_network_scene<D, T> scene() const {
         if (nodes.cols() < 1)
             throw std::invalid_argument("a spring network needs at least one node");
@@ -50,6 +50,14 @@ struct spring_network {
             throw std::invalid_argument("a bond names node " + std::to_string(term.max_index()) +
                                         " of a network of " + std::to_string(nodes.cols()) +
                                         " nodes");
+        for (std::size_t k = 0; k < bonds.size(); ++k) {
+            const auto& b = bonds[k];
+            const vec<D, T> r =
+                nodes.col(b.j) + cell.cell() * b.image.template cast<T>() - nodes.col(b.i);
+            if (!(r.norm() > T(0)))
+                throw std::invalid_argument("bond " + std::to_string(k) + " joins node " +
+                                            std::to_string(b.i) + " to a point at its own place");
+        }
         return spring_network_scene<D, T>(
             cell, Eigen::Matrix<T, Eigen::Dynamic, 1>::Zero(nodes.cols()), std::move(term));
     }
@@ -61,8 +69,9 @@ struct spring_network {
 
     /// Joins every pair of nodes, through every periodic image, whose distance lies within
     /// `rel_tol distance` of `distance`, by a spring of stiffness k and rest length its present
-    /// length (an unstressed network). Each pair and image once; a node with its own images
-    /// (cells smaller than 2 distance) once per pair of opposite images. Returns the bonds added.
+    /// length (an unstressed network). Each pair and image once (in a cell shorter than 2 distance
+    /// one pair may be joined through several images); a node and its own image (a lattice
+    /// vector of length distance) once per pair of opposite images. Returns the bonds added.
     int add_shell(T distance, T k, T rel_tol = T(1e-9)) {
         if (!(distance > T(0)) || !(k > T(0)))
             throw std::invalid_argument("a shell needs a positive distance and stiffness");

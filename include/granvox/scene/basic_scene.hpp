@@ -350,13 +350,24 @@ class basic_scene {
     }
 
     /// A change of the unit of length by f: every position, the cell or the walls and their rest
-    /// shape (radii unchanged). Equivalent to growing the grains by 1/f.
+    /// shape, and the lengths a term carries (a term with dilate(f): the bonds' rest lengths);
+    /// radii unchanged, so for grains it is equivalent to growing them by 1/f.
     void dilate(dof_vector& x, scalar f) {
         check_size(x);
         if (!(f > scalar(0)))
             throw std::invalid_argument("dilate: the factor must be positive");
         x *= f;
         boundary_.dilate(f);
+        std::apply(
+            [&](auto&... t) {
+                (
+                    [&](auto& term) {
+                        if constexpr (requires { term.dilate(f); })
+                            term.dilate(f);
+                    }(t),
+                    ...);
+            },
+            terms_);
     }
 
     void check_size(const dof_vector& x) const {
