@@ -85,7 +85,7 @@ int run_moduli(std::span<char*> args) {
         check_stored_packing_options(o.dim);
 
         // Read everything, then close the file before a possible --out rewrites it.
-        return with_stored_packing(
+        return io::with_stored_model(
             o.in, o.path, o.dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& path) {
                 return moduli_run(o, s, x, rec, path);

@@ -20,25 +20,22 @@ struct rearrangements_cli {
     minimizer_options relax{.name = "newton", .choice = {}};
 };
 
-template <class Scene>
-int rearrangements_run(const rearrangements_cli& o, Scene& s, const Eigen::VectorXd& x,
-                       const std::string& path, const std::string& boundary) {
-    constexpr int D = Scene::dim;
-    const auto r = workflow::rearrangements(s, x, o.setup, boundary, o.in, path);
+int rearrangements_run(const rearrangements_cli& o) {
+    const auto r = workflow::rearrangements_of_stored(o.in, o.path, o.dim, o.setup);
     if (o.json) {
-        nlohmann::json j = io::to_json(r.table);
+        nlohmann::json j = io::to_json(r.report.table);
         j["command"] = "rearrangements";
         j["in"] = o.in;
-        j["path"] = path;
+        j["path"] = r.group;
         print_json(j);
     } else {
         std::printf("# granvox rearrangements: %s, packing '%s' (%dD, %s), %s test\n", o.in.c_str(),
-                    path.c_str(), D, boundary.c_str(), o.setup.test.c_str());
-        print_fields(r.table);
+                    r.group.c_str(), r.dim, r.boundary.c_str(), o.setup.test.c_str());
+        print_fields(r.report.table);
     }
-    if (!r.ok) {
+    if (!r.report.ok) {
         std::fprintf(stderr, "granvox rearrangements: the %s test did not finish: %s\n",
-                     o.setup.test.c_str(), r.diagnosis.c_str());
+                     o.setup.test.c_str(), r.report.diagnosis.c_str());
         return exit_failure;
     }
     return exit_ok;
@@ -90,17 +87,7 @@ int run_rearrangements(std::span<char*> args) {
         workflow::check_rearrangement_setup(o.setup); // before reading anything
         check_stored_packing_options(o.dim);
 
-        return with_stored_packing(
-            o.in, o.path, o.dim,
-            [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& path) {
-                if constexpr (contact_changes_possible<std::decay_t<decltype(s)>>)
-                    return rearrangements_run(o, s, x, path, rec.boundary);
-                else
-                    throw io::input_error(o.in, "'" + path + "' holds a " + io::model_name(rec) +
-                                                    ", whose contacts never change: "
-                                                    "rearrangements needs a packing");
-                return exit_ok;
-            });
+        return rearrangements_run(o);
     });
 }
 

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "command.hpp"
+#include "granvox/analysis/contacts.hpp"
 #include "granvox/core/clock.hpp"
 #include "granvox/minimize/choice.hpp"
-#include "granvox/analysis/contacts.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 
 namespace granvox::cli {

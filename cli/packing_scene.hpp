@@ -1,10 +1,9 @@
 /// @file packing_scene.hpp  The options of the commands that read a stored model (moduli,
-/// rearrangements): --in, --path, --dim, and the library's dispatch over the stored models
-/// (io/stored_model.hpp: packings of every boundary, spring networks).
+/// rearrangements): --in, --path, --dim. The model they name is read by the library's dispatch
+/// over the stored models (io/stored_model.hpp: packings of every boundary, spring networks).
 #pragma once
 
 #include <string>
-#include <utility>
 
 #include "command.hpp"
 #include "granvox/io/stored_model.hpp"
@@ -27,13 +26,6 @@ inline void add_stored_packing_options(po::options_description& opts, std::strin
 inline void check_stored_packing_options(int dim) {
     if (dim != 0 && dim != 2 && dim != 3)
         throw usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
-}
-
-/// Opens `file` and calls f(scene, x, record, group) with the model it stores
-/// (io::with_stored_model: the library's one dispatch over the stored models).
-template <class F>
-auto with_stored_packing(const std::string& file, const std::string& path, int expected, F&& f) {
-    return io::with_stored_model(file, path, expected, std::forward<F>(f));
 }
 
 } // namespace granvox::cli

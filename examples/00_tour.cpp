@@ -3,8 +3,8 @@
 // from one template: the dimension is a template parameter of every type.
 #include <cstdio>
 
-#include <granvox/elastic/linear_response.hpp>
 #include <granvox/analysis/contacts.hpp>
+#include <granvox/elastic/linear_response.hpp>
 #include <granvox/packing/jamming.hpp>
 #include <granvox/tensor/anisotropy.hpp>
 #include <granvox/tensor/random.hpp>

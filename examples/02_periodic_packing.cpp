@@ -34,9 +34,9 @@
 #include <exception>
 #include <string>
 
+#include <granvox/analysis/contacts.hpp>
 #include <granvox/io/packing.hpp>
 #include <granvox/io/scene_record.hpp>
-#include <granvox/analysis/contacts.hpp>
 #include <granvox/packing/jamming.hpp>
 
 namespace {

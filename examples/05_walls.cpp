@@ -33,10 +33,10 @@
 #include <exception>
 #include <string>
 
+#include <granvox/analysis/contacts.hpp>
 #include <granvox/core/allocator.hpp>
 #include <granvox/elastic/finite_strain.hpp>
 #include <granvox/elastic/linear_response.hpp>
-#include <granvox/analysis/contacts.hpp>
 #include <granvox/packing/jamming.hpp>
 #include <granvox/packing/tessellate.hpp>
 #include <granvox/packing/voxel_start.hpp>

@@ -3,15 +3,12 @@
 #include <limits>
 #include <optional>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include "module.hpp"
 
 #include "../cli/boundary_common.hpp"
 #include "../cli/packing_common.hpp"
 #include "../cli/packing_scene.hpp"
-#include "granvox/io/fields.hpp"
 #include "granvox/workflow/rearrangements.hpp"
 #include "granvox/workflow/voxel_modes.hpp"
 
@@ -73,24 +70,12 @@ py::dict rearrangements_py(const std::string& path, const std::string& group, in
     setup.prm.relax = relax.choice;
     workflow::check_rearrangement_setup(setup);
     cli::check_stored_packing_options(dim);
-    auto [table, g] = released([&] {
-        return io::with_stored_model(
-            path, group, dim,
-            [&](auto& s, const Eigen::VectorXd& x, const auto& rec,
-                const std::string& grp) -> std::pair<std::vector<field>, std::string> {
-                if constexpr (contact_changes_possible<std::decay_t<decltype(s)>>)
-                    return {workflow::rearrangements(s, x, setup, rec.boundary, path, grp).table,
-                            grp};
-                else
-                    throw io::input_error(path, "'" + grp + "' holds a " + io::model_name(rec) +
-                                                    ", whose contacts never change: "
-                                                    "rearrangements needs a packing");
-            });
-    });
-    py::dict d = to_python(table);
+    const auto r =
+        released([&] { return workflow::rearrangements_of_stored(path, group, dim, setup); });
+    py::dict d = to_python(r.report.table);
     d["command"] = "rearrangements";
     d["in"] = path;
-    d["path"] = g;
+    d["path"] = r.group;
     return d;
 }
 

@@ -8,8 +8,8 @@
 
 #include <doctest/doctest.h>
 
-#include "granvox/minimize/fire.hpp"
 #include "granvox/analysis/contacts.hpp"
+#include "granvox/minimize/fire.hpp"
 #include "granvox/packing/enthalpy.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "support/configs.hpp"

@@ -21,9 +21,9 @@ class periodic {
   public:
     static constexpr int dim = D;
     using scalar = T;
-    /// Boundary-policy traits (scene/basic_scene.hpp): a periodic cell has no vertices and no energy of its
-    /// own, grains interact through images, and U is invariant under a uniform translation of all
-    /// grains (D global zero modes). The cell is its own pair geometry.
+    /// Boundary-policy traits (scene/basic_scene.hpp): a periodic cell has no vertices and no
+    /// energy of its own, grains interact through images, and U is invariant under a uniform
+    /// translation of all grains (D global zero modes). The cell is its own pair geometry.
     static constexpr bool has_images = true;
     static constexpr bool translation_invariant = true;
     static constexpr bool has_vertices = false;

@@ -52,9 +52,8 @@ struct enum_names {
 
     /// The value named s; throws std::invalid_argument naming what and the accepted names.
     E parse(std::string_view s) const {
-        for (const auto& [v, n] : table)
-            if (n == s)
-                return v;
+        if (const E* v = find(s))
+            return *v;
         throw std::invalid_argument("unknown " + std::string(what) + " '" + std::string(s) +
                                     "' (expected " + expected() + ")");
     }
@@ -62,11 +61,18 @@ struct enum_names {
     /// The value named s, given as `option`; throws std::invalid_argument "<option> must be a, b
     /// or c, got 's'" (the message of the CLI and of the Python module).
     E parse_option(std::string_view option, std::string_view s) const {
-        for (const auto& [v, n] : table)
-            if (n == s)
-                return v;
+        if (const E* v = find(s))
+            return *v;
         throw std::invalid_argument(std::string(option) + " must be " + expected() + ", got '" +
                                     std::string(s) + "'");
+    }
+
+    /// The value named s, or null.
+    constexpr const E* find(std::string_view s) const {
+        for (const auto& entry : table)
+            if (entry.second == s)
+                return &entry.first;
+        return nullptr;
     }
 };
 

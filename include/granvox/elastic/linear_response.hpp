@@ -6,8 +6,8 @@
 /// Null space, handled exactly rather than by a tether:
 /// - rattlers (fewer than D + 1 contacts, removed iteratively) are taken out of H and Xi: their
 ///   coordinates are not relaxed (their contacts carry no force in a relaxed packing);
-/// - held boundary vertices are not coordinates at all: they move with F only (scene/basic_scene.hpp), and
-///   free ones are relaxed with the grains;
+/// - held boundary vertices are not coordinates at all: they move with F only
+///   (scene/basic_scene.hpp), and free ones are relaxed with the grains;
 /// - a translation-invariant scene (PBC) has the D uniform translations of the active grains in
 ///   the null space of H, and every column of Xi is orthogonal to them (Newton's third law). The
 ///   columns are projected onto the complement, one active grain is pinned (its D rows and columns

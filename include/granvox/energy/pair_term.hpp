@@ -33,8 +33,8 @@ class pair_term {
     const Potential& potential() const { return pot_; }
     const verlet_list<D, T, Geometry>& list() const { return list_; }
 
-    /// The same interface as every energy term of a scene (energy/term.hpp): over a scene_view, with
-    /// the gradient as a state vector (the grains are its first D N entries).
+    /// The same interface as every energy term of a scene (energy/term.hpp): over a scene_view,
+    /// with the gradient as a state vector (the grains are its first D N entries).
     template <class B, class G>
     T energy_gradient(const scene_view<D, T, B>& v, G& g) {
         Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, v.grains.x.cols());

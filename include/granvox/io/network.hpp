@@ -24,7 +24,6 @@ inline constexpr const char* spring_network_model_name = "spring_network";
 template <int D>
 struct network_record {
     spring_network<D, double> network;
-    std::string model = spring_network_model_name;
     std::string potential = "springs"; ///< the energy: two-sided harmonic springs
     std::string boundary = "pbc";
 };

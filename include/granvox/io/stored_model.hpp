@@ -123,8 +123,8 @@ std::string model_name(const packing_record<D, double>&) {
     return std::string(packing_model::name);
 }
 template <int D>
-std::string model_name(const network_record<D>& r) {
-    return r.model;
+std::string model_name(const network_record<D>&) {
+    return std::string(spring_network_model::name);
 }
 
 /// Every model a file can hold: the one list the readers dispatch on.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -17,6 +18,7 @@
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/fields.hpp"
 #include "granvox/io/error.hpp"
+#include "granvox/io/stored_model.hpp"
 #include "granvox/packing/rearrangements.hpp"
 #include "granvox/tensor/voigt.hpp"
 
@@ -192,6 +194,35 @@ rearrangement_report rearrangements(Scene& s, const Eigen::VectorXd& x,
     w.text("diagnosis", out.diagnosis);
     w.number("seconds", seconds_since(t0));
     return out;
+}
+
+/// A rearrangement report of a stored model, with its group, dimension and boundary.
+struct stored_rearrangement_report {
+    rearrangement_report report;
+    std::string group, boundary;
+    int dim = 0;
+};
+
+/// Reads the model in group `path` of `file` (io::with_stored_model: `dim` 0 for either, else
+/// the one expected) and runs the test of `setup` (checked first) on it. Throws io::input_error
+/// for a model whose contacts never change (a spring network) and as rearrangements() does.
+inline stored_rearrangement_report rearrangements_of_stored(const std::string& file,
+                                                            const std::string& path, int dim,
+                                                            const rearrangement_setup& setup) {
+    check_rearrangement_setup(setup);
+    return io::with_stored_model(
+        file, path, dim,
+        [&](auto& s, const Eigen::VectorXd& x, const auto& rec,
+            const std::string& group) -> stored_rearrangement_report {
+            using scene_type = std::decay_t<decltype(s)>;
+            if constexpr (contact_changes_possible<scene_type>)
+                return {rearrangements(s, x, setup, rec.boundary, file, group), group, rec.boundary,
+                        scene_type::dim};
+            else
+                throw io::input_error(file, "'" + group + "' holds a " + io::model_name(rec) +
+                                                ", whose contacts never change: "
+                                                "rearrangements needs a packing");
+        });
 }
 
 } // namespace granvox::workflow
