@@ -26,7 +26,7 @@ int run_anisotropy(std::span<char*> args) {
                 "(2D: xx yy xy) or 36 numbers (3D: xx yy zz yz xz xy), engineering\n"
                 "shear strains. Lines starting with # are comments."))
             return exit_ok;
-        const convention conv = parse_option(convention_names, "--convention", conv_name);
+        const convention conv = convention_names.parse_option("convention", conv_name);
         io::input_file input(file);
         const auto in = io::read_voigt_matrices(input.stream(), input.name(), 0);
         const bool json = vm.count("json") > 0;

@@ -60,7 +60,7 @@ int run_crystals(std::span<char*> args) {
         if (!parse_options(args, opts, pos, vm,
                            "granvox crystals [--convention NAME] [--json] FILE"))
             return exit_ok;
-        const convention conv = parse_option(convention_names, "--convention", conv_name);
+        const convention conv = convention_names.parse_option("convention", conv_name);
         const auto records = io::read_crystal_db(file);
 
         std::map<io::crystal_system, long> counts;

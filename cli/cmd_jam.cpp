@@ -101,11 +101,8 @@ int run_jam(std::span<char*> args) {
                            "--out FILE.h5 [--json]"))
             return exit_ok;
         o.json = vm.count("json") > 0;
-        if (!(o.pressure > 0) || !std::isfinite(o.pressure))
-            throw usage_error("--pressure must be positive");
         check_jam_setup(o);
-        if (o.sweep < 0 || (o.sweep > 1 && !(o.sweep_max > o.pressure)))
-            throw usage_error("--sweep needs K >= 2 and --sweep-max above --pressure");
+        check_jam_sweep(o, o.sweep, o.sweep_max);
         return with_dimension_and_potential(o, [&]<int D, class P>() { return jam_run<D, P>(o); });
     });
 }

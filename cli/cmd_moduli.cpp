@@ -82,7 +82,7 @@ int run_moduli(std::span<char*> args) {
         finish_moduli_options(names, o.m);
         finish_minimizer_options(o.relax);
         o.m.finite.relax = o.relax.choice;
-        check_stored_packing_options(o.dim);
+        io::check_expected_dimension(o.dim);
 
         // Read everything, then close the file before a possible --out rewrites it.
         return io::with_stored_model(

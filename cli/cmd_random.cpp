@@ -5,14 +5,15 @@
 #include <cstdio>
 #include <string>
 
-#include "random_common.hpp"
+#include "command.hpp"
+#include "granvox/workflow/random_tensors.hpp"
 
 namespace granvox::cli {
 
 int run_random_tensors(std::span<char*> args) {
     return guarded("random-tensors", [&] {
         po::options_description opts("options");
-        random_options o;
+        workflow::random_options o;
         std::string out;
         opts.add_options()("help,h", "this text")("json", "machine-readable summary on stdout")(
             "dim", po::value(&o.dim)->default_value(o.dim), "dimension, 2 or 3")(
@@ -33,10 +34,10 @@ int run_random_tensors(std::span<char*> args) {
                            "C = C_cubic + delta C_triclinic, entries N(0,1), unit spectral norm;\n"
                            "delta -> 0 is cubic (2D: square), delta -> inf triclinic."))
             return exit_ok;
-        check_random_options(o);
-        const random_sample s = draw_random_tensors(o);
+        workflow::check_random_options(o);
+        const workflow::random_sample s = workflow::draw_random_tensors(o);
         write_h5_atomically(out, "random-tensors",
-                            [&](io::h5_file& f) { write_random_tensors(f, o, s); });
+                            [&](io::h5_file& f) { workflow::write_random_tensors(f, o, s); });
 
         nlohmann::json rows = nlohmann::json::array();
         for (std::size_t i = 0; i < s.delta.size(); ++i) {
@@ -44,11 +45,12 @@ int run_random_tensors(std::span<char*> args) {
             long n_stable = 0;
             for (std::size_t k = b; k < e; ++k)
                 n_stable += s.stable[k];
-            rows.push_back(
-                {{"delta", s.delta[i]},
-                 {"stable_fraction", double(n_stable) / double(o.per_delta)},
-                 {"median_A_G_stable", io::json_number(stable_median(s.A_G, s.stable, b, e))},
-                 {"median_A_C_stable", io::json_number(stable_median(s.A_C, s.stable, b, e))}});
+            rows.push_back({{"delta", s.delta[i]},
+                            {"stable_fraction", double(n_stable) / double(o.per_delta)},
+                            {"median_A_G_stable",
+                             io::json_number(workflow::stable_median(s.A_G, s.stable, b, e))},
+                            {"median_A_C_stable",
+                             io::json_number(workflow::stable_median(s.A_C, s.stable, b, e))}});
         }
         const double total = double(s.delta.size()) * double(o.per_delta);
         if (vm.count("json")) {

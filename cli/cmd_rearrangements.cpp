@@ -85,7 +85,7 @@ int run_rearrangements(std::span<char*> args) {
         prm.relax = o.relax.choice;
         o.setup.hold_given = vm.count("hold") && !vm["hold"].defaulted();
         workflow::check_rearrangement_setup(o.setup); // before reading anything
-        check_stored_packing_options(o.dim);
+        io::check_expected_dimension(o.dim);
 
         return rearrangements_run(o);
     });

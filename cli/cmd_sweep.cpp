@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "jam_common.hpp"
 #include "progress.hpp"
-#include "sweep_common.hpp"
 
 namespace granvox::cli {
 

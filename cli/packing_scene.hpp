@@ -11,7 +11,7 @@
 namespace granvox::cli {
 
 /// The options naming a stored packing, as the commands that read one take them: --in FILE,
-/// --path GROUP, --dim D (0: the file's). check_stored_packing_options checks --dim.
+/// --path GROUP, --dim D (0: the file's). io::check_expected_dimension checks --dim.
 inline void add_stored_packing_options(po::options_description& opts, std::string& in,
                                        std::string& path, int& dim) {
     opts.add_options()(
@@ -21,11 +21,6 @@ inline void add_stored_packing_options(po::options_description& opts, std::strin
         "group (default 'packing', or 'network' in a network file; a sweep entry is e.g. "
         "sweep/03)")("dim", po::value(&dim)->default_value(0),
                      "expected dimension, 2 or 3 (0: take the file's)");
-}
-
-inline void check_stored_packing_options(int dim) {
-    if (dim != 0 && dim != 2 && dim != 3)
-        throw usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
 }
 
 } // namespace granvox::cli

@@ -5,9 +5,9 @@
 /// headers are compiled once. tools/fuzz.sh builds and runs it; docs/FUZZING.md has the results.
 ///
 /// The contract each harness checks: on any input the reader returns or throws io::input_error
-/// (or, for the configuration, the CLI's usage_error): both are exit 2 with a message in the
-/// CLI. Any other exception escapes and aborts (libFuzzer records the input as a crash), as does
-/// a crash, a sanitizer report or an empty message.
+/// (or, for the configuration, the library's parameter_error): both are exit 2 with a message in
+/// the CLI. Any other exception escapes and aborts (libFuzzer records the input as a crash), as
+/// does a crash, a sanitizer report or an empty message.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -26,7 +26,7 @@
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
 #include "granvox/scene/walled_scene.hpp"
-#include "run_config.hpp"
+#include "granvox/workflow/run_config.hpp"
 
 /// The target names, for messages (fuzz/replay.cpp checks its argument with the same parser).
 extern const char* const granvox_fuzz_targets = "config, matrix_lines, grain_lines or hdf5";
@@ -74,13 +74,13 @@ void require_message(const std::exception& e) {
 
 void fuzz_config(const std::string& text) {
     try {
-        const cli::run_config c = cli::parse_config(text, "fuzz.json");
+        const workflow::run_config c = workflow::parse_config(text, "fuzz.json");
         // Accepted: its canonical form must parse back to the same configuration.
-        if (cli::parse_config(c.canonical, "canonical").canonical != c.canonical)
+        if (workflow::parse_config(c.canonical, "canonical").canonical != c.canonical)
             std::abort();
     } catch (const io::input_error& e) {
         require_message(e);
-    } catch (const cli::usage_error& e) {
+    } catch (const parameter_error& e) {
         require_message(e);
     }
 }

@@ -1,14 +1,13 @@
 # The Python module `granvox` (pybind11): python/module.cpp (the module, tensors),
-# python/packing.cpp (granvox.Packing) and python/workflows.cpp (the library's workflows). It links the compiled instances (src/, built as
-# position-independent code for it) and includes the CLI's option headers (cli/), whose checks
-# and messages it shares. Built into <build>/python/, where the tests import it from; installed
+# python/packing.cpp (granvox.Packing) and python/workflows.cpp (the library's workflows). It
+# links the compiled instances (src/, built as position-independent code for it) and calls the
+# library's workflows, as the CLI does (no CLI header). Built into <build>/python/, where the tests import it from; installed
 # where the interpreter finds it (GRANVOX_PYTHON_INSTALL_DIR, relative to the install prefix).
 pybind11_add_module(granvox_python MODULE NO_EXTRAS module.cpp packing.cpp workflows.cpp)
 set_target_properties(granvox_python PROPERTIES
     OUTPUT_NAME granvox
     LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python")
-target_include_directories(granvox_python PRIVATE "${PROJECT_SOURCE_DIR}/cli")
-target_link_libraries(granvox_python PRIVATE granvox::io Boost::program_options)
+target_link_libraries(granvox_python PRIVATE granvox::io)
 # Not QUICK: the scenes' inline members (energy, gradient) compiled here must not be -O0 copies
 # that the linker may pick over the instances' (granvox_target_setup).
 granvox_target_setup(granvox_python)

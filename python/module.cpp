@@ -7,10 +7,11 @@
 
 #include "module.hpp"
 
-#include "../cli/random_common.hpp"
+#include "granvox/io/atomic_write.hpp"
 #include "granvox/io/crystal_db.hpp"
 #include "granvox/tensor/report.hpp"
 #include "granvox/version.hpp"
+#include "granvox/workflow/random_tensors.hpp"
 
 namespace granvox::python {
 
@@ -69,7 +70,7 @@ void analyse_stack(const double* C, py::ssize_t count, convention conv, stack_wr
 
 py::dict anisotropy_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& C,
                        const std::string& convention_name) {
-    const convention conv = cli::parse_option(convention_names, "--convention", convention_name);
+    const convention conv = convention_names.parse_option("convention", convention_name);
     const py::ssize_t nd = C.ndim();
     const py::ssize_t V = nd >= 2 ? C.shape(nd - 1) : 0;
     if (nd < 2 || C.shape(nd - 2) != V || (V != 3 && V != 6))
@@ -147,7 +148,7 @@ py::dict read_crystals(const std::string& path) {
 py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, double delta_max,
                         std::uint64_t seed, const std::string& convention_name,
                         const std::string& out) {
-    cli::random_options o;
+    workflow::random_options o;
     o.dim = dim;
     o.per_delta = per_delta;
     o.n_delta = deltas;
@@ -155,14 +156,14 @@ py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, d
     o.dmax = delta_max;
     o.seed = seed;
     o.conv_name = convention_name;
-    cli::check_random_options(o);
+    workflow::check_random_options(o);
     auto s = released([&] {
-        auto sample = cli::draw_random_tensors(o);
+        auto sample = workflow::draw_random_tensors(o);
         if (!out.empty())
-            cli::write_h5_atomically(
+            io::write_h5_atomically(
                 out, "random-tensors",
-                [&](io::h5_file& f) { cli::write_random_tensors(f, o, sample); },
-                cli::writer::this_one); // an interpreter may run other threads
+                [&](io::h5_file& f) { workflow::write_random_tensors(f, o, sample); },
+                io::writer::this_one); // an interpreter may run other threads
         return sample;
     });
     const py::ssize_t K = py::ssize_t(s.delta.size()), M = py::ssize_t(per_delta);
@@ -203,7 +204,7 @@ py::tuple draw_tensors(double delta, long count, std::uint64_t seed) {
 
 py::tuple random_elastic_tensors(int dim, double delta, long count, std::uint64_t seed) {
     if (dim != 2 && dim != 3)
-        throw cli::usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
+        throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(dim));
     if (!(delta >= 0) || !std::isfinite(delta))
         throw py::value_error("delta must be a finite number >= 0");
     if (count < 0)
@@ -285,9 +286,13 @@ Packings
 Workflows
     voxel_modes(dim, plane)  the zero modes of an empty FLEX voxel (`granvox voxel-modes`)
     rearrangements(path)     the first contact change under compression or shear
+    tessellate(library, n)   a tessellation of voxel packings, relaxed and measured
+    design(library, n)       the search for a designed tessellation (largest A_G, A_C, a target)
+    run(config, out)         an ensemble run into one crash-safe store (`granvox run`)
 
 Every option has the name of the CLI's (--sweep-max -> sweep_max) and the same default; bad
-values raise ValueError with the CLI's message, bad files granvox.InputError, failed writes
+values raise ValueError with the CLI's message in Python's words (sweep_max, not --sweep-max),
+bad files granvox.InputError, failed writes
 granvox.OutputError. Long calls release the GIL and stop on Ctrl-C (KeyboardInterrupt).
 Positions are (N, D) numpy views of the packing's state, elastic tensors (V, V) arrays in Voigt
 order, Hessians scipy.sparse.csc_matrix.)doc";
@@ -305,8 +310,6 @@ order, Hessians scipy.sparse.csc_matrix.)doc";
             output_error(e.what());
         } catch (const granvox::io::io_error& e) {
             input_error(e.what());
-        } catch (const granvox::cli::usage_error& e) {
-            PyErr_SetString(PyExc_ValueError, e.what());
         } catch (const std::invalid_argument& e) {
             PyErr_SetString(PyExc_ValueError, e.what());
         }

@@ -2,9 +2,11 @@
 /// without copies, result tables (core/fields.hpp) and CLI reports (JSON) as Python objects, and
 /// the guard every long call runs under (GIL released, Ctrl-C honoured).
 ///
-/// The module is a second front end beside the CLI: it takes the CLI's options as keyword
-/// arguments and checks them with the CLI's own functions (cli/*_common.hpp), so both accept the
-/// same values and refuse the rest with the same messages.
+/// The module is a second front end beside the CLI: it calls the same library workflows
+/// (include/granvox/workflow/) with keyword arguments named as the CLI's options are
+/// (--sweep-max: sweep_max), checked by the same library functions, so both accept the same
+/// values and refuse the rest with the same message, each spelling the parameter its own way
+/// (core/parameter_error.hpp). It includes no CLI header.
 #pragma once
 
 #include <Python.h>
@@ -24,6 +26,7 @@
 
 #include "granvox/core/fields.hpp"
 #include "granvox/core/interrupt.hpp"
+#include "granvox/workflow/minimizer_setup.hpp"
 
 namespace granvox::python {
 
@@ -133,5 +136,18 @@ inline py::object to_python(const nlohmann::json& j) {
 void bind_tensors(py::module_& m);
 void bind_packings(py::module_& m);
 void bind_workflows(py::module_& m);
+
+/// The minimiser keyword arguments (minimizer, tol, dt, max_iterations), checked by the
+/// library's finish_minimizer_options.
+inline workflow::minimizer_options minimizer_of(const std::string& name, double tol, double dt,
+                                                long max_iterations) {
+    workflow::minimizer_options m;
+    m.name = name;
+    m.choice.force_tol = tol;
+    m.choice.dt0 = dt;
+    m.choice.max_iterations = max_iterations;
+    workflow::finish_minimizer_options(m);
+    return m;
+}
 
 } // namespace granvox::python

@@ -9,10 +9,12 @@
 
 #include "module.hpp"
 
-#include "../cli/jam_common.hpp"
-#include "../cli/moduli_common.hpp"
-#include "../cli/packing_scene.hpp"
 #include "granvox/instances.hpp"
+#include "granvox/io/moduli_store.hpp"
+#include "granvox/io/stored_model.hpp"
+#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/workflow/jam_sweep.hpp"
+#include "granvox/workflow/measure_setup.hpp"
 
 namespace granvox::python {
 
@@ -30,11 +32,22 @@ struct state_of {
     nlohmann::json info; ///< how it was made: the CLI's report of it, where there is one
 };
 
-using any_state =
-    std::variant<state_of<instances::pbc2>, state_of<instances::pbc3>,
-                 state_of<instances::pbc2_hertzian>, state_of<instances::pbc3_hertzian>,
-                 state_of<instances::fix2>, state_of<instances::fix3>, state_of<instances::flex2>,
-                 state_of<instances::flex3>>;
+/// Every packing scene: for D = 2, 3, every boundary of the registry
+/// (model/packing_boundaries.hpp) with every potential it is built for.
+template <int D, class M, class... P>
+std::tuple<state_of<typename M::template scene<D, P>>...> states_of_boundary(std::tuple<P...>*);
+template <int D, class... M>
+auto states_of_dimension(std::tuple<M...>*) -> decltype(std::tuple_cat(
+    states_of_boundary<D, M>(static_cast<typename M::potentials*>(nullptr))...));
+template <class Tuple>
+struct variant_of;
+template <class... S>
+struct variant_of<std::tuple<S...>> {
+    using type = std::variant<S...>;
+};
+using any_state = typename variant_of<decltype(std::tuple_cat(
+    states_of_dimension<2>(static_cast<model::packing_boundaries*>(nullptr)),
+    states_of_dimension<3>(static_cast<model::packing_boundaries*>(nullptr))))>::type;
 
 template <class Scene>
 any_state make_state(const Scene& s, const Eigen::VectorXd& x,
@@ -114,18 +127,6 @@ constexpr bool is_flexible() {
         return false;
 }
 
-/// The minimiser options (--minimizer, --tol, --dt, --max-iterations), checked as the CLI does.
-cli::minimizer_options minimizer_of(const std::string& name, double tol, double dt,
-                                    long max_iterations) {
-    cli::minimizer_options m;
-    m.name = name;
-    m.choice.force_tol = tol;
-    m.choice.dt0 = dt;
-    m.choice.max_iterations = max_iterations;
-    cli::finish_minimizer_options(m);
-    return m;
-}
-
 py::dict result_dict(const minimize::result<double>& r) {
     py::dict d;
     d["status"] = std::string(minimize::to_string(r.stat));
@@ -148,9 +149,9 @@ Eigen::VectorXd gradient_of(St& st) {
 
 /// The state of st measured as `granvox jam` reports a packing (no iterations, no time).
 template <class St>
-cli::packing_report report_now(St& st) {
+workflow::packing_report report_now(St& st) {
     const Eigen::VectorXd g = gradient_of(st);
-    return cli::report_of(st.scene, *st.x, g.size() ? g.cwiseAbs().maxCoeff() : 0.0, 0, 0.0);
+    return workflow::report_of(st.scene, *st.x, g.size() ? g.cwiseAbs().maxCoeff() : 0.0, 0, 0.0);
 }
 
 /// The record of state st as it is now: positions, radii, cell, vertices, and the measured
@@ -159,7 +160,7 @@ template <class St>
 auto current_record(St& st) {
     auto rec = st.rec;
     io::set_state_fields(rec, st.scene, *st.x);
-    const cli::packing_report r = report_now(st);
+    const workflow::packing_report r = report_now(st);
     rec.results["phi"] = r.phi;
     rec.results["pressure"] = r.pressure;
     rec.results["energy"] = r.energy;
@@ -176,7 +177,7 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
                const std::string& wall_form, int sweep, double sweep_max,
                const std::string& minimizer, double tol, double dt, const std::string& out,
                const std::string& xyz, std::vector<packing>* sweep_out) {
-    cli::jam_setup o;
+    workflow::jam_setup o;
     o.dim = dim;
     o.n = n;
     o.pressure = pressure;
@@ -192,30 +193,27 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
     o.m.choice.force_tol = tol;
     o.m.choice.dt0 = dt;
     // The checks of `granvox jam`, in its order.
-    if (!(o.pressure > 0) || !std::isfinite(o.pressure))
-        throw cli::usage_error("--pressure must be positive");
-    cli::check_jam_setup(o);
-    if (sweep < 0 || (sweep > 1 && !(sweep_max > o.pressure)))
-        throw cli::usage_error("--sweep needs K >= 2 and --sweep-max above --pressure");
+    workflow::check_jam_setup(o);
+    workflow::check_jam_sweep(o, sweep, sweep_max);
     if (!xyz.empty() && out.empty())
-        throw py::value_error("xyz needs out (the CLI's --out is required)");
+        throw parameter_error("{xyz} needs {out} (the extended XYZ goes beside the HDF5 file)");
 
     std::vector<any_state> states = released([&] {
-        return cli::with_dimension_and_potential(o, [&]<int D, class P>() {
+        return workflow::with_dimension_and_potential(o, [&]<int D, class P>() {
             std::vector<any_state> made;
             std::vector<io::packing_record<D, double>> records;
-            const auto jr = cli::jam_and_sweep<D, P>(
+            const auto jr = workflow::jam_and_sweep<D, P>(
                 o, sweep, sweep_max,
                 [&](auto& s, const Eigen::VectorXd& x, io::packing_record<D, double> rec,
-                    const cli::packing_report& r) {
-                    nlohmann::json info = cli::to_json(r);
+                    const workflow::packing_report& r) {
+                    nlohmann::json info = workflow::to_json(r);
                     info["target_pressure"] = rec.protocol.at("target_pressure");
                     records.push_back(rec);
                     made.push_back(make_state(s, x, std::move(rec), std::move(info)));
                 });
             std::visit([&](auto& st) { st.info["minimisations"] = jr.steps; }, made.front());
             if (!out.empty())
-                cli::write_jam_outputs<D>(out, xyz, records);
+                workflow::write_jam_outputs<D>(out, xyz, records);
             return made;
         });
     });
@@ -225,7 +223,7 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
 }
 
 packing read_packing_py(const std::string& path, const std::string& group, int dim) {
-    cli::check_stored_packing_options(dim);
+    io::check_expected_dimension(dim);
     return packing(released([&] {
         return io::with_stored_model(
             path, group, dim,
@@ -284,8 +282,8 @@ periodic_packing(const py::array_t<double, py::array::c_style | py::array::force
     if (!x.allFinite())
         throw py::value_error("non-finite coordinate");
     if (!names_potential(potential))
-        throw cli::usage_error("--potential must be " + potential_choices() + ", got '" +
-                               potential + "'");
+        throw parameter_error("{potential} must be " + potential_choices() + ", got '" + potential +
+                              "'");
     if (D == 2)
         return packing(potential == "harmonic" ? periodic_state<2, harmonic>(cell, r, x)
                                                : periodic_state<2, hertzian>(cell, r, x));
@@ -300,7 +298,7 @@ measure_params_of(const std::string& method, const std::string& definition, doub
                   const std::string& scheme, const std::string& factorisation,
                   const std::string& convention, int hessian_eigenvalues,
                   const std::string& minimizer, double tol, double dt) {
-    cli::moduli_names names;
+    workflow::moduli_names names;
     names.method = method;
     names.definition = definition;
     names.scheme = scheme;
@@ -309,7 +307,7 @@ measure_params_of(const std::string& method, const std::string& definition, doub
     elastic::measure_params<double> m;
     m.finite.gamma = step;
     m.linear.hessian_eigenvalues = hessian_eigenvalues;
-    cli::finish_moduli_options(names, m);
+    workflow::finish_moduli_options(names, m);
     m.finite.relax =
         minimizer_of(minimizer, tol, dt, minimize::choice<double>{}.max_iterations).choice;
     return m;
@@ -319,14 +317,14 @@ measure_params_of(const std::string& method, const std::string& definition, doub
 /// file), C and the other matrices as arrays.
 py::dict moduli_py(const std::string& in, const std::string& path, int dim,
                    const elastic::measure_params<double>& m, bool store) {
-    cli::check_stored_packing_options(dim);
+    io::check_expected_dimension(dim);
     auto [table, extra] = released([&] {
         return io::with_stored_model(
             in, path, dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& g) {
                 constexpr int D = std::decay_t<decltype(s)>::dim;
                 const auto r = elastic::measure(s, x, m);
-                const std::string stored = store ? cli::store_moduli<D>(in, g, r) : std::string();
+                const std::string stored = store ? io::store_moduli<D>(in, g, r) : std::string();
                 const nlohmann::json more = {
                     {"command", "moduli"},
                     {"in", in},
@@ -429,7 +427,7 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             "boundary",
             [](const packing& p) {
                 return p.peek([](const auto& st) {
-                    return std::string(io::boundary_name<std::decay_t<decltype(st.scene)>>());
+                    return std::string(model::boundary_name_of<std::decay_t<decltype(st.scene)>>());
                 });
             },
             "\"pbc\" (periodic cell), \"fix\" (fixed walls) or \"flex\" (flexible walls).")
@@ -611,7 +609,7 @@ excess_contacts, zero_modes.)doc")
             "report",
             [](packing& p) {
                 const nlohmann::json j =
-                    p.run([](auto& st) { return cli::to_json(report_now(st)); });
+                    p.run([](auto& st) { return workflow::to_json(report_now(st)); });
                 return to_python(j);
             },
             "The state measured as `granvox jam --json` reports it: N, phi, pressure, energy, "
@@ -693,9 +691,9 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             [](packing& p, const std::string& path, const std::string& group) {
                 p.run([&](auto& st) {
                     const auto rec = current_record(st);
-                    cli::write_h5_atomically(
+                    io::write_h5_atomically(
                         path, "python", [&](io::h5_file& f) { io::write_packing(f, group, rec); },
-                        cli::writer::this_one); // an interpreter may run other threads
+                        io::writer::this_one); // an interpreter may run other threads
                 });
             },
             py::arg("path"), py::arg("group") = "packing",
@@ -721,7 +719,7 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             return p.peek([](const auto& st) {
                 using Scene = std::decay_t<decltype(st.scene)>;
                 return "<granvox.Packing " + std::to_string(Scene::dim) + "D " +
-                       io::boundary_name<Scene>() + " " +
+                       std::string(model::boundary_name_of<Scene>()) + " " +
                        std::string(Scene::potential_type::name()) +
                        " N=" + std::to_string(st.scene.size()) + ">";
             });

@@ -3,13 +3,19 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
+#include <variant>
+#include <vector>
 
 #include "module.hpp"
 
-#include "../cli/boundary_common.hpp"
-#include "../cli/packing_common.hpp"
-#include "../cli/packing_scene.hpp"
+#include "granvox/io/crystal_db.hpp"
+#include "granvox/workflow/boundary_setup.hpp"
+#include "granvox/workflow/design.hpp"
+#include "granvox/workflow/ensemble.hpp"
+#include "granvox/workflow/minimizer_setup.hpp"
 #include "granvox/workflow/rearrangements.hpp"
+#include "granvox/workflow/tessellate.hpp"
 #include "granvox/workflow/voxel_modes.hpp"
 
 namespace granvox::python {
@@ -20,20 +26,20 @@ namespace {
 py::object voxel_modes_py(int dim, const std::string& plane, const std::string& shape,
                           const std::string& angles) {
     if (dim != 2 && dim != 3)
-        throw cli::usage_error("--dim must be 2 or 3, got " + std::to_string(dim));
-    cli::boundary_options b;
+        throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(dim));
+    workflow::boundary_options b;
     b.kind_name = "flex";
     b.plane_name = plane;
     b.shape_name = shape;
     b.angles = angles;
-    cli::finish_boundary_options(b, dim);
+    workflow::finish_boundary_options(b, dim);
     const nlohmann::json j = released([&] {
         if (dim == 2)
             return workflow::voxel_modes_report<2>(
-                workflow::voxel_modes<2>(cli::voxel_shape_matrix<2>(b), b.plane), b.plane_name,
+                workflow::voxel_modes<2>(workflow::voxel_shape_matrix<2>(b), b.plane), b.plane_name,
                 b.angle_values);
         return workflow::voxel_modes_report<3>(
-            workflow::voxel_modes<3>(cli::voxel_shape_matrix<3>(b), b.plane), b.plane_name,
+            workflow::voxel_modes<3>(workflow::voxel_shape_matrix<3>(b), b.plane), b.plane_name,
             b.angle_values);
     });
     return to_python(j);
@@ -55,21 +61,17 @@ py::dict rearrangements_py(const std::string& path, const std::string& group, in
     setup.prm.threshold = threshold;
     if (increments > std::numeric_limits<int>::max() ||
         increments < std::numeric_limits<int>::min())
-        throw std::invalid_argument("--increments is out of range");
+        throw parameter_error("{increments} is out of range");
     setup.prm.increments = int(increments);
     setup.prm.dp_min = dp_min;
     setup.prm.dp_max = dp_max;
     setup.prm.gamma_start = gamma_start;
     setup.prm.gamma_max = gamma_max;
     setup.prm.precision = precision;
-    cli::minimizer_options relax;
-    relax.name = minimizer;
-    relax.choice.force_tol = tol;
-    relax.choice.dt0 = dt;
-    cli::finish_minimizer_options(relax);
-    setup.prm.relax = relax.choice;
+    setup.prm.relax =
+        minimizer_of(minimizer, tol, dt, minimize::choice<double>{}.max_iterations).choice;
     workflow::check_rearrangement_setup(setup);
-    cli::check_stored_packing_options(dim);
+    io::check_expected_dimension(dim);
     const auto r =
         released([&] { return workflow::rearrangements_of_stored(path, group, dim, setup); });
     py::dict d = to_python(r.report.table);
@@ -77,6 +79,148 @@ py::dict rearrangements_py(const std::string& path, const std::string& group, in
     d["in"] = path;
     d["path"] = r.group;
     return d;
+}
+
+/// A list of library indices as the CLI takes it: "0,1" (a str passes as it is).
+std::string index_text(const std::variant<std::string, std::vector<long>>& v) {
+    if (const auto* text = std::get_if<std::string>(&v))
+        return *text;
+    std::string out;
+    for (const long k : std::get<std::vector<long>>(v))
+        out += (out.empty() ? "" : ",") + std::to_string(k);
+    return out.empty() ? "," : out; // an empty list: refused as the empty map it is
+}
+
+/// The library files: one path or a list of them.
+std::vector<std::string>
+library_files(const std::variant<std::string, std::vector<std::string>>& v) {
+    if (const auto* one = std::get_if<std::string>(&v))
+        return {*one};
+    return std::get<std::vector<std::string>>(v);
+}
+
+/// `granvox tessellate --json`: the setup checked by the library's check_tessellate_setup.
+py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>& library, int n,
+                       int dim, const std::variant<std::string, std::vector<long>>& assign,
+                       const std::optional<std::variant<std::string, std::vector<long>>>& pick,
+                       int free_exterior, std::uint64_t seed, const std::string& flex_plane,
+                       const std::string& method, const std::string& definition, double step,
+                       const std::string& scheme, const std::string& convention,
+                       const std::string& minimizer, double tol, double dt, long max_iterations,
+                       const std::string& out) {
+    workflow::tessellate_setup o;
+    o.library = library_files(library);
+    o.n = n;
+    o.dim = dim;
+    o.assign = index_text(assign);
+    o.pick = pick ? index_text(*pick) : std::string();
+    o.free_exterior = free_exterior;
+    o.seed = seed;
+    o.plane_name = flex_plane;
+    workflow::moduli_names names;
+    names.method = method;
+    names.definition = definition;
+    names.scheme = scheme;
+    names.convention = convention;
+    o.m.finite.gamma = step;
+    workflow::finish_moduli_options(names, o.m);
+    o.relax = minimizer_of(minimizer, tol, dt, max_iterations);
+    workflow::check_tessellate_setup(o);
+    // The report of tessellate_report, with its matrices as arrays: the field tables.
+    const auto [table, moduli] = released([&] {
+        const int d = workflow::library_dimension(o.library.front(), o.dim);
+        auto run = [&]<int D>() {
+            const auto r = workflow::tessellate_library<D>(o);
+            if (!out.empty())
+                workflow::write_tessellation(out, "tessellate", r.sim, r.shape, o.plane_name,
+                                             o.seed, o.free_exterior, r.table,
+                                             io::writer::this_one);
+            return std::pair(r.table, elastic::fields(r.sim.m));
+        };
+        return d == 2 ? run.template operator()<2>() : run.template operator()<3>();
+    });
+    py::dict dict = to_python(table);
+    dict["command"] = "tessellate";
+    dict["moduli"] = to_python(moduli);
+    dict["out"] = out.empty() ? py::object(py::none()) : py::object(py::str(out));
+    return dict;
+}
+
+/// `granvox design --json`: the setup checked by the library's check_design_setup.
+py::dict design_py(const std::variant<std::string, std::vector<std::string>>& library, int n,
+                   int dim, const std::string& objective, const std::string& target, int population,
+                   int generations, int refine_population, int refine_generations, int candidates,
+                   int sample, std::uint64_t seed, int free_exterior, std::uint64_t free_seed,
+                   const std::string& flex_plane, const std::string& convention,
+                   bool positive_definite, int top, const std::string& minimizer, double tol,
+                   double dt, long max_iterations, const std::string& out) {
+    workflow::design_setup o;
+    o.library = library_files(library);
+    o.dim = dim;
+    o.top = top;
+    o.objective = objective;
+    o.target = target;
+    o.plane_name = flex_plane;
+    o.convention = convention;
+    auto& p = o.prm;
+    p.n = n;
+    p.surrogate.population = population;
+    p.surrogate.generations = generations;
+    p.refine.population = refine_population;
+    p.refine.generations = refine_generations;
+    p.candidates = candidates;
+    p.sample = sample;
+    p.seed = seed;
+    p.sim.free_exterior = free_exterior;
+    p.sim.seed = free_seed;
+    p.goal.positive_definite = positive_definite;
+    o.relax = minimizer_of(minimizer, tol, dt, max_iterations);
+    workflow::check_design_setup(o);
+    // The report of design_json, with its matrices as arrays: the field table.
+    const std::vector<field> table = released([&] {
+        const int d = workflow::library_dimension(o.library.front(), o.dim);
+        auto run = [&]<int D>() {
+            const auto r = workflow::design_library<D>(o);
+            if (!out.empty())
+                workflow::write_design(out, r, o, io::writer::this_one);
+            return r.table;
+        };
+        return d == 2 ? run.template operator()<2>() : run.template operator()<3>();
+    });
+    py::dict dict = to_python(table);
+    dict["command"] = "design";
+    dict["out"] = out.empty() ? py::object(py::none()) : py::object(py::str(out));
+    return dict;
+}
+
+/// `granvox run --json`: config None (the embedded default), a dict (the configuration itself) or
+/// a str (the path of a JSON file, as the CLI's CONFIG).
+py::dict run_py(const py::object& config, const std::optional<std::string>& out, bool resume,
+                int threads, const std::optional<long>& max_members) {
+    std::string text = workflow::default_config, source = "the default configuration";
+    if (py::isinstance<py::dict>(config)) {
+        text = py::cast<std::string>(py::module_::import("json").attr("dumps")(config));
+        source = "the configuration";
+    } else if (py::isinstance<py::str>(config)) {
+        source = py::cast<std::string>(config);
+        text = io::detail::read_binary_file(source);
+    } else if (!config.is_none()) {
+        throw parameter_error("{config} must be None, a dict or the path of a JSON file");
+    }
+    const workflow::run_config c = workflow::parse_config(text, source);
+    workflow::ensemble_options o;
+    o.out = out.value_or(c.out);
+    o.resume = resume;
+    o.threads = threads;
+    if (max_members && *max_members < 0)
+        throw parameter_error("{max_members} must be >= 0");
+    o.max_members = max_members.value_or(-1);
+    workflow::check_ensemble_options(o);
+    const nlohmann::json j = released([&] {
+        return workflow::with_dimension_and_potential(
+            c.setup, [&]<int D, class P>() { return workflow::run_ensemble<D, P>(c, o); });
+    });
+    return to_python(j);
 }
 
 } // namespace
@@ -117,6 +261,82 @@ Returns the dict of the CLI's JSON: dp_b or dgamma_b (NaN when nothing changed),
 broken and made there, relaxations, ok and diagnosis (a test that did not finish is ok=False;
 the CLI then exits 1). Raises ValueError for bad options with the CLI's message, InputError for
 a file that is not a relaxed packing (a spring network is refused).)doc");
+
+    const workflow::tessellate_setup t;
+    const minimize::choice<double> relax;
+    m.def("tessellate", &tessellate_py, py::arg("library"), py::arg("n") = t.n,
+          py::arg("dim") = t.dim, py::arg("assign") = t.assign, py::arg("pick") = py::none(),
+          py::arg("free_exterior") = t.free_exterior, py::arg("seed") = t.seed,
+          py::arg("flex_plane") = t.plane_name, py::arg("method") = "linear",
+          py::arg("definition") = "stress", py::arg("step") = t.m.finite.gamma,
+          py::arg("scheme") = "forward", py::arg("convention") = "paper",
+          py::arg("minimizer") = t.relax.name, py::arg("tol") = relax.force_tol,
+          py::arg("dt") = relax.dt0, py::arg("max_iterations") = relax.max_iterations,
+          py::arg("out") = "",
+          R"doc(A tessellation of voxel packings, relaxed and measured: `granvox tessellate --json`
+(paper Sec. II C; docs/PHYSICS.md, section 2).
+
+library: a file written by `granvox jam` or `granvox sweep` (or granvox.jam) with
+boundary="fix" or "flex", or a list of them; their packings are numbered from 0 across the
+files in order. n: voxels per side. assign: "homogeneous" (one packing everywhere, pick=[k]),
+"layers" (the lower half of the layers along the last axis, then the upper: pick=[i, j]), or a
+map, one library index per voxel (voxel index sum_a c_a n^a), as a list or "0,1,...". The
+interior vertices are freed, and free_exterior exterior ones drawn with seed; every state is
+relaxed with `minimizer` (damped Newton) to max force `tol`; C is measured by `method` as
+granvox.moduli does. out="FILE.h5" stores the tessellation as group 'tessellation' (readable by
+read_packing and moduli).
+
+Returns the dict of the CLI's JSON: the tessellation's fields (grains, free_vertices, relaxed,
+unjammed and why, C_difference against C_reference, the mean C of its voxels alone, ...) and
+"moduli" (the measurement's fields, C among them). The same numbers as the CLI, bit for bit
+(the timings aside). Raises ValueError for bad parameters, InputError for a library file that
+is not one.)doc");
+    const workflow::design_setup g;
+    m.def("design", &design_py, py::arg("library"), py::arg("n") = g.prm.n, py::arg("dim") = g.dim,
+          py::arg("objective") = g.objective, py::arg("target") = "",
+          py::arg("population") = g.prm.surrogate.population,
+          py::arg("generations") = g.prm.surrogate.generations,
+          py::arg("refine_population") = g.prm.refine.population,
+          py::arg("refine_generations") = g.prm.refine.generations,
+          py::arg("candidates") = g.prm.candidates, py::arg("sample") = g.prm.sample,
+          py::arg("seed") = g.prm.seed, py::arg("free_exterior") = g.prm.sim.free_exterior,
+          py::arg("free_seed") = g.prm.sim.seed, py::arg("flex_plane") = g.plane_name,
+          py::arg("convention") = g.convention, py::arg("positive_definite") = false,
+          py::arg("top") = g.top, py::arg("minimizer") = g.relax.name,
+          py::arg("tol") = relax.force_tol, py::arg("dt") = relax.dt0,
+          py::arg("max_iterations") = relax.max_iterations, py::arg("out") = "",
+          R"doc(The search of a voxel library's assignments for a designed tessellation:
+`granvox design --json` (docs/PHYSICS.md, section 2, designed tessellations).
+
+library: as for tessellate. objective: "A_G" or "A_C" (the largest) or "target" (the C closest
+to target="C11=v,C44=w,...", Voigt indices from 1). The search: a genetic search on the
+surrogate (the mean C of the voxels; population, generations), a sample of random assignments
+simulated to measure the surrogate, and a refinement on full simulations (refine_population,
+refine_generations) from `candidates` designs; seed seeds all of it, free_exterior and free_seed
+free exterior vertices in every tessellation. positive_definite: only tessellations whose C is
+positive definite score. out="FILE.h5" stores the best design as group 'tessellation'.
+
+Returns the dict of the CLI's JSON: the best design (best_assignment, best_score, best_C,
+best_A_G, ...), the best homogeneous tessellation and the surrogate's best, the surrogate's
+accuracy (sample_*, refined_*), the top designs, counts and timings. The same numbers as the
+CLI, bit for bit (the timings aside).)doc");
+    m.def("run", &run_py, py::arg("config") = py::none(), py::arg("out") = py::none(),
+          py::arg("resume") = false, py::arg("threads") = 1, py::arg("max_members") = py::none(),
+          R"doc(An ensemble run: `granvox run [CONFIG] --json` (docs/RUNS.md; the configuration's
+fields in docs/FORMAT.md, "Run configuration").
+
+config: None (the embedded default, `granvox run --print-default`), a dict (the configuration)
+or the path of a JSON file. For each N and seed a member: a packing jammed at the lowest
+pressure, carried through the log-spaced pressures, C and its anisotropy at each. out: the store
+(default: the configuration's "out"). Members are written one file each into `<out>.parts/` as
+they finish, and the store assembled when all are there; resume=True keeps the members already
+written (a killed run resumed stores the same numbers, bit for bit); max_members computes at
+most that many now. threads: members computed at once.
+
+Returns the dict of the CLI's summary: complete, members, computed, remaining (when
+max_members stopped early), failed, threads, seconds. The store equals the CLI's, bit for bit
+(timings aside). Raises ValueError for a bad parameter (a store that exists without resume
+among them), granvox.InputError for a bad configuration or a store of another one.)doc");
 }
 
 } // namespace granvox::python

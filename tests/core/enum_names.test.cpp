@@ -1,12 +1,15 @@
 /// @file enum_names.test.cpp  Every enumeration named on the command line: each value's name
 /// parses back to it, the names are distinct, and an unknown name is refused with a message that
-/// lists the accepted ones.
+/// lists the accepted ones and names the parameter as each route spells it (parameter_error.hpp).
 #include <doctest/doctest.h>
 
 #include <set>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "granvox/core/enum_names.hpp"
+#include "granvox/core/parameter_error.hpp"
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/moduli.hpp"
 #include "granvox/linalg/factorisation.hpp"
@@ -58,4 +61,29 @@ TEST_CASE("the list of accepted names reads as a sentence") {
     constexpr enum_names<int, 1> one{"thing", {{{0, "only"}}}};
     CHECK(one.expected() == "only");
     CHECK(one.name(1) == "?");
+}
+
+TEST_CASE("a parameter error names its parameter as each route does") {
+    // parse_option: the parameter in braces, spelled by the route that reports it.
+    try {
+        (void)jamming_protocol_names.parse_option("sweep_max", "slow");
+        FAIL("an unknown name was accepted");
+    } catch (const parameter_error& e) {
+        CHECK(e.text() == "{sweep_max} must be paper, fast or enthalpy, got 'slow'");
+        CHECK(std::string(e.what()) == "sweep_max must be paper, fast or enthalpy, got 'slow'");
+        CHECK(e.spelled(cli_option) == "--sweep-max must be paper, fast or enthalpy, got 'slow'");
+    }
+    // Several names, a front end's own spelling (granvox sweep calls the pressure --pmin), and
+    // braces that name nothing left as they are.
+    const parameter_error e("{dp_max} must be >= {dp_min}; set {a {b");
+    CHECK(std::string(e.what()) == "dp_max must be >= dp_min; set {a {b");
+    CHECK(e.spelled(cli_option) == "--dp-max must be >= --dp-min; set {a {b");
+    CHECK(e.spelled([](std::string_view n) {
+        return n == "dp_min" ? std::string("--pmin") : cli_option(n);
+    }) == "--dp-max must be >= --pmin; set {a {b");
+    CHECK(std::string(parameter_error("no names {").what()) == "no names {");
+    CHECK(std::string(parameter_error("").what()).empty());
+    // A std::invalid_argument: callers that catch that (pybind11: ValueError) see Python's words.
+    const std::invalid_argument& base = e;
+    CHECK(std::string(base.what()).find("--") == std::string::npos);
 }

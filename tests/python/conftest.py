@@ -2,6 +2,7 @@
 same tree (GRANVOX_BIN) to compare with, and a helper that runs it."""
 import json
 import os
+import re
 import subprocess
 
 import pytest
@@ -51,6 +52,19 @@ class Cli:
         line = r.stderr.strip().splitlines()[-1]
         assert line.startswith(prefix), line
         return line[len(prefix):]
+
+
+def python_words(message):
+    """A CLI message as the Python module words it: each option --some-name written as the keyword
+    argument some_name (core/parameter_error.hpp). The rest of the message is the same."""
+    return re.sub(r"--([a-z][a-z0-9-]*)", lambda m: m.group(1).replace("-", "_"), message)
+
+
+def same_message(python_error, cli_message):
+    """The Python message is the CLI's in Python's words, and names no CLI option."""
+    text = str(python_error)
+    assert text == python_words(cli_message), (text, cli_message)
+    assert "--" not in text, text
 
 
 @pytest.fixture(scope="session")

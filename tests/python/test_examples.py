@@ -63,3 +63,21 @@ def test_every_public_name_has_a_docstring(gv):
         elif callable(member) and not text(member):
             missing.append("Packing." + n)
     assert not missing, missing
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_designed_tessellation(tmp_path, dim):
+    out = run("designed_tessellation.py", "--dim", dim, "--voxels", 3, "--out-dir", tmp_path)
+    rows = [line.split() for line in out.splitlines() if not line.startswith("#")]
+    assert len(rows) == 3 + 2  # three homogeneous, two layered
+    for row in rows:
+        kind, difference = row[0], float(row[4])
+        if kind == "homogeneous":
+            # a copy of one voxel everywhere, the exterior held: exactly the voxel's C
+            assert difference < 1e-10
+            assert float(row[2]) == pytest.approx(float(row[3]), rel=1e-8)
+    summary = [line for line in out.splitlines() if line.startswith("# design:")][0]
+    best = float(summary.split("best A_G ")[1].split()[0])
+    homogeneous = float(summary.split("best homogeneous ")[1].split(";")[0])
+    assert best >= homogeneous
+    assert f"{12 * 2 ** dim} grains, {dim}D" in out

@@ -7,6 +7,7 @@ import math
 import h5py
 import numpy as np
 import pytest
+from conftest import same_message
 
 # Small packings every test can afford in the sanitizer tree: (dim, n, boundary).
 CASES = [(2, 16, "pbc"), (3, 16, "pbc"), (2, 16, "fix"), (3, 16, "fix"), (2, 16, "flex")]
@@ -119,7 +120,7 @@ def test_jam_bad_options_same_message(gv, cli, tmp_path, bad):
     message = cli.fails("jam", *cli_args(a), "--out", tmp_path / "cli.h5")
     with pytest.raises(ValueError) as e:
         gv.jam(**a, out=str(tmp_path / "py.h5"))
-    assert str(e.value) == message
+    same_message(e.value, message)
     assert not (tmp_path / "py.h5").exists()
 
 
@@ -190,7 +191,7 @@ def test_moduli_bad_input_same_message(gv, cli, stored, bad):
                         *cli_args({("path" if k == "group" else k): v for k, v in bad.items()}))
     with pytest.raises(ValueError) as e:
         gv.moduli(path, **bad)
-    assert str(e.value) == message
+    same_message(e.value, message)
 
 
 def test_bad_files_same_message(gv, cli, tmp_path, stored):
@@ -203,10 +204,10 @@ def test_bad_files_same_message(gv, cli, tmp_path, stored):
         message = cli.fails("moduli", "--in", path)
         with pytest.raises(gv.InputError) as e:
             gv.read_packing(str(path))
-        assert str(e.value) == message
+        same_message(e.value, message)
         with pytest.raises(gv.InputError):
             gv.moduli(str(path))
-    with pytest.raises(gv.InputError, match="but --dim 3 was asked for"):
+    with pytest.raises(gv.InputError, match="but dim 3 was asked for"):
         gv.read_packing(stored[(2, "pbc")], dim=3)
     with pytest.raises(gv.OutputError):
         gv.read_packing(stored[(2, "pbc")]).save(str(tmp_path / "no" / "such" / "dir.h5"))
@@ -374,7 +375,7 @@ def test_periodic_packing_bad_input(gv):
                        (dict(radius=np.array([0.5, np.nan, 0.5, 0.5])), "non-finite radius"),
                        (dict(positions=np.zeros((3, 2))), r"shape \(4, 2\)"),
                        (dict(positions=np.full((4, 2), np.inf)), "non-finite"),
-                       (dict(potential="lj"), "--potential must be harmonic or hertzian")]:
+                       (dict(potential="lj"), "potential must be harmonic or hertzian")]:
         a = dict(ok)
         a.update(bad)
         with pytest.raises(ValueError, match=match):

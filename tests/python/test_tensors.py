@@ -5,6 +5,7 @@ import math
 import h5py
 import numpy as np
 import pytest
+from conftest import same_message
 
 
 def write_lines(path, stack):
@@ -81,7 +82,7 @@ def test_anisotropy_bad_convention_same_message(gv, cli, tmp_path):
     message = cli.fails("anisotropy", "--convention", "bogus", path)
     with pytest.raises(ValueError) as e:
         gv.anisotropy(np.eye(3), convention="bogus")
-    assert str(e.value) == message
+    same_message(e.value, message)
 
 
 def test_read_crystals(gv, cli, crystals_path, tmp_path):
@@ -114,7 +115,7 @@ def test_read_crystals_bad_file_same_message(gv, cli, tmp_path):
         message = cli.fails("crystals", path)
         with pytest.raises(gv.InputError) as e:
             gv.read_crystals(str(path))
-        assert str(e.value) == message
+        same_message(e.value, message)
     assert issubclass(gv.InputError, ValueError)
     with pytest.raises(ValueError, match="not a space-group number"):
         gv.crystal_system(231)
@@ -143,7 +144,7 @@ def test_random_tensors_bad_options_same_message(gv, cli, tmp_path, option, valu
                         tmp_path / "x.h5")
     with pytest.raises(ValueError) as e:
         gv.random_tensors(**{option: value}, out=str(tmp_path / "y.h5"))
-    assert str(e.value) == message
+    same_message(e.value, message)
     assert not (tmp_path / "y.h5").exists()
 
 

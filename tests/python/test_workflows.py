@@ -1,6 +1,7 @@
-"""The library's workflows and models from Python against the CLI: voxel_modes equals
-`granvox voxel-modes --json` bit for bit, with the CLI's messages for bad options; a spring
-network (docs/FORMAT.md) measured by granvox.moduli equals `granvox moduli --json`."""
+"""The library's workflows and models from Python against the CLI: voxel_modes, rearrangements,
+tessellate and design equal their commands' --json bit for bit, with the CLI's messages (in
+Python's words) for bad options; a spring network (docs/FORMAT.md) measured by granvox.moduli
+equals `granvox moduli --json`."""
 import itertools
 
 import h5py
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 
 from test_packings import assert_same_json
+from conftest import same_message
 
 
 @pytest.mark.parametrize("options", [dict(dim=2), dict(dim=3, plane="xy"), dict(dim=3, plane="yz"),
@@ -34,7 +36,7 @@ def test_voxel_modes_bad_options_same_message(gv, cli, bad):
     message = cli.fails("voxel-modes", *args)
     with pytest.raises(ValueError) as e:
         gv.voxel_modes(**bad)
-    assert str(e.value) == message
+    same_message(e.value, message)
 
 
 def write_square_network(path, copies=3, a=1.0, k1=1.0, k2=0.4):
@@ -110,7 +112,7 @@ def test_rearrangements_bad_options_same_message(gv, cli, jammed16, bad):
     message = cli.fails("rearrangements", "--in", jammed16, *args)
     with pytest.raises(ValueError) as e:
         gv.rearrangements(jammed16, **bad)
-    assert str(e.value) == message
+    same_message(e.value, message)
 
 
 def test_rearrangements_refuse_a_network(gv, cli, tmp_path):
@@ -119,4 +121,226 @@ def test_rearrangements_refuse_a_network(gv, cli, tmp_path):
     message = cli.fails("rearrangements", "--in", path)
     with pytest.raises(gv.InputError) as e:
         gv.rearrangements(path)
-    assert str(e.value) == message and "rearrangements needs a packing" in message
+    same_message(e.value, message)
+    assert "rearrangements needs a packing" in message
+
+
+@pytest.fixture(scope="module")
+def voxel_library(gv, tmp_path_factory):
+    """2D and 3D libraries of three FIX voxels of 12 grains at pN^2 = 1 (the design test's)."""
+    d = tmp_path_factory.mktemp("voxels")
+    files = {}
+    for dim in (2, 3):
+        files[dim] = []
+        for seed in (1, 2, 3):
+            path = str(d / f"lib{dim}-{seed}.h5")
+            gv.jam(dim=dim, n=12, pressure=6.944444e-3, protocol="fast", boundary="fix",
+                   minimizer="newton", seed=seed, out=path)
+            files[dim].append(path)
+    return files
+
+
+def library_args(files):
+    return [a for f in files for a in ("--library", f)]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("options", [dict(), dict(assign="layers", pick=[0, 2]),
+                                     dict(free_exterior=1, seed=4),
+                                     dict(method="finite", definition="energy")],
+                         ids=["homogeneous", "layers", "free-exterior", "finite"])
+def test_tessellate_equals_cli(gv, cli, tmp_path, voxel_library, dim, options):
+    files = voxel_library[dim]
+    args = []
+    for k, v in options.items():
+        v = ",".join(map(str, v)) if isinstance(v, list) else v
+        args += ["--" + k.replace("_", "-"), str(v)]
+    ref = cli.json("tessellate", *library_args(files), *args, "--out", tmp_path / "cli.h5")
+    mine = gv.tessellate(files, **options, out=str(tmp_path / "py.h5"))
+    assert mine["out"] == str(tmp_path / "py.h5")
+    ref["out"] = mine["out"]
+    assert_same_json(mine, ref)  # every number bit for bit, C and C_reference among them
+    assert mine["moduli"]["C_stress"].shape == ((3, 3) if dim == 2 else (6, 6))
+    with h5py.File(tmp_path / "py.h5") as a, h5py.File(tmp_path / "cli.h5") as b:
+        for key in ("positions", "radius", "vertices"):
+            assert np.array_equal(a["tessellation"][key][()], b["tessellation"][key][()])
+    # the stored tessellation reads back as a Packing with the measured C
+    p = gv.read_packing(str(tmp_path / "py.h5"), group="tessellation")
+    assert p.n == 12 * 2 ** dim
+
+
+def test_tessellate_map_as_list_or_text(gv, voxel_library):
+    files = voxel_library[2]
+    a = gv.tessellate(files, assign=[0, 1, 2, 0])
+    b = gv.tessellate(files, assign="0,1,2,0")
+    for key in ("C_reference", "assignment", "max_force"):
+        assert np.array_equal(a[key], b[key])
+    assert np.array_equal(a["moduli"]["C_stress"], b["moduli"]["C_stress"])
+    assert list(a["assignment"]) == [0, 1, 2, 0]
+
+
+SMALL_DESIGN = dict(generations=10, refine_population=4, refine_generations=2, candidates=2,
+                    sample=3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_design_equals_cli(gv, cli, tmp_path, voxel_library, dim):
+    files = voxel_library[dim]
+    args = []
+    for k, v in SMALL_DESIGN.items():
+        args += ["--" + k.replace("_", "-"), str(v)]
+    ref = cli.json("design", *library_args(files), *args, "--objective", "A_C",
+                   "--free-exterior", "1", "--free-seed", "2", "--out", tmp_path / "cli.h5")
+    mine = gv.design(files, **SMALL_DESIGN, objective="A_C", free_exterior=1, free_seed=2,
+                     out=str(tmp_path / "py.h5"))
+    ref["out"] = mine["out"]
+    assert_same_json(mine, ref)
+    assert mine["best_score"] >= mine["homogeneous_score"]
+    with h5py.File(tmp_path / "py.h5") as a, h5py.File(tmp_path / "cli.h5") as b:
+        assert np.array_equal(a["tessellation"]["positions"][()],
+                              b["tessellation"]["positions"][()])
+
+
+@pytest.mark.parametrize("command,bad", [
+    ("tessellate", dict(n=0)), ("tessellate", dict(free_exterior=-1)),
+    ("tessellate", dict(assign="layers", pick=[0])), ("tessellate", dict(assign="0,1")),
+    ("tessellate", dict(pick=[7])), ("tessellate", dict(flex_plane="ab")),
+    ("tessellate", dict(minimizer="bfgs")), ("tessellate", dict(method="exact")),
+    ("design", dict(n=9)), ("design", dict(population=2)), ("design", dict(candidates=0)),
+    ("design", dict(objective="target")), ("design", dict(target="C11=1")),
+    ("design", dict(objective="target", target="C77=1")), ("design", dict(convention="x"))],
+    ids=lambda v: v if isinstance(v, str) else ",".join(f"{k}={x}" for k, x in v.items()))
+def test_tessellate_design_bad_options_same_message(gv, cli, voxel_library, command, bad):
+    files = voxel_library[2]
+    args = []
+    for k, v in bad.items():
+        v = ",".join(map(str, v)) if isinstance(v, list) else v
+        args += ["--" + k.replace("_", "-"), str(v)]
+    message = cli.fails(command, *library_args(files), *args)
+    with pytest.raises(ValueError) as e:
+        getattr(gv, command)(files, **bad)
+    same_message(e.value, message)
+
+
+def test_python_tessellation_session(gv, tmp_path):
+    """The session of docs/PYTHON.md, "Tessellations, designs and ensembles", as written there."""
+    import os
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        gv.jam(dim=3, n=12, pressure=1e-3, protocol="fast", boundary="fix", sweep=3,
+               sweep_max=1e-2, out="voxels.h5")
+        t = gv.tessellate("voxels.h5", n=2, assign="layers", pick=[0, 1])
+        assert t["moduli"]["C_stress"].shape == (6, 6) and t["C_reference"].shape == (6, 6)
+        assert t["C_difference"] >= 0 and t["relaxed"]
+        d = gv.design("voxels.h5", n=2, objective="A_G", population=8, generations=4,
+                      refine_population=4, refine_generations=1, candidates=2, sample=4,
+                      out="best.h5")
+        assert len(d["best_assignment"]) == 8 and d["best_score"] >= d["homogeneous_score"]
+        assert gv.read_packing("best.h5", group="tessellation").n == 96
+        s = gv.run({"dimension": 2, "n": [8, 12], "seeds": {"count": 2},
+                    "pressures": {"min": 1e-4, "max": 1e-2, "count": 2}, "protocol": "fast"},
+                   out="ensemble.h5", threads=2)
+        assert s["complete"] and s["members"] == 4 and s["failed"] == 0
+        with h5py.File("ensemble.h5") as f:
+            assert sorted(f["members"]) == ["N000008_seed000001", "N000008_seed000002",
+                                            "N000012_seed000001", "N000012_seed000002"]
+    finally:
+        os.chdir(cwd)
+
+
+RUN_CONFIG = {"dimension": 2, "n": [8, 12], "seeds": {"first": 1, "count": 2},
+              "pressures": {"min": 1e-4, "max": 1e-2, "count": 2}, "protocol": "fast",
+              "minimizer": {"name": "fire2"}}
+
+
+def assert_same_store(a, b):
+    """Every dataset and attribute of two run stores equal, bit for bit (NaN equal to NaN),
+    timings (names with "seconds") aside."""
+    def same(u, v, where):
+        u, v = np.asarray(u), np.asarray(v)
+        if u.dtype.kind == "f":
+            assert np.array_equal(u, v, equal_nan=True), where
+        else:
+            assert u.dtype == v.dtype and np.array_equal(u, v), where
+
+    def walk(x, y, where):
+        assert sorted(x.attrs) == sorted(y.attrs), where
+        for k in x.attrs:
+            if "seconds" not in k:
+                same(x.attrs[k], y.attrs[k], where + "@" + k)
+        if isinstance(x, h5py.Group):
+            assert sorted(x) == sorted(y), where
+            for k in x:
+                if "seconds" not in k:
+                    walk(x[k], y[k], where + "/" + k)
+        else:
+            same(x[()], y[()], where)
+
+    with h5py.File(a) as f, h5py.File(b) as g:
+        walk(f, g, "")
+
+
+def test_run_equals_cli(gv, cli, tmp_path):
+    import json
+    config = tmp_path / "c.json"
+    config.write_text(json.dumps(RUN_CONFIG))
+    ref = cli.json("run", config, "--out", tmp_path / "cli.h5")
+    mine = gv.run(RUN_CONFIG, out=str(tmp_path / "py.h5"), threads=2)
+    assert mine["complete"] and mine["members"] == 4 and mine["computed"] == 4
+    assert_same_json(mine, {k: v for k, v in ref.items() if k not in ("out", "threads")})
+    assert_same_store(tmp_path / "py.h5", tmp_path / "cli.h5")
+    assert not (tmp_path / "py.h5.parts").exists()
+    # a path to the same file gives the same store
+    gv.run(str(config), out=str(tmp_path / "path.h5"))
+    assert_same_store(tmp_path / "path.h5", tmp_path / "cli.h5")
+
+
+def test_run_resumes_as_cli(gv, cli, tmp_path):
+    """A time-limited job (max_members) resumed stores what one uninterrupted run stores."""
+    import json
+    config = tmp_path / "c.json"
+    config.write_text(json.dumps(RUN_CONFIG))
+    out = str(tmp_path / "r.h5")
+    first = gv.run(RUN_CONFIG, out=out, max_members=1)
+    assert not first["complete"] and first["computed"] == 1 and first["remaining"] == 3
+    assert (tmp_path / "r.h5.parts").is_dir()
+    with pytest.raises(ValueError) as e:
+        gv.run(RUN_CONFIG, out=out)
+    message = cli.fails("run", config, "--out", out)
+    same_message(e.value, message)
+    assert "holds an unfinished run; resume to continue it" in str(e.value)
+    rest = gv.run(RUN_CONFIG, out=out, resume=True)
+    assert rest["complete"] and rest["computed"] == 3
+    whole = str(tmp_path / "whole.h5")
+    gv.run(RUN_CONFIG, out=whole)
+    assert_same_store(out, whole)
+    again = gv.run(RUN_CONFIG, out=out, resume=True)
+    assert again["complete"] and again["computed"] == 0
+
+
+@pytest.mark.parametrize("bad", [dict(threads=0), dict(threads=2000), dict(max_members=-2)])
+def test_run_bad_options_same_message(gv, cli, tmp_path, bad):
+    import json
+    config = tmp_path / "c.json"
+    config.write_text(json.dumps(RUN_CONFIG))
+    args = []
+    for k, v in bad.items():
+        args += ["--" + k.replace("_", "-"), str(v)]
+    message = cli.fails("run", config, "--out", tmp_path / "x.h5", *args)
+    with pytest.raises(ValueError) as e:
+        gv.run(RUN_CONFIG, out=str(tmp_path / "y.h5"), **bad)
+    same_message(e.value, message)
+    assert not (tmp_path / "y.h5.parts").exists()
+
+
+def test_run_bad_configuration_same_message(gv, cli, tmp_path):
+    import json
+    config = tmp_path / "bad.json"
+    config.write_text(json.dumps({"n": [7]}))
+    message = cli.fails("run", config, "--out", tmp_path / "x.h5")
+    with pytest.raises(gv.InputError) as e:
+        gv.run(str(config), out=str(tmp_path / "y.h5"))
+    assert str(e.value) == message and "field 'n'" in message
+    with pytest.raises(gv.InputError, match="field 'n'"):
+        gv.run({"n": [7]}, out=str(tmp_path / "y.h5"))

@@ -25,6 +25,7 @@
 
 #include "granvox/core/dimension.hpp"
 #include "granvox/core/enum_names.hpp"
+#include "granvox/core/parameter_error.hpp"
 
 namespace granvox {
 
@@ -124,8 +125,8 @@ std::array<double, D == 2 ? 1 : 3> voxel_angles(voxel_shape s) {
     if constexpr (D == 2) {
         if (s == voxel_shape::cubic)
             return {90.0};
-        throw std::invalid_argument("2D voxels are squares or given by --angles; the shape '" +
-                                    std::string(voxel_shape_names.name(s)) + "' is 3D only");
+        throw parameter_error("2D voxels are squares or given by {angles}; the shape '" +
+                              std::string(voxel_shape_names.name(s)) + "' is 3D only");
     } else {
         switch (s) {
         case voxel_shape::cubic:

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <utility>
 
+#include "granvox/core/parameter_error.hpp"
+
 namespace granvox {
 
 template <class E, std::size_t K>
@@ -58,13 +60,14 @@ struct enum_names {
                                     "' (expected " + expected() + ")");
     }
 
-    /// The value named s, given as `option`; throws std::invalid_argument "<option> must be a, b
-    /// or c, got 's'" (the message of the CLI and of the Python module).
-    E parse_option(std::string_view option, std::string_view s) const {
+    /// The value named s, given as the parameter `name` ("boundary"); throws parameter_error
+    /// "{name} must be a, b or c, got 's'" (spelled --boundary on the command line, boundary in
+    /// Python).
+    E parse_option(std::string_view name, std::string_view s) const {
         if (const E* v = find(s))
             return *v;
-        throw std::invalid_argument(std::string(option) + " must be " + expected() + ", got '" +
-                                    std::string(s) + "'");
+        throw parameter_error("{" + std::string(name) + "} must be " + expected() + ", got '" +
+                              std::string(s) + "'");
     }
 
     /// The value named s, or null.

@@ -13,6 +13,7 @@
 #include "granvox/boundary/walls.hpp"
 #include "granvox/io/error.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/model/packing_boundaries.hpp"
 
 namespace granvox::io {
 
@@ -45,17 +46,6 @@ void mesh_fields(packing_record<Walls::dim, double>& rec, const Walls& w) {
     }
 }
 
-/// The boundary name of Scene's records: "pbc", "fix" or "flex".
-template <class Scene>
-constexpr const char* boundary_name() {
-    if constexpr (!Scene::has_vertices)
-        return "pbc";
-    else if constexpr (Scene::boundary_type::flexible)
-        return "flex";
-    else
-        return "fix";
-}
-
 /// The fields of a packing record that scene s in state x gives: grain positions and radii, the
 /// potential's name, the boundary name, the cell, and for walls the lattice, voxel grains,
 /// vertices, free vertices, wall form and mesh. How it was made (protocol, seed) and what was
@@ -68,7 +58,8 @@ void set_state_fields(packing_record<Scene::dim, double>& rec, const Scene& s,
         Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, s.size());
     rec.radius = s.radius();
     rec.potential = std::string(Scene::potential_type::name());
-    rec.boundary = boundary_name<Scene>();
+    static_assert(!model::boundary_name_of<Scene>().empty(), "a scene of no packing boundary");
+    rec.boundary = std::string(model::boundary_name_of<Scene>());
     if constexpr (Scene::has_vertices) {
         // A tessellation's frame is n times its voxels' edge matrix (walls::tessellation).
         const auto& mesh = s.boundary().mesh();

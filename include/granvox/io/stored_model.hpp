@@ -23,19 +23,53 @@
 
 #include <Eigen/Dense>
 
+#include "granvox/core/parameter_error.hpp"
 #include "granvox/io/error.hpp"
 #include "granvox/io/hdf5.hpp"
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
+#include "granvox/model/packing_boundaries.hpp"
 #include "granvox/potential/names.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
 
 namespace granvox::io {
 
-/// Grains in a periodic cell or in walls (boundary "pbc", "fix" or "flex"; harmonic or Hertzian
-/// in a periodic cell, harmonic in walls): io/packing.hpp's record.
+/// The scene of type Scene (a packing boundary's, model/packing_boundaries.hpp) that record
+/// `rec` describes, its free vertices set free in x (the grains' state, extended).
+template <class Scene>
+Scene scene_of_record(const packing_record<Scene::dim, double>& rec, const std::string& file,
+                      const std::string& where, Eigen::VectorXd& x) {
+    constexpr int D = Scene::dim;
+    if constexpr (!Scene::has_vertices) {
+        if (!(rec.cell.determinant() > 0))
+            throw input_error(file, where + ": cell with det <= 0");
+        return Scene(periodic<D, double>(rec.cell), rec.radius);
+    } else {
+        using walls_type = typename Scene::boundary_type;
+        const bool any_free =
+            std::find_if(rec.free_vertices.begin(), rec.free_vertices.end(),
+                         [](auto v) { return v != 0; }) != rec.free_vertices.end();
+        if constexpr (!walls_type::flexible) {
+            if (any_free)
+                throw input_error(file, where + ": fixed walls with free vertices");
+            return Scene(walls_of<walls_type>(rec, file), rec.radius);
+        } else {
+            Scene s(walls_of<walls_type>(rec, file), rec.radius);
+            if (any_free) {
+                std::vector<bool> mask;
+                for (const auto v : rec.free_vertices)
+                    mask.push_back(v != 0);
+                x = s.set_free(x, mask);
+            }
+            return s;
+        }
+    }
+}
+
+/// Grains in a periodic cell or in walls (the boundaries of model/packing_boundaries.hpp, each
+/// with the potentials it is built for): io/packing.hpp's record.
 struct packing_model {
     static constexpr std::string_view name = "packing";
     static constexpr std::string_view default_group = "packing";
@@ -50,41 +84,20 @@ struct packing_model {
         if (!names_potential(rec.potential))
             throw input_error(file, where + ": unknown potential '" + rec.potential +
                                         "' (expected " + potential_choices() + ")");
+        if (!model::packing_boundary_names.find(rec.boundary))
+            throw input_error(file, where + ": unknown boundary '" + rec.boundary + "' (expected " +
+                                        model::packing_boundary_names.expected() + ")");
+        if (!model::boundary_takes(rec.boundary, rec.potential))
+            throw input_error(file, where + ": boundary " + rec.boundary + " is built for the " +
+                                        model::boundary_potentials(rec.boundary) +
+                                        " potential only");
         Eigen::VectorXd x = grain_state(rec);
-        if (rec.boundary == "pbc") {
-            if (!(rec.cell.determinant() > 0))
-                throw input_error(file, where + ": cell with det <= 0");
-            const periodic<D, double> box(rec.cell);
-            if (rec.potential == "harmonic") {
-                periodic_scene<D, harmonic, double> s(box, rec.radius);
+        return model::with_packing_boundary(rec.boundary, [&]<class M>() {
+            return with_named_potential<typename M::potentials>(rec.potential, [&]<class P>() {
+                auto s = scene_of_record<typename M::template scene<D, P>>(rec, file, where, x);
                 return f(s, x, rec, group);
-            }
-            periodic_scene<D, hertzian, double> s(box, rec.radius);
-            return f(s, x, rec, group);
-        }
-        if (rec.boundary != "fix" && rec.boundary != "flex")
-            throw input_error(file, where + ": unknown boundary '" + rec.boundary +
-                                        "' (expected pbc, fix or flex)");
-        if (!names_potential<wall_potentials>(rec.potential))
-            throw input_error(file, where + ": walls are built for the " +
-                                        potential_choices<wall_potentials>() + " potential only");
-        const bool any_free =
-            std::find_if(rec.free_vertices.begin(), rec.free_vertices.end(),
-                         [](auto v) { return v != 0; }) != rec.free_vertices.end();
-        if (rec.boundary == "fix") {
-            if (any_free)
-                throw input_error(file, where + ": fixed walls with free vertices");
-            fixed_scene<D> s(walls_of<fixed_walls<D>>(rec, file), rec.radius);
-            return f(s, x, rec, group);
-        }
-        flexible_scene<D> s(walls_of<flexible_walls<D>>(rec, file), rec.radius);
-        if (any_free) {
-            std::vector<bool> mask;
-            for (const auto v : rec.free_vertices)
-                mask.push_back(v != 0);
-            x = s.set_free(x, mask);
-        }
-        return f(s, x, rec, group);
+            });
+        });
     }
 
     /// Reads the packing in `group` of h (closing the file before f runs) and calls f.
@@ -165,7 +178,7 @@ inline std::string stored_group(const h5_file& f, const std::string& file,
         const auto names = f.open_group("sweep").member_names();
         throw input_error(file, "no group 'packing' but a sweep of " +
                                     std::to_string(names.size()) +
-                                    " packings: choose one with --path sweep/" +
+                                    " packings: choose one with {group} sweep/" +
                                     (names.empty() ? std::string("00") : names.front()));
     }
     throw input_error(file, "no packing in this file (no group 'packing'; written by "
@@ -188,7 +201,7 @@ inline int stored_dimension(const h5_file& f, const std::string& file, const std
                                     " (expected 2 or 3)");
     if (expected != 0 && dim != expected)
         throw input_error(file, "packing '" + group + "' has dimension " + std::to_string(dim) +
-                                    ", but --dim " + std::to_string(expected) + " was asked for");
+                                    ", but {dim} " + std::to_string(expected) + " was asked for");
     return int(dim);
 }
 
@@ -228,6 +241,12 @@ auto with_models(std::tuple<Models...>*, std::string_view name, h5_file& h, cons
 }
 } // namespace detail
 
+/// Checks the dimension a caller expects of a stored model: 0 (the file's), 2 or 3.
+inline void check_expected_dimension(int dim) {
+    if (dim != 0 && dim != 2 && dim != 3)
+        throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(dim));
+}
+
 /// Opens `file`, finds its group (stored_group of `path`), checks its dimension (`expected`, 0
 /// for either) and model, reads it and closes the file (so that f may rewrite it), then calls
 /// f(scene, x, record, group) with the model's scene, state and record (packing_record or
@@ -235,6 +254,7 @@ auto with_models(std::tuple<Models...>*, std::string_view name, h5_file& h, cons
 /// must be one type for every model.
 template <class F>
 auto with_stored_model(const std::string& file, const std::string& path, int expected, F&& f) {
+    check_expected_dimension(expected);
     h5_file h(file, file_mode::read_only);
     const std::string group = stored_group(h, file, path);
     const int dim = stored_dimension(h, file, group, expected);

@@ -3,6 +3,7 @@
 /// list every reader and option check uses.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -37,6 +38,33 @@ std::string potential_choices() {
         },
         List{});
     return out;
+}
+
+namespace detail {
+
+template <std::size_t I, class List, class F>
+decltype(auto) with_potential_at(std::string_view name, F& f) {
+    using P = std::tuple_element_t<I, List>;
+    if constexpr (I + 1 == std::tuple_size_v<List>) {
+        if (name != P::name())
+            throw std::invalid_argument("unknown potential '" + std::string(name) + "' (expected " +
+                                        potential_choices<List>() + ")");
+        return f.template operator()<P>();
+    } else {
+        if (name == P::name())
+            return f.template operator()<P>();
+        return with_potential_at<I + 1, List>(name, f);
+    }
+}
+
+} // namespace detail
+
+/// Calls f.template operator()<P>() for the potential P of List named `name` (f returns one type
+/// for every potential); throws std::invalid_argument for another name (callers check names
+/// first, with their own message).
+template <class List = named_potentials, class F>
+decltype(auto) with_named_potential(std::string_view name, F&& f) {
+    return detail::with_potential_at<0, List>(name, f);
 }
 
 } // namespace granvox

@@ -17,6 +17,7 @@
 #include "granvox/core/clock.hpp"
 #include "granvox/core/enum_names.hpp"
 #include "granvox/core/fields.hpp"
+#include "granvox/core/parameter_error.hpp"
 #include "granvox/io/error.hpp"
 #include "granvox/io/stored_model.hpp"
 #include "granvox/packing/rearrangements.hpp"
@@ -44,32 +45,32 @@ struct rearrangement_setup {
     rearrangement_params<double> prm;
 };
 
-/// Throws std::invalid_argument, naming the option as the CLI does, for a setup that cannot
+/// Throws parameter_error, naming the parameter, for a setup that cannot
 /// run: an unknown test or hold, a threshold, increment or strain that is not positive and
 /// finite, ranges in the wrong order, a precision outside (0, 1), a hold for the compression
 /// test.
 inline void check_rearrangement_setup(const rearrangement_setup& s) {
-    const auto test = rearrangement_test_names.parse_option("--test", s.test);
+    const auto test = rearrangement_test_names.parse_option("test", s.test);
     auto positive = [](const char* name, double v) {
         if (!(v > 0) || !std::isfinite(v))
-            throw std::invalid_argument(std::string(name) + " must be positive and finite");
+            throw parameter_error("{" + std::string(name) + "} must be positive and finite");
     };
-    positive("--threshold", s.prm.threshold);
-    positive("--dp-min", s.prm.dp_min);
-    positive("--dp-max", s.prm.dp_max);
-    positive("--gamma-start", s.prm.gamma_start);
-    positive("--gamma-max", s.prm.gamma_max);
+    positive("threshold", s.prm.threshold);
+    positive("dp_min", s.prm.dp_min);
+    positive("dp_max", s.prm.dp_max);
+    positive("gamma_start", s.prm.gamma_start);
+    positive("gamma_max", s.prm.gamma_max);
     if (s.prm.increments < 1)
-        throw std::invalid_argument("--increments must be >= 1");
+        throw parameter_error("{increments} must be >= 1");
     if (s.prm.dp_max < s.prm.dp_min)
-        throw std::invalid_argument("--dp-max must be >= --dp-min");
+        throw parameter_error("{dp_max} must be >= {dp_min}");
     if (s.prm.gamma_max < s.prm.gamma_start)
-        throw std::invalid_argument("--gamma-max must be >= --gamma-start");
+        throw parameter_error("{gamma_max} must be >= {gamma_start}");
     if (!(s.prm.precision > 0 && s.prm.precision < 1))
-        throw std::invalid_argument("--precision must lie in (0, 1)");
-    shear_hold_names.parse_option("--hold", s.hold);
+        throw parameter_error("{precision} must lie in (0, 1)");
+    shear_hold_names.parse_option("hold", s.hold);
     if (s.hold_given && test != rearrangement_test::shear)
-        throw std::invalid_argument("--hold applies to --test shear only");
+        throw parameter_error("{hold} applies to {test} shear only");
 }
 
 namespace detail {
@@ -119,7 +120,7 @@ struct rearrangement_report {
 
 /// Runs the test of `setup` (checked first) on scene s at its relaxed state x, the packing
 /// `group` of `file` with boundary `boundary`. Throws io::input_error when x is not at force
-/// balance (max force above 1e3 times the relaxation's criterion), std::invalid_argument for a
+/// balance (max force above 1e3 times the relaxation's criterion), parameter_error for a
 /// shear component the dimension has not.
 template <contact_changes_possible Scene>
 rearrangement_report rearrangements(Scene& s, const Eigen::VectorXd& x,
@@ -128,7 +129,7 @@ rearrangement_report rearrangements(Scene& s, const Eigen::VectorXd& x,
     constexpr int D = Scene::dim;
     const auto t0 = std::chrono::steady_clock::now();
     check_rearrangement_setup(setup);
-    const auto test = rearrangement_test_names.parse_option("--test", setup.test);
+    const auto test = rearrangement_test_names.parse_option("test", setup.test);
     rearrangement_params<double> prm = setup.prm;
     if (test == rearrangement_test::shear) {
         int m = -1;
@@ -136,12 +137,11 @@ rearrangement_report rearrangements(Scene& s, const Eigen::VectorXd& x,
             if (voigt_label<D>(k) == setup.shear)
                 m = k;
         if (m < 0)
-            throw std::invalid_argument("--shear must be " +
-                                        std::string(D == 3 ? "yz, xz or xy" : "xy") + " in " +
-                                        std::to_string(D) + "D, got '" + setup.shear + "'");
+            throw parameter_error("{shear} must be " + std::string(D == 3 ? "yz, xz or xy" : "xy") +
+                                  " in " + std::to_string(D) + "D, got '" + setup.shear + "'");
         prm.shear = m;
         prm.hold_pressure =
-            shear_hold_names.parse_option("--hold", setup.hold) == shear_hold::pressure;
+            shear_hold_names.parse_option("hold", setup.hold) == shear_hold::pressure;
     }
     Eigen::VectorXd g(x.size());
     Scene s0 = s;

@@ -1,8 +1,8 @@
 /// @file run_config.hpp  The configuration of `granvox run` (docs/FORMAT.md, "Run
 /// configuration"): JSON read by nlohmann-json, every field checked with its path and the allowed
 /// values in the message, unknown fields refused, and the canonical form stored with the run.
-/// A header of its own so that the fuzz harness (fuzz/harnesses.cpp) parses exactly what the
-/// command parses.
+/// Library code, so that `granvox run`, `granvox.run` and the fuzz harness (fuzz/harnesses.cpp)
+/// parse exactly the same.
 #pragma once
 
 #include <algorithm>
@@ -12,11 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "granvox/potential/names.hpp"
-#include "jam_common.hpp"
-#include "moduli_common.hpp"
+#include <nlohmann/json.hpp>
 
-namespace granvox::cli {
+#include "granvox/io/error.hpp"
+#include "granvox/potential/names.hpp"
+#include "granvox/workflow/jam_sweep.hpp"
+#include "granvox/workflow/measure_setup.hpp"
+
+namespace granvox::workflow {
 
 /// The embedded default configuration: `granvox run` without CONFIG (the README's main job).
 inline constexpr const char* default_config = R"({
@@ -139,21 +142,21 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     run_config c;
     jam_setup& o = c.setup;
     o.dim = int(r.integer("dimension", 2, 2, 3));
-    o.b.kind_name = r.choice("boundary", boundary_kind_names, "pbc");
+    o.b.kind_name = r.choice("boundary", model::packing_boundary_names, "pbc");
     o.b.shape_name = r.choice("shape", voxel_shape_names, "cubic");
     o.potential = r.text("potential", "harmonic");
     if (!names_potential(o.potential))
         r.fail(r.field("potential"),
                "must be " + potential_choices() + ", got '" + o.potential + "'");
-    if (o.b.kind_name != "pbc" && !names_potential<wall_potentials>(o.potential))
-        r.fail(r.field("potential"), "must be " + potential_choices<wall_potentials>() +
+    if (!model::boundary_takes(o.b.kind_name, o.potential))
+        r.fail(r.field("potential"), "must be " + model::boundary_potentials(o.b.kind_name) +
                                          " with walls (boundary " + o.b.kind_name + ")");
-    if (o.b.kind_name == "pbc" && o.b.shape_name != "cubic")
+    if (!model::boundary_walled(o.b.kind_name) && o.b.shape_name != "cubic")
         r.fail(r.field("shape"), "describes voxels (boundary fix or flex)");
     if (o.dim == 2 && o.b.shape_name != "cubic")
         r.fail(r.field("shape"), "must be cubic in 2D");
     o.protocol = r.choice("protocol", jamming_protocol_names, "fast");
-    if (o.protocol == "enthalpy" && o.b.kind_name != "pbc")
+    if (o.protocol == "enthalpy" && !model::boundary_has_cell_scale(o.b.kind_name))
         r.fail(r.field("protocol"), "must be fast or paper with walls (boundary " + o.b.kind_name +
                                         "); enthalpy needs boundary pbc");
     {
@@ -205,6 +208,7 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     r.finish();
     // The shared checks of jam and sweep (they pass after the checks above; they also parse).
     o.n = c.n.front();
+    o.pressure = c.pmin;
     check_jam_setup(o);
     finish_moduli_options(names, c.mod);
     c.mod.finite.relax = o.m.choice;
@@ -228,4 +232,4 @@ inline run_config parse_config(const std::string& text, const std::string& file)
     return c;
 }
 
-} // namespace granvox::cli
+} // namespace granvox::workflow

@@ -1,4 +1,4 @@
-/// @file random_common.hpp  The random-tensor ensemble of `granvox random-tensors` (paper
+/// @file random_tensors.hpp  The random-tensor ensemble of `granvox random-tensors` (paper
 /// Appendix E, Fig. 2a shaded regions), shared with the Python module: its options and their
 /// checks, the sample (A_G, A_C, smallest eigenvalue and stability per tensor) and its HDF5 file
 /// (schema in docs/FORMAT.md).
@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "command.hpp"
+#include "granvox/core/parameter_error.hpp"
 #include "granvox/io/hdf5.hpp"
 #include "granvox/tensor/anisotropy.hpp"
 #include "granvox/tensor/random.hpp"
 
-namespace granvox::cli {
+namespace granvox::workflow {
 
 /// The options of the ensemble, as given.
 struct random_options {
@@ -29,17 +29,17 @@ struct random_options {
     convention conv = convention::paper; ///< set by check_random_options
 };
 
-/// Checks o and parses its convention; a usage error (exit 2) names the option.
+/// Checks o and parses its convention; parameter_error names the parameter.
 inline void check_random_options(random_options& o) {
     if (o.dim != 2 && o.dim != 3)
-        throw usage_error("--dim must be 2 or 3, got " + std::to_string(o.dim));
+        throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(o.dim));
     if (o.per_delta < 1)
-        throw usage_error("--per-delta must be at least 1");
+        throw parameter_error("{per_delta} must be at least 1");
     if (o.n_delta < 1)
-        throw usage_error("--deltas must be at least 1");
+        throw parameter_error("{deltas} must be at least 1");
     if (!(o.dmin > 0) || !(o.dmax >= o.dmin) || !std::isfinite(o.dmax))
-        throw usage_error("need 0 < --delta-min <= --delta-max < inf");
-    o.conv = parse_option(convention_names, "--convention", o.conv_name);
+        throw parameter_error("need 0 < {delta_min} <= {delta_max} < inf");
+    o.conv = convention_names.parse_option("convention", o.conv_name);
 }
 
 /// The deltas of o: n_delta log-spaced values from dmin to dmax.
@@ -135,4 +135,4 @@ inline void write_random_tensors(io::h5_file& f, const random_options& o, const 
     f.write_dataset("stable", s.stable.data(), shape, z);
 }
 
-} // namespace granvox::cli
+} // namespace granvox::workflow

@@ -1,0 +1,81 @@
+/// @file parameter_error.hpp  A workflow parameter that cannot run, named the way each caller
+/// names it. The library writes its message once, every parameter in braces:
+///
+///   throw parameter_error("{free_exterior} must be >= 0, got -1");
+///
+/// what() spells the names as Python does (`free_exterior must be >= 0, got -1`: the keyword
+/// argument); spelled(cli_option) as the command line does (`--free-exterior must be >= 0`). A
+/// front end whose own name differs from the library's (granvox sweep calls the jamming pressure
+/// --pmin) passes its own spelling. So the check lives in the library, once, and each route
+/// gives the user the words of the route they used.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace granvox {
+
+namespace detail {
+
+/// text with every "{name}" replaced by spell(name).
+template <class Spell>
+std::string spell_parameters(std::string_view text, Spell&& spell) {
+    std::string out;
+    for (std::size_t k = 0; k < text.size();) {
+        const std::size_t open = text.find('{', k);
+        const std::size_t close = open == std::string_view::npos ? open : text.find('}', open);
+        if (close == std::string_view::npos) {
+            out += text.substr(k);
+            break;
+        }
+        out += text.substr(k, open - k);
+        out += spell(text.substr(open + 1, close - open - 1));
+        k = close + 1;
+    }
+    return out;
+}
+
+} // namespace detail
+
+/// A parameter's name as a Python keyword argument: the name itself.
+inline std::string python_name(std::string_view name) {
+    return std::string(name);
+}
+
+/// A parameter's name as a command-line option: "--" and the name, '_' written '-'; a stored
+/// model's file and group (Python's path and group) are the CLI's --in and --path.
+inline std::string cli_option(std::string_view name) {
+    if (name == "path")
+        return "--in";
+    if (name == "group")
+        return "--path";
+    std::string out = "--";
+    for (const char c : name)
+        out += c == '_' ? '-' : c;
+    return out;
+}
+
+/// See the file comment. Derives from std::invalid_argument: a caller that catches that (as
+/// pybind11 does, as ValueError) sees the Python spelling.
+class parameter_error : public std::invalid_argument {
+  public:
+    explicit parameter_error(std::string text)
+        : std::invalid_argument(detail::spell_parameters(text, python_name)),
+          text_(std::move(text)) {}
+
+    /// The message with the names in braces.
+    const std::string& text() const { return text_; }
+
+    /// The message with each name spelled by spell(name).
+    template <class Spell>
+    std::string spelled(Spell&& spell) const {
+        return detail::spell_parameters(text_, spell);
+    }
+
+  private:
+    std::string text_;
+};
+
+} // namespace granvox

@@ -1,0 +1,162 @@
+/// @file atomic_write.hpp  HDF5 files written so that a failure loses nothing: a new file
+/// appears complete or not at all (write_h5_atomically), an existing one is changed as a whole
+/// or left as it was (update_h5_atomically).
+#pragma once
+
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "granvox/io/error.hpp"
+#include "granvox/io/hdf5.hpp"
+#include "granvox/version.hpp"
+
+namespace granvox::io {
+
+/// Which process writes a file (write_h5_atomically).
+enum class writer {
+    child,    ///< a child process (fork): the default, for single-threaded callers
+    this_one, ///< this process: where other threads may be running (fork is unsafe there)
+};
+
+/// Creates the HDF5 file `path` with the root attributes granvox_version and command, lets
+/// `fill` write the rest, and only then moves it into place: the file is written to
+/// `path.partial` and renamed, so a failed write leaves an existing `path` untouched and no
+/// partial file behind. The file is closed (flushed) before the rename: HDF5 writes its metadata
+/// and cached chunks at close, where a full disk shows.
+///
+/// By default the writing happens in a child process (fork), the parent waiting for it. HDF5
+/// 1.10 does not survive a write the disk refuses: after one, closing the file double-frees
+/// inside the library (H5Ocopy of a chunked dataset) or crashes at exit (measured with
+/// `ulimit -f`, tests/cli/run.test.sh). In the child the failure ends only the child; the parent,
+/// whose HDF5 state never saw the file, reports it (output_error with the child's message,
+/// or the signal that ended it) and goes on. `fill` must not change the parent's state (it runs
+/// in the child's copy). A process with other threads running (`granvox run --threads K`, MPI,
+/// Python) passes writer::this_one: a child forked there can deadlock on a lock another thread
+/// held (AddressSanitizer's allocator did, in CI), so there the write fails in this process: the
+/// failure is reported as well, the partial file removed, and the program ends without HDF5's
+/// exit clean-up, which would crash on the refused file (detail::failed_close_seen,
+/// the CLI's main.cpp). The Python module cannot skip it: there a refused write raises, the files
+/// already written are intact, and the interpreter may crash at exit (docs/FUZZING.md).
+template <class Fill>
+void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill,
+                         writer who = writer::child) {
+    const std::filesystem::path target(path), tmp(path + ".partial");
+    std::error_code ec;
+    auto write_file = [&] {
+        h5_file f(tmp, file_mode::create);
+        f.set_attribute("granvox_version", version_string);
+        f.set_attribute("command", command);
+        fill(f);
+        f.close();
+    };
+    auto move_into_place = [&] {
+        std::filesystem::rename(tmp, target, ec);
+        if (ec)
+            throw output_error(path,
+                               "cannot move " + tmp.string() + " into place: " + ec.message());
+    };
+    if (who == writer::this_one) {
+        try {
+            write_file();
+        } catch (...) {
+            std::filesystem::remove(tmp, ec);
+            throw;
+        }
+        move_into_place();
+        return;
+    }
+    int channel[2];
+    if (::pipe(channel) != 0)
+        throw output_error(path, "cannot write: no pipe for the writer process");
+    std::fflush(nullptr); // nothing buffered is written twice
+    const pid_t child = ::fork();
+    if (child < 0) {
+        ::close(channel[0]);
+        ::close(channel[1]);
+        throw output_error(path, "cannot write: fork failed");
+    }
+    if (child == 0) { // the writer: report, then _exit (no atexit handlers: HDF5's may crash)
+        ::close(channel[0]);
+        std::string failure;
+        try {
+            write_file();
+        } catch (const std::exception& e) {
+            failure = e.what();
+            if (failure.empty())
+                failure = "write failed";
+        } catch (...) {
+            failure = "write failed";
+        }
+        std::size_t done = 0;
+        while (done < failure.size()) {
+            const ssize_t n = ::write(channel[1], failure.data() + done, failure.size() - done);
+            if (n <= 0)
+                break;
+            done += std::size_t(n);
+        }
+        ::close(channel[1]);
+        ::_exit(failure.empty() ? 0 : 1);
+    }
+    ::close(channel[1]);
+    std::string failure;
+    char buffer[512];
+    for (ssize_t n; (n = ::read(channel[0], buffer, sizeof buffer)) != 0;) {
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            break;
+        failure.append(buffer, std::size_t(n));
+    }
+    ::close(channel[0]);
+    int status = 0;
+    while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+    }
+    const bool written = WIFEXITED(status) && WEXITSTATUS(status) == 0 && failure.empty();
+    if (!written) {
+        std::filesystem::remove(tmp, ec);
+        if (failure.empty())
+            failure = WIFSIGNALED(status)
+                          ? "the HDF5 library crashed writing it (signal " +
+                                std::to_string(WTERMSIG(status)) + "): is the disk full?"
+                          : "the writer process failed";
+        const std::string prefix = tmp.string() + ": ";
+        if (failure.rfind(prefix, 0) == 0)
+            failure = tmp.filename().string() + ": " + failure.substr(prefix.size());
+        throw output_error(path, failure);
+    }
+    move_into_place();
+}
+
+/// Modifies the existing HDF5 file `path` without risking it: copies it to `path.partial`, lets
+/// `fill` change the copy, and renames the copy over the original. On any failure the copy is
+/// removed and the original is untouched.
+template <class Fill>
+void update_h5_atomically(const std::string& path, Fill&& fill) {
+    const std::filesystem::path target(path), tmp(path + ".partial");
+    std::error_code ec;
+    std::filesystem::copy_file(target, tmp, std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec)
+        throw output_error(path, "cannot copy to " + tmp.string() + ": " + ec.message());
+    try {
+        h5_file f(tmp, file_mode::read_write);
+        fill(f);
+        f.close();
+    } catch (...) {
+        std::filesystem::remove(tmp, ec);
+        throw;
+    }
+    std::filesystem::rename(tmp, target, ec);
+    if (ec) {
+        std::error_code ignored;
+        std::filesystem::remove(tmp, ignored);
+        throw output_error(path, "cannot move " + tmp.string() + " into place: " + ec.message());
+    }
+}
+
+} // namespace granvox::io
