@@ -213,7 +213,8 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
                 });
             std::visit([&](auto& st) { st.info["minimisations"] = jr.steps; }, made.front());
             if (!out.empty())
-                workflow::write_jam_outputs<D>(out, xyz, records);
+                workflow::write_jam_outputs<D>(out, xyz, records,
+                                               io::writer::this_one); // other threads may run
             return made;
         });
     });

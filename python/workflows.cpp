@@ -334,7 +334,9 @@ written (a killed run resumed stores the same numbers, bit for bit); max_members
 most that many now. threads: members computed at once.
 
 Returns the dict of the CLI's summary: complete, members, computed, remaining (when
-max_members stopped early), failed, threads, seconds. The store equals the CLI's, bit for bit
+max_members stopped early), failed, threads, ranks (1), seconds. Ctrl-C stops the run: the
+calling thread's member at once, the other threads' at their next evaluation; the members
+written so far stay, for resume=True. The store equals the CLI's, bit for bit
 (timings aside). Raises ValueError for a bad parameter (a store that exists without resume
 among them), granvox.InputError for a bad configuration or a store of another one.)doc");
 }

@@ -82,6 +82,10 @@ TEST_CASE("a parameter error names its parameter as each route does") {
         return n == "dp_min" ? std::string("--pmin") : cli_option(n);
     }) == "--dp-max must be >= --pmin; set {a {b");
     CHECK(std::string(parameter_error("no names {").what()) == "no names {");
+    // Braces around what is not a name are text: JSON, an empty pair, a path, a capital.
+    const parameter_error j("{n} got {\"a\": {}} in {dir}/x{Y}.h5");
+    CHECK(std::string(j.what()) == "n got {\"a\": {}} in dir/x{Y}.h5");
+    CHECK(j.spelled(cli_option) == "--n got {\"a\": {}} in --dir/x{Y}.h5");
     CHECK(std::string(parameter_error("").what()).empty());
     // A std::invalid_argument: callers that catch that (pybind11: ValueError) see Python's words.
     const std::invalid_argument& base = e;

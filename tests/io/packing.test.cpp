@@ -1,7 +1,9 @@
 /// @file packing.test.cpp  A packing written to HDF5 reads back bit for bit (2D, 3D, double and
 /// long double), a tessellation's lattice and voxel grains too (bad ones refused); the extended
 /// XYZ export holds the wrapped positions OVITO expects; a spring network (io/network.hpp) reads
-/// back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones refused.
+/// back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones refused;
+/// every boundary of the registry (model/packing_boundaries.hpp) is stored by name and read back
+/// as its own scene.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -9,12 +11,16 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
 
 #include <unistd.h>
 
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/io/scene_record.hpp"
 #include "granvox/io/stored_model.hpp"
+#include "granvox/model/packing_boundaries.hpp"
 #include "support/configs.hpp"
 
 using namespace granvox;
@@ -300,4 +306,64 @@ TEST_CASE("bad spring networks are refused with the group and the entry named") 
     }
     CHECK(error().find("attribute n_nodes 5 for 4 positions") != std::string::npos);
     std::filesystem::remove(path);
+}
+
+/// Boundary model M starts a packing, its record names M, and the reader rebuilds that very
+/// scene type with the same energy.
+template <int D, class M>
+void check_boundary_round_trip() {
+    using S = typename M::template scene<D, harmonic>;
+    CAPTURE(std::string(M::name));
+    static_assert(model::boundary_name_of<S>() == M::name);
+    const Eigen::VectorXd radius = bidisperse_radii<double>(8);
+    auto started = M::template start<D, harmonic>(radius, 0.9, model::voxel_spec<D>{}, 7);
+    S& s = started.first;
+    const Eigen::VectorXd& x = started.second;
+    io::packing_record<D, double> rec;
+    io::set_state_fields(rec, s, x);
+    if constexpr (S::has_vertices) // the caller's field (workflow/boundary_setup.hpp)
+        rec.flex_plane = S::boundary_type::flexible ? "xy" : "";
+    CHECK(rec.boundary == M::name);
+    const double u0 = double(s.energy(x));
+    CHECK(u0 > 0); // overlapping grains (and walls): an energy to compare
+    const auto path = temp_path("boundary").string() + ".h5";
+    {
+        io::h5_file f(path, io::file_mode::create);
+        io::write_packing(f, "packing", rec);
+    }
+    const double u = io::with_stored_model(
+        path, "", D, [](auto& back, const Eigen::VectorXd& y, const auto&, const std::string&) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(back)>, S>)
+                return double(back.energy(y));
+            else
+                return std::nan("another scene type");
+        });
+    CHECK(u == u0);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE_TEMPLATE("every packing boundary of the registry is stored with its name and read back "
+                   "as its own scene",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // The names, in registry order, and the rules a caller asks of them.
+    CHECK(model::packing_boundary_names.expected() == "pbc, fix or flex");
+    CHECK(!model::boundary_walled("pbc"));
+    CHECK(model::boundary_walled("fix"));
+    CHECK(model::boundary_walled("flex"));
+    CHECK(model::boundary_has_cell_scale("pbc"));
+    CHECK(!model::boundary_has_cell_scale("flex"));
+    CHECK(model::boundary_takes("pbc", "hertzian"));
+    CHECK(!model::boundary_takes("fix", "hertzian"));
+    CHECK(model::boundary_potentials("flex") == "harmonic");
+    try {
+        (void)model::boundary_walled("box");
+        FAIL("an unknown boundary was accepted");
+    } catch (const parameter_error& e) {
+        CHECK(e.spelled(cli_option) == "--boundary must be pbc, fix or flex, got 'box'");
+    }
+    check_boundary_round_trip<D, model::periodic_boundary>();
+    check_boundary_round_trip<D, model::fixed_boundary>();
+    check_boundary_round_trip<D, model::flexible_boundary>();
+    static_assert(std::tuple_size_v<model::packing_boundaries> == 3, "a boundary to check here");
 }

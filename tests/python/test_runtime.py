@@ -51,6 +51,25 @@ def test_ctrl_c_stops_a_long_call(gv):
     assert p.pressure() > 0
 
 
+def test_ctrl_c_stops_a_threaded_run_and_keeps_its_parts(gv, tmp_path):
+    """granvox.run on 2 threads: Ctrl-C ends the calling thread's member at once and the other
+    thread's at its next evaluation; KeyboardInterrupt, the parts already written kept for
+    resume."""
+    config = {"dimension": 2, "n": [16, 2048], "seeds": {"count": 2},
+              "pressures": {"min": 1e-7, "max": 1e-2, "count": 30}, "protocol": "paper"}
+    out = str(tmp_path / "run.h5")
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        gv.run(config, out=out, threads=2)   # the N = 2048 members take minutes each
+    elapsed = time.monotonic() - t0
+    timer.cancel()
+    assert elapsed < 20, elapsed
+    assert not (tmp_path / "run.h5").exists() and (tmp_path / "run.h5.parts").is_dir()
+    assert not list((tmp_path / "run.h5.parts").glob("N002048*"))  # nothing of a stopped member
+
+
 def test_ctrl_c_stops_a_minimisation_and_keeps_the_state(gv):
     p, = [gv.jam(dim=3, n=16, pressure=1e-3, protocol="fast")]
     rng = np.random.default_rng(0)

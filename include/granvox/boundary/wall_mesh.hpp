@@ -337,19 +337,47 @@ std::vector<bool> exterior_vertices(const wall_mesh<D, T>& m) {
     return out;
 }
 
-/// Volume (2D: area) of cell c at the vertex positions p: sum over its facets, oriented into it,
-/// of det(p_0, .., p_{D-1}) / D! with the sign of the inward orientation.
+/// What a facet with vertices p0, p1 (, p2), oriented into its cell, adds to the cell's volume
+/// (2D: area): det(p_0, .., p_{D-1}) / D! with the sign of the inward orientation, +1/2 in 2D
+/// and -1/6 in 3D (the cell's volume is the sum over its facets, the divergence theorem with the
+/// origin as apex). With `grad`, adds the derivative by each vertex to grad[0 .. D-1]. The one
+/// formula of the enclosed volume: cell_volume, walls' volume gradient and the shape energy's
+/// volume term all use it. S may be an automatic-differentiation scalar.
+template <int D, class S>
+S facet_volume(const std::array<Eigen::Matrix<S, D, 1>, D>& p,
+               std::array<Eigen::Matrix<S, D, 1>, D>* grad = nullptr) {
+    using V = Eigen::Matrix<S, D, 1>;
+    if constexpr (D == 2) {
+        const S half = S(0.5);
+        if (grad) {
+            (*grad)[0] += half * V(p[1][1], -p[1][0]);
+            (*grad)[1] += half * V(-p[0][1], p[0][0]);
+        }
+        return half * (p[0][0] * p[1][1] - p[0][1] * p[1][0]);
+    } else {
+        const S sixth = S(-1) / S(6);
+        const V c12 = p[1].cross(p[2]);
+        if (grad) {
+            (*grad)[0] += sixth * c12;
+            (*grad)[1] += sixth * p[2].cross(p[0]);
+            (*grad)[2] += sixth * p[0].cross(p[1]);
+        }
+        return sixth * p[0].dot(c12);
+    }
+}
+
+/// Volume (2D: area) of cell c at the vertex positions p: the sum of its facets' facet_volume.
 template <int D, class T, class Points>
 T cell_volume(const wall_mesh<D, T>& m, const typename wall_mesh<D, T>::cell& c, const Points& p) {
     T v = 0;
     for (std::size_t k = 0; k < c.facets.size(); ++k) {
         const auto f = m.inward(c, k);
-        Eigen::Matrix<T, D, D> q;
+        std::array<Eigen::Matrix<T, D, 1>, D> q;
         for (int j = 0; j < D; ++j)
-            q.col(j) = p.col(f[std::size_t(j)]);
-        v += q.determinant();
+            q[std::size_t(j)] = p.col(f[std::size_t(j)]);
+        v += facet_volume<D, T>(q);
     }
-    return D == 2 ? v / T(2) : -v / T(6);
+    return v;
 }
 
 /// Volume (2D: area) enclosed by the mesh at the vertex positions p: the sum of its cells'.

@@ -135,20 +135,17 @@ class walls {
     template <class Points>
     vertex_matrix volume_gradient(const Points& p) const {
         vertex_matrix g = vertex_matrix::Zero(D, p.cols());
-        const T sign = D == 2 ? T(0.5) : T(-1) / T(6);
         for (const auto& c : mesh_.cells)
             for (std::size_t k = 0; k < c.facets.size(); ++k) {
                 const std::array<int, D> v = mesh_.inward(c, k);
-                if constexpr (D == 2) {
-                    const vec<D, T> p0 = p.col(v[0]), p1 = p.col(v[1]);
-                    g.col(v[0]) += sign * vec<D, T>(p1[1], -p1[0]);
-                    g.col(v[1]) += sign * vec<D, T>(-p0[1], p0[0]);
-                } else {
-                    const vec<D, T> p0 = p.col(v[0]), p1 = p.col(v[1]), p2 = p.col(v[2]);
-                    g.col(v[0]) += sign * p1.cross(p2);
-                    g.col(v[1]) += sign * p2.cross(p0);
-                    g.col(v[2]) += sign * p0.cross(p1);
+                std::array<vec<D, T>, D> q, dq;
+                for (std::size_t j = 0; j < std::size_t(D); ++j) {
+                    q[j] = p.col(v[j]);
+                    dq[j].setZero();
                 }
+                facet_volume<D, T>(q, &dq);
+                for (std::size_t j = 0; j < std::size_t(D); ++j)
+                    g.col(v[j]) += dq[j];
             }
         return g;
     }

@@ -7,7 +7,8 @@
 /// argument); spelled(cli_option) as the command line does (`--free-exterior must be >= 0`). A
 /// front end whose own name differs from the library's (granvox sweep calls the jamming pressure
 /// --pmin) passes its own spelling. So the check lives in the library, once, and each route
-/// gives the user the words of the route they used.
+/// gives the user the words of the route they used. Only a name in braces is spelled (a
+/// lower-case identifier, parameter_name): braces in quoted values, JSON or paths stay as they are.
 #pragma once
 
 #include <stdexcept>
@@ -19,20 +20,37 @@ namespace granvox {
 
 namespace detail {
 
-/// text with every "{name}" replaced by spell(name).
+/// Whether s is a parameter's name: a lower-case letter, then lower-case letters, digits and
+/// underscores. Braces around anything else (JSON, a path, an empty pair) are text.
+constexpr bool parameter_name(std::string_view s) {
+    if (s.empty() || !(s[0] >= 'a' && s[0] <= 'z'))
+        return false;
+    for (const char c : s)
+        if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'))
+            return false;
+    return true;
+}
+
+/// text with every "{name}" (a parameter_name) replaced by spell(name); other braces kept.
 template <class Spell>
 std::string spell_parameters(std::string_view text, Spell&& spell) {
     std::string out;
     for (std::size_t k = 0; k < text.size();) {
         const std::size_t open = text.find('{', k);
-        const std::size_t close = open == std::string_view::npos ? open : text.find('}', open);
-        if (close == std::string_view::npos) {
+        if (open == std::string_view::npos) {
             out += text.substr(k);
             break;
         }
+        const std::size_t close = text.find('}', open);
         out += text.substr(k, open - k);
-        out += spell(text.substr(open + 1, close - open - 1));
-        k = close + 1;
+        if (close != std::string_view::npos &&
+            parameter_name(text.substr(open + 1, close - open - 1))) {
+            out += spell(text.substr(open + 1, close - open - 1));
+            k = close + 1;
+        } else {
+            out += '{';
+            k = open + 1;
+        }
     }
     return out;
 }

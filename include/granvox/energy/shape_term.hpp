@@ -95,21 +95,15 @@ void volume_gradient(const Eigen::Matrix<S, D*(1 << D), 1>& q,
     using V = Eigen::Matrix<S, D, 1>;
     g.setZero();
     S v = S(0);
-    const S sign = D == 2 ? S(0.5) : S(-1) / S(6);
-    for (const auto& f : facets) {
-        if constexpr (D == 2) {
-            const V p0 = q.template segment<2>(2 * f[0]), p1 = q.template segment<2>(2 * f[1]);
-            v += sign * (p0[0] * p1[1] - p0[1] * p1[0]);
-            g.template segment<2>(2 * f[0]) += sign * V(p1[1], -p1[0]);
-            g.template segment<2>(2 * f[1]) += sign * V(-p0[1], p0[0]);
-        } else {
-            const V p0 = q.template segment<3>(3 * f[0]), p1 = q.template segment<3>(3 * f[1]),
-                    p2 = q.template segment<3>(3 * f[2]);
-            v += sign * p0.dot(p1.cross(p2));
-            g.template segment<3>(3 * f[0]) += sign * p1.cross(p2);
-            g.template segment<3>(3 * f[1]) += sign * p2.cross(p0);
-            g.template segment<3>(3 * f[2]) += sign * p0.cross(p1);
+    for (const auto& f : facets) { // the enclosed volume's one formula (wall_mesh.hpp)
+        std::array<V, D> p, dp;
+        for (std::size_t j = 0; j < std::size_t(D); ++j) {
+            p[j] = q.template segment<D>(D * f[j]);
+            dp[j] = V::Zero();
         }
+        v += facet_volume<D, S>(p, &dp);
+        for (std::size_t j = 0; j < std::size_t(D); ++j)
+            g.template segment<D>(D * f[j]) += dp[j];
     }
     const S s = v / S(v0) - S(1);
     u = S(k) / S(2) * s * s;

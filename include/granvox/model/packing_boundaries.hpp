@@ -168,8 +168,8 @@ inline std::string boundary_potentials(std::string_view boundary) {
         boundary, []<class M>() { return potential_choices<typename M::potentials>(); });
 }
 
-/// The boundary model whose scene Scene is: "pbc", "fix" or "flex" (a compile error for a scene
-/// of no packing boundary).
+/// The boundary model whose scene Scene is: "pbc", "fix" or "flex"; empty for a scene of no
+/// packing boundary (io::set_state_fields refuses that at compile time).
 template <class Scene>
 constexpr std::string_view boundary_name_of() {
     std::string_view out;

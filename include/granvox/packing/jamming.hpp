@@ -97,6 +97,14 @@ struct jamming_params {
     bool centre = true;
     jamming_protocol protocol = jamming_protocol::paper;
     minimize::choice<T> minimiser; ///< the relaxation after every step (overload of jam below)
+
+    /// The dilute gas the fast (and enthalpy) protocol's placements start from in dimension D.
+    T fast_start_fraction(int D) const { return D == 2 ? fast_phi_start_2d : fast_phi_start_3d; }
+    /// The packing fraction a jamming by `protocol` starts from in dimension D: phi_start for the
+    /// paper's protocol, fast_start_fraction(D) for the others.
+    T start_fraction(int D) const {
+        return protocol == jamming_protocol::paper ? phi_start : fast_start_fraction(D);
+    }
     /// Called after every minimisation with the result so far (steps, iterations, phi and
     /// pressure of the state just relaxed): progress reports. Empty: none.
     std::function<void(const jamming_result<T>&)> observer;

@@ -144,9 +144,9 @@ jam_voxel_library(int grains, int count, std::uint64_t first_seed, const jamming
                   int* failed = nullptr, std::string* why = nullptr) {
     std::vector<voxel_packing<D, T>> out;
     for (int k = 0; k < count; ++k) {
-        auto [s, x] = voxel_start<fixed_scene<D, harmonic, T>>(
-            bidisperse_radii<T>(grains), D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d, h,
-            first_seed + std::uint64_t(k));
+        auto [s, x] = voxel_start<fixed_scene<D, harmonic, T>>(bidisperse_radii<T>(grains),
+                                                               prm.fast_start_fraction(D), h,
+                                                               first_seed + std::uint64_t(k));
         const auto r = jam(s, x, prm);
         if (r.converged) {
             out.push_back(voxel_packing_of(s, x));

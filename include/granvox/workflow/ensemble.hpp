@@ -34,12 +34,32 @@
 #include <nlohmann/json.hpp>
 
 #include "granvox/core/clock.hpp"
+#include "granvox/core/interrupt.hpp"
 #include "granvox/core/parameter_error.hpp"
 #include "granvox/io/atomic_write.hpp"
 #include "granvox/workflow/jam_sweep.hpp"
 #include "granvox/workflow/run_config.hpp"
 
 namespace granvox::workflow {
+
+namespace detail {
+
+/// The stop flag of the run a worker thread serves (run_members), and the interrupt hook that
+/// ends the worker's member at its next objective evaluation once the flag is set.
+inline thread_local const std::atomic<bool>* run_stop = nullptr;
+
+struct run_stopped : std::exception {
+    const char* what() const noexcept override {
+        return "stopped: the run ended (another member failed, or it was interrupted)";
+    }
+};
+
+inline void stop_when_the_run_stops() {
+    if (run_stop != nullptr && run_stop->load())
+        throw run_stopped{};
+}
+
+} // namespace detail
 
 /// One member of the ensemble: N grains, one seed.
 struct member {
@@ -77,6 +97,8 @@ member_result<D> compute_member(const run_config& c, const member& m) {
         r.failure = e.what();
         r.status = e.status == minimize::status::stalled ? "stalled" : "failed";
     } catch (const std::runtime_error& e) {
+        if (detail::run_stop != nullptr && detail::run_stop->load())
+            throw; // the run is stopping: nothing of this member is kept
         r.failure = e.what();
         r.status = "failed";
     }
@@ -192,9 +214,10 @@ inline std::optional<run_plan> plan_run(const run_config& c, const std::string& 
 /// Computes the members plan.todo[j] of the run into `<out>.parts/`, over `threads` threads:
 /// each thread calls take(finished) for the next j (empty: none left; finished says whether it
 /// wrote a member since its last call) and on_written() after writing one (under the write
-/// lock). The first error stops every thread and is rethrown once they have joined; a thread
-/// writes nothing after it. Writes go through a child process only when `who` says so (one
-/// thread, no MPI: io::write_h5_atomically).
+/// lock). The first error (an interrupt of the calling thread by its own hook, core/interrupt.hpp,
+/// among them) stops every thread: the others end their member at its next objective evaluation
+/// and write nothing more; it is rethrown once they have joined. Writes go through a child
+/// process only when `who` says so (one thread, no MPI: io::write_h5_atomically).
 template <int D, class Potential, class Take>
 void run_members(const run_config& c, const run_plan& plan, const std::string& out, int threads,
                  Take&& take, const std::function<void()>& on_written, io::writer who) {
@@ -229,8 +252,12 @@ void run_members(const run_config& c, const run_plan& plan, const std::string& o
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t)
-        pool.emplace_back(work);
-    work();
+        pool.emplace_back([&] {
+            detail::run_stop = &stop;
+            interrupt_hook = &detail::stop_when_the_run_stops;
+            work();
+        });
+    work(); // this thread keeps its own interrupt hook (Python's Ctrl-C)
     for (auto& t : pool)
         t.join();
     if (error)
@@ -283,7 +310,7 @@ struct ensemble_options {
 /// Checks the options of a run: threads in 1 .. 1024, max_members >= -1 (-1: all), a store.
 inline void check_ensemble_options(const ensemble_options& o) {
     if (o.max_members < -1)
-        throw parameter_error("{max_members} must be >= 0");
+        throw parameter_error("{max_members} must be >= 0 (or -1: every member)");
     if (o.threads < 1 || o.threads > 1024)
         throw parameter_error("{threads} must be in 1 ... 1024, got " + std::to_string(o.threads));
     if (o.out.empty())

@@ -104,9 +104,7 @@ record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_
     } else {
         rec.protocol["growth"] =
             prm.protocol == jamming_protocol::paper ? prm.growth : prm.fast_growth;
-        rec.protocol["phi_start"] = prm.protocol == jamming_protocol::paper
-                                        ? prm.phi_start
-                                        : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
+        rec.protocol["phi_start"] = prm.start_fraction(D);
     }
     rec.results = {{"phi", r.phi},
                    {"pressure", r.pressure},
@@ -206,9 +204,7 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
     prm.minimiser = o.m.choice;
     prm.observer = o.observer;
     const auto radius = bidisperse_radii<double>(o.n);
-    const double phi0 = prm.protocol == jamming_protocol::paper
-                            ? prm.phi_start
-                            : (D == 2 ? prm.fast_phi_start_2d : prm.fast_phi_start_3d);
+    const double phi0 = prm.start_fraction(D);
     // The boundary's model starts the jamming (model/packing_boundaries.hpp); the setup's check
     // refused a potential it is not built for.
     return model::with_packing_boundary(o.b.kind_name, [&]<class M>() -> jamming_result<double> {
@@ -225,18 +221,23 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
 
 /// Writes the packings of one jam as `granvox jam` does: one packing as group "packing", a
 /// sweep as "sweep/00", "sweep/01", ... of the HDF5 file `out` (written atomically), and, when
-/// `xyz` is not empty, the first packing as extended XYZ.
+/// `xyz` is not empty, the first packing as extended XYZ. `who` writes the HDF5 file
+/// (io::write_h5_atomically: a child process by default; an interpreter passes this_one).
 template <int D>
 void write_jam_outputs(const std::string& out, const std::string& xyz,
-                       const std::vector<io::packing_record<D, double>>& records) {
-    io::write_h5_atomically(out, "jam", [&](io::h5_file& f) {
-        if (records.size() == 1) {
-            io::write_packing(f, "packing", records.front());
-        } else {
-            for (std::size_t k = 0; k < records.size(); ++k)
-                io::write_packing(f, sweep_group(k), records[k]);
-        }
-    });
+                       const std::vector<io::packing_record<D, double>>& records,
+                       io::writer who = io::writer::child) {
+    io::write_h5_atomically(
+        out, "jam",
+        [&](io::h5_file& f) {
+            if (records.size() == 1) {
+                io::write_packing(f, "packing", records.front());
+            } else {
+                for (std::size_t k = 0; k < records.size(); ++k)
+                    io::write_packing(f, sweep_group(k), records[k]);
+            }
+        },
+        who);
     if (!xyz.empty())
         io::write_extxyz(xyz, records.front());
 }

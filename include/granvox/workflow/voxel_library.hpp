@@ -73,10 +73,10 @@ std::vector<library_entry<D>> read_library(const std::vector<std::string>& files
                 throw io::input_error(file, where + " has boundary '" + r.boundary +
                                                 "': a tessellation is built from voxel packings "
                                                 "({boundary} fix or flex)");
-            if (!names_potential<wall_potentials>(r.potential))
-                throw io::input_error(file, where + ": walls are built for the " +
-                                                potential_choices<wall_potentials>() +
-                                                " potential only");
+            if (!model::boundary_takes(r.boundary, r.potential))
+                throw io::input_error(
+                    file, where + ": boundary " + r.boundary + " is built for the " +
+                              model::boundary_potentials(r.boundary) + " potential only");
             if (r.lattice != 1)
                 throw io::input_error(file, where + " is a tessellation, not a voxel");
             const auto mesh = voxel_mesh<D, double>(r.cell);
