@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <iostream>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -37,6 +38,14 @@ struct run_options : workflow::ensemble_options {
     bool json = false;
 };
 
+/// Rank 0's refusal of a run: the message on stderr (as guarded() words it), then the exit code
+/// for every rank.
+int refuse(const std::string& message, const mpi_session& mpi) {
+    std::cerr << "granvox run: " << message << std::endl;
+    mpi.broadcast(long(exit_bad_input));
+    return exit_bad_input;
+}
+
 template <int D, class Potential>
 int run_ensemble(const run_config& c, const run_options& ro, const std::string& out,
                  const mpi_session& mpi) {
@@ -53,12 +62,12 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
                 else
                     std::printf("# granvox run: %s is complete\n", out.c_str());
             }
-        } catch (const io::io_error&) {
-            mpi.broadcast(long(exit_bad_input));
-            throw;
-        } catch (const parameter_error&) {
-            mpi.broadcast(long(exit_bad_input));
-            throw;
+        } catch (const io::io_error& e) {
+            // Said before the other ranks hear of it: once one exits non-zero, mpirun may end
+            // this one before guarded() prints (tests/cli/run.test.sh, another configuration).
+            return refuse(e.spelled(cli_option), mpi);
+        } catch (const parameter_error& e) {
+            return refuse(e.spelled(cli_option), mpi);
         } catch (...) {
             mpi.broadcast(long(exit_failure));
             throw;
