@@ -78,6 +78,14 @@ json_check "$tmp/o.json" "j['stored']=='packing/moduli/linear'"
 "$bin" moduli --in "$tmp/j3.h5" --method finite --out > /dev/null && ok || bad "moduli --out finite"
 "$bin" moduli --in "$tmp/j3.h5" --out > /dev/null && ok || bad "moduli --out again"
 [ ! -e "$tmp/j3.h5.partial" ] && ok || bad "partial file left"
+# a full disk while the copy is made (no file may grow past 4 kB; SIGXFSZ ignored, so the write
+# fails with EFBIG as on a full disk): exit 2 naming the file, no partial copy, the file intact
+cp "$tmp/j3.h5" "$tmp/before_full.h5"
+( trap '' XFSZ; ulimit -f 4; exec "$bin" moduli --in "$tmp/j3.h5" --out ) > /dev/null 2> "$tmp/full.err"
+rc=$?
+[ $rc -eq 2 ] && grep -q "granvox moduli: .*j3.h5: cannot copy" "$tmp/full.err" && ok || bad "moduli --out on a full disk: exit $rc, $(head -c 300 "$tmp/full.err")"
+[ ! -e "$tmp/j3.h5.partial" ] && ok || bad "moduli --out on a full disk left $tmp/j3.h5.partial"
+cmp -s "$tmp/before_full.h5" "$tmp/j3.h5" && ok || bad "moduli --out on a full disk changed the file"
 if $py - "$tmp/orig.h5" "$tmp/j3.h5" "$tmp/l3.json" <<'PY'
 import sys, json, h5py, numpy as np
 a, b = h5py.File(sys.argv[1], 'r'), h5py.File(sys.argv[2], 'r')

@@ -141,8 +141,11 @@ void update_h5_atomically(const std::string& path, Fill&& fill) {
     const std::filesystem::path target(path), tmp(path + ".partial");
     std::error_code ec;
     std::filesystem::copy_file(target, tmp, std::filesystem::copy_options::overwrite_existing, ec);
-    if (ec)
+    if (ec) { // a copy that failed part-way (a full disk) leaves nothing behind either
+        std::error_code ignored;
+        std::filesystem::remove(tmp, ignored);
         throw output_error(path, "cannot copy to " + tmp.string() + ": " + ec.message());
+    }
     try {
         h5_file f(tmp, file_mode::read_write);
         fill(f);
