@@ -82,9 +82,9 @@ int run_moduli(std::span<char*> args) {
         finish_moduli_options(names, o.m);
         finish_minimizer_options(o.relax);
         o.m.finite.relax = o.relax.choice;
-        io::check_expected_dimension(o.dim);
 
-        // Read everything, then close the file before a possible --out rewrites it.
+        // Check --dim (io::with_stored_model, first), read everything, then close the file before a
+        // possible --out rewrites it.
         return io::with_stored_model(
             o.in, o.path, o.dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& path) {

@@ -84,9 +84,7 @@ int run_rearrangements(std::span<char*> args) {
         finish_minimizer_options(o.relax);
         prm.relax = o.relax.choice;
         o.setup.hold_given = vm.count("hold") && !vm["hold"].defaulted();
-        workflow::check_rearrangement_setup(o.setup); // before reading anything
-        io::check_expected_dimension(o.dim);
-
+        // rearrangements_of_stored checks the setup and --dim before it reads anything.
         return rearrangements_run(o);
     });
 }

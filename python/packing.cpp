@@ -224,7 +224,6 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
 }
 
 packing read_packing_py(const std::string& path, const std::string& group, int dim) {
-    io::check_expected_dimension(dim);
     return packing(released([&] {
         return io::with_stored_model(
             path, group, dim,
@@ -285,11 +284,9 @@ periodic_packing(const py::array_t<double, py::array::c_style | py::array::force
     if (!names_potential(potential))
         throw parameter_error("{potential} must be " + potential_choices() + ", got '" + potential +
                               "'");
-    if (D == 2)
-        return packing(potential == "harmonic" ? periodic_state<2, harmonic>(cell, r, x)
-                                               : periodic_state<2, hertzian>(cell, r, x));
-    return packing(potential == "harmonic" ? periodic_state<3, harmonic>(cell, r, x)
-                                           : periodic_state<3, hertzian>(cell, r, x));
+    return packing(with_named_potential(potential, [&]<class P>() {
+        return D == 2 ? periodic_state<2, P>(cell, r, x) : periodic_state<3, P>(cell, r, x);
+    }));
 }
 
 /// The measurement options (--method ... --hessian-eigenvalues and the finite-strain
@@ -318,7 +315,6 @@ measure_params_of(const std::string& method, const std::string& definition, doub
 /// file), C and the other matrices as arrays.
 py::dict moduli_py(const std::string& in, const std::string& path, int dim,
                    const elastic::measure_params<double>& m, bool store) {
-    io::check_expected_dimension(dim);
     auto [table, extra] = released([&] {
         return io::with_stored_model(
             in, path, dim,

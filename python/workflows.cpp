@@ -70,9 +70,7 @@ py::dict rearrangements_py(const std::string& path, const std::string& group, in
     setup.prm.precision = precision;
     setup.prm.relax =
         minimizer_of(minimizer, tol, dt, minimize::choice<double>{}.max_iterations).choice;
-    workflow::check_rearrangement_setup(setup);
-    io::check_expected_dimension(dim);
-    const auto r =
+    const auto r = // checks the setup and dim before it reads the file
         released([&] { return workflow::rearrangements_of_stored(path, group, dim, setup); });
     py::dict d = to_python(r.report.table);
     d["command"] = "rearrangements";
