@@ -137,15 +137,21 @@ void bind_tensors(py::module_& m);
 void bind_packings(py::module_& m);
 void bind_workflows(py::module_& m);
 
-/// The minimiser keyword arguments (minimizer, tol, dt, max_iterations), checked by the
-/// library's finish_minimizer_options.
-inline workflow::minimizer_options minimizer_of(const std::string& name, double tol, double dt,
-                                                long max_iterations) {
+/// The minimiser keyword arguments (minimizer, tol, dt, max_iterations) as given, not yet checked
+/// (a workflow's setup check finishes them in its own order, as the CLI's).
+inline workflow::minimizer_options minimizer_fields(const std::string& name, double tol, double dt,
+                                                    long max_iterations) {
     workflow::minimizer_options m;
     m.name = name;
     m.choice.force_tol = tol;
     m.choice.dt0 = dt;
     m.choice.max_iterations = max_iterations;
+    return m;
+}
+/// The same, checked by the library's finish_minimizer_options.
+inline workflow::minimizer_options minimizer_of(const std::string& name, double tol, double dt,
+                                                long max_iterations) {
+    workflow::minimizer_options m = minimizer_fields(name, tol, dt, max_iterations);
     workflow::finish_minimizer_options(m);
     return m;
 }

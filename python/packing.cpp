@@ -12,7 +12,7 @@
 #include "granvox/instances.hpp"
 #include "granvox/io/moduli_store.hpp"
 #include "granvox/io/stored_model.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "granvox/workflow/jam_sweep.hpp"
 #include "granvox/workflow/measure_setup.hpp"
 
@@ -32,8 +32,8 @@ struct state_of {
     nlohmann::json info; ///< how it was made: the CLI's report of it, where there is one
 };
 
-/// Every packing scene: for D = 2, 3, every boundary of the registry
-/// (model/packing_boundaries.hpp) with every potential it is built for.
+/// Every packing scene: for D = 2, 3, every packing boundary of the registry (model/registry.hpp)
+/// with every potential it is built for.
 template <int D, class M, class... P>
 std::tuple<state_of<typename M::template scene<D, P>>...> states_of_boundary(std::tuple<P...>*);
 template <int D, class... M>

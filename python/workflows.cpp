@@ -122,7 +122,7 @@ py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>
     names.convention = convention;
     o.m.finite.gamma = step;
     workflow::finish_moduli_options(names, o.m);
-    o.relax = minimizer_of(minimizer, tol, dt, max_iterations);
+    o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_tessellate_setup(o);
     // The report of tessellate_report, with its matrices as arrays: the field tables.
     const auto [table, moduli] = released([&] {
@@ -172,7 +172,7 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
     p.sim.free_exterior = free_exterior;
     p.sim.seed = free_seed;
     p.goal.positive_definite = positive_definite;
-    o.relax = minimizer_of(minimizer, tol, dt, max_iterations);
+    o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_design_setup(o);
     // The report of design_json, with its matrices as arrays: the field table.
     const std::vector<field> table = released([&] {

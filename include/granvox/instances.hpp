@@ -14,8 +14,11 @@
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
 
-// src/CMakeLists.txt reads the aliases below (linear response: one translation unit per scalar):
-// keep them one a line, `using <name> = ...;`, and listed in GRANVOX_INSTANCE_SCENES_2D/3D.
+// The scenes compiled: the registry's packing scenes that the CLI, the Python module and the
+// examples run (model/registry.hpp; tests/io/packing.test.cpp checks that each is one; a spring
+// network's scene is compiled where it is used), and the periodic scenes in long double, the
+// reference scalar. Which scenes are compiled is a choice of build
+// time only: a scene without instances is compiled inline in every unit that uses it.
 namespace granvox::instances {
 
 using pbc2 = periodic_scene<2, harmonic, double>;
@@ -31,8 +34,10 @@ using flex3 = flexible_scene<3, harmonic, double>;
 
 } // namespace granvox::instances
 
-/// X(Scene) for every scene granvox::instances compiles, by boundary and dimension (the walled
-/// scenes have translation units of their own in src/).
+/// X(Scene) for every scene granvox::instances compiles, by boundary and dimension, and by
+/// scalar (src/CMakeLists.txt compiles linear response in one unit per scalar: Eigen's
+/// factorisations and eigensolvers are instantiated per scalar, so scenes of one scalar share
+/// them; the other groups in units by dimension).
 #define GRANVOX_INSTANCE_PBC_SCENES_2D(X)                                                          \
     X(::granvox::instances::pbc2)                                                                  \
     X(::granvox::instances::pbc2_hertzian) X(::granvox::instances::pbc2_long)
@@ -48,6 +53,14 @@ using flex3 = flexible_scene<3, harmonic, double>;
 #define GRANVOX_INSTANCE_SCENES_3D(X)                                                              \
     GRANVOX_INSTANCE_PBC_SCENES_3D(X) GRANVOX_INSTANCE_WALL_SCENES_3D(X)
 #define GRANVOX_INSTANCE_SCENES(X) GRANVOX_INSTANCE_SCENES_2D(X) GRANVOX_INSTANCE_SCENES_3D(X)
+#define GRANVOX_INSTANCE_SCENES_DOUBLE(X)                                                          \
+    X(::granvox::instances::pbc2)                                                                  \
+    X(::granvox::instances::pbc2_hertzian)                                                         \
+    X(::granvox::instances::pbc3)                                                                  \
+    X(::granvox::instances::pbc3_hertzian)                                                         \
+    GRANVOX_INSTANCE_WALL_SCENES_2D(X) GRANVOX_INSTANCE_WALL_SCENES_3D(X)
+#define GRANVOX_INSTANCE_SCENES_LONG_DOUBLE(X)                                                     \
+    X(::granvox::instances::pbc2_long) X(::granvox::instances::pbc3_long)
 
 // Each heavy header H defines GRANVOX_<H>_INSTANCES(S): its function templates instantiated
 // for scene S, each written `GRANVOX_INSTANTIATE <signature>;`. It then ends with

@@ -132,7 +132,7 @@ TEST_CASE_TEMPLATE("every energy term passes the generic checker", C, GRANVOX_DI
             const mat<D, double> h =
                 cell_for_fraction<D, double>(r, D == 2 ? 0.8 : 0.6, triclinic<D>());
             flexible_scene<D> s(flexible_walls<D>::voxel(h, form), r);
-            auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+            auto& shape = rest_shape(s);
             shape.volume = 1.3;
             shape.area = 0.7;
             shape.bending = 0.9;
@@ -147,7 +147,7 @@ TEST_CASE_TEMPLATE("every energy term passes the generic checker", C, GRANVOX_DI
         const auto r = bidisperse_radii<double>(4);
         const mat<D, double> h = cell_for_fraction<D, double>(r, 0.3, mat<D, double>::Identity());
         flexible_scene<D> s(flexible_walls<D>::voxel(h), r);
-        auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+        auto& shape = rest_shape(s);
         shape.area = 1;
         shape.bending = 1;
         auto x = random_positions<D, double>(h, 4, 2);
@@ -316,9 +316,8 @@ TEST_CASE_TEMPLATE("empty flexible voxel: rigid-body and shear zero modes", C, G
         if (D == 2 && plane != voxel_plane::xy)
             continue;
         const mat<D, double> h = mat<D, double>::Identity() * 4.0;
-        flexible_walls<D> w = flexible_walls<D>::voxel(h);
-        w.shape() = wall_shape<D, double>::flex(w.mesh(), plane);
-        flexible_scene<D> s(w, Eigen::VectorXd::Constant(1, 0.1));
+        flexible_scene<D> s(flexible_walls<D>::voxel(h), Eigen::VectorXd::Constant(1, 0.1));
+        rest_shape(s) = wall_shape<D, double>::flex(s.boundary().mesh(), plane);
         Eigen::VectorXd x = vec<D, double>::Constant(2.0);
         x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
         Eigen::MatrixXd H(s.hessian(x));
@@ -964,7 +963,7 @@ TEST_CASE_TEMPLATE("tessellation: every energy term passes the generic checker, 
     flexible_scene<D> s(
         flexible_walls<D>::tessellation(h, 2, std::vector<int>(std::size_t(cells), per)),
         Eigen::VectorXd(r.replicate(cells, 1)));
-    auto& shape = const_cast<flexible_walls<D>&>(s.boundary()).shape();
+    auto& shape = rest_shape(s);
     shape.volume = 1.3;
     shape.area = 0.7;
     shape.bending = 0.9;

@@ -2,8 +2,8 @@
 /// long double), a tessellation's lattice and voxel grains too (bad ones refused); the extended
 /// XYZ export holds the wrapped positions OVITO expects; a spring network (io/network.hpp) reads
 /// back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones refused;
-/// every boundary of the registry (model/packing_boundaries.hpp) is stored by name and read back
-/// as its own scene.
+/// every packing boundary of the registry (model/registry.hpp) is stored by name and read back
+/// as its own scene; the registry's lists and the compiled instances are registry scenes.
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -16,11 +16,12 @@
 
 #include <unistd.h>
 
+#include "granvox/instances.hpp"
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
 #include "granvox/io/stored_model.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "support/configs.hpp"
 
 using namespace granvox;
@@ -65,6 +66,35 @@ std::string read_error(const io::h5_file& f, const std::string& group) {
     return "no error";
 }
 
+} // namespace
+
+namespace {
+// The compiled instances (granvox/instances.hpp) are registry scenes, or periodic ones in long
+// double (the reference scalar), and its lists by boundary and by scalar hold the same scenes.
+#define GRANVOX_TEST_REGISTRY_SCENE(S)                                                             \
+    static_assert(!model::boundary_name_of<S>().empty() ||                                         \
+                  (!S::has_vertices && std::is_same_v<typename S::scalar, long double>));
+GRANVOX_INSTANCE_SCENES(GRANVOX_TEST_REGISTRY_SCENE)
+#undef GRANVOX_TEST_REGISTRY_SCENE
+template <class... S>
+struct scene_list {};
+template <class S, class... L>
+constexpr bool listed(scene_list<void, L...>*) {
+    return (std::is_same_v<S, L> || ...);
+}
+template <class A, class B>
+struct same_scenes;
+template <class... A, class B>
+struct same_scenes<scene_list<void, A...>, B> {
+    static constexpr bool value = (listed<A>(static_cast<B*>(nullptr)) && ...);
+};
+#define GRANVOX_TEST_ENTRY(S) , S
+using instance_scenes = scene_list<void GRANVOX_INSTANCE_SCENES(GRANVOX_TEST_ENTRY)>;
+using instance_scenes_by_scalar = scene_list<void GRANVOX_INSTANCE_SCENES_DOUBLE(
+    GRANVOX_TEST_ENTRY) GRANVOX_INSTANCE_SCENES_LONG_DOUBLE(GRANVOX_TEST_ENTRY)>;
+#undef GRANVOX_TEST_ENTRY
+static_assert(same_scenes<instance_scenes, instance_scenes_by_scalar>::value &&
+              same_scenes<instance_scenes_by_scalar, instance_scenes>::value);
 } // namespace
 
 TEST_CASE_TEMPLATE("packings round-trip through HDF5 bit for bit", C, GRANVOX_DIMS_SCALARS) {
@@ -366,4 +396,10 @@ TEST_CASE_TEMPLATE("every packing boundary of the registry is stored with its na
     check_boundary_round_trip<D, model::fixed_boundary>();
     check_boundary_round_trip<D, model::flexible_boundary>();
     static_assert(std::tuple_size_v<model::packing_boundaries> == 3, "a boundary to check here");
+    // The one registry: every model, the packing boundaries among them, one model per record.
+    static_assert(std::tuple_size_v<model::models> == 4, "a model to check here");
+    static_assert(
+        std::is_same_v<model::record_models,
+                       std::tuple<model::periodic_boundary, model::spring_network_model>>);
+    CHECK(io::stored_model_names() == "packing, spring_network");
 }

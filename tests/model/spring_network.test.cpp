@@ -2,7 +2,8 @@
 /// bond term (energy/bond_term.hpp): the term's derivatives by the generic checker, C of the
 /// classic lattices against their closed forms (docs/ELASTIC.md, "Spring networks"), C^E of a
 /// pre-stressed disordered network against second differences of relaxed energies, floppy
-/// networks reported with their zero modes, bad networks refused.
+/// networks reported with their zero modes, free networks (open space that holds nothing) with
+/// their rigid motions removed and C = 0, bad networks refused.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -151,6 +152,76 @@ TEST_CASE_TEMPLATE("a floppy network is reported with its zero modes, not as a m
     CHECK(lr.diagnosis.find("zero") != std::string::npos);
 }
 
+TEST_CASE_TEMPLATE("a free network is a free body: its rigid motions are removed, and its "
+                   "modulus tensor is zero",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    constexpr int rigid = D * (D + 1) / 2;
+    static_assert(spring_network_scene<D>::rigid_modes == D);
+    static_assert(spring_network_scene<D, double, unbounded<D>>::rigid_modes == rigid);
+    // A rigid block (next-nearest springs), jiggled and pre-stressed, so that every bond carries
+    // force before it relaxes.
+    auto net = free_cubic_network<D>(3, 1.0, 1.0, 0.5);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-0.15, 0.15);
+    for (Eigen::Index k = 0; k < net.nodes.size(); ++k)
+        net.nodes.data()[k] += u(rng);
+    for (auto& b : net.bonds)
+        b.rest *= 0.97;
+    auto s = net.scene();
+    Eigen::VectorXd x = net.state();
+    const auto err = test::check_term<0>(s, x);
+    CHECK(err.all_nonzero());
+    CHECK(err.worst() < 1e-7);
+
+    minimize::fire2_params<double> fp;
+    fp.force_tol = 1e-13;
+    REQUIRE(minimize::fire2(s, x, fp).converged());
+    elastic::linear_response_params<double> prm;
+    prm.hessian_eigenvalues = 4;
+    const auto lr = elastic::linear_response(s, x, prm);
+    // Without the rotations removed, the factorisation would meet D (D - 1) / 2 zero pivots.
+    CAPTURE(lr.diagnosis);
+    REQUIRE(lr.ok);
+    CHECK(lr.zero_pivots == 0);
+    CHECK(lr.free_dof == s.dof() - rigid);
+    // W(F) = min_x U(F x) = min_y U(y) for a body that nothing holds: the relaxation undoes the
+    // affine response exactly, and the balanced body has no stress.
+    const double affine = lr.G2_affine.norm();
+    CHECK(affine > 1.0);
+    CHECK((lr.G2_affine - lr.G2_relaxation).norm() <= 1e-10 * affine);
+    CHECK(lr.C_energy.norm() <= 1e-10 * affine / s.volume());
+    CHECK(lr.stress.norm() <= 1e-11);
+    CHECK(lr.C_stress.norm() <= 1e-10 * affine / s.volume());
+    // The smallest non-trivial eigenvalues: the dense spectrum of H past its rigid zeros.
+    const Eigen::MatrixXd H = Eigen::MatrixXd(s.hessian(x));
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H, Eigen::EigenvaluesOnly);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+    for (int k = 0; k < rigid; ++k)
+        CHECK(std::abs(es.eigenvalues()[k]) <= 1e-10 * top);
+    CHECK(es.eigenvalues()[rigid] > 1e-3 * top);
+    REQUIRE(lr.hessian_eigenvalues.size() == 4);
+    for (int k = 0; k < 4; ++k)
+        CHECK(lr.hessian_eigenvalues[std::size_t(k)] ==
+              doctest::Approx(es.eigenvalues()[rigid + k]).epsilon(1e-9));
+}
+
+TEST_CASE_TEMPLATE("a floppy free network is reported with its internal zero modes only", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    // Nearest neighbours only: n^D D coordinates against the bonds, which carry no state of
+    // self-stress (no closed loop of a grid of squares can), so n^D D - bonds zero modes, of which
+    // the D (D + 1) / 2 rigid motions are removed.
+    const int n = 3;
+    const auto net = free_cubic_network<D>(n, 1.0, 1.0, 0.0);
+    auto s = net.scene();
+    const auto lr = elastic::linear_response(s, net.state());
+    CHECK_FALSE(lr.ok);
+    CHECK(lr.zero_pivots == s.dof() - long(net.bonds.size()) - D * (D + 1) / 2);
+    CHECK(lr.negative_pivots == 0);
+    CHECK(lr.diagnosis.find("rigid motions") != std::string::npos);
+}
+
 TEST_CASE("bad networks are refused with a message") {
     auto net = cubic_network<2>(2, 1.0, 1.0);
     const Eigen::Vector2i none = Eigen::Vector2i::Zero();
@@ -166,6 +237,10 @@ TEST_CASE("bad networks are refused with a message") {
     net = cubic_network<2>(2, 1.0, 1.0);
     net.nodes(0, 0) = std::nan("");
     CHECK_THROWS_WITH_AS(net.scene(), doctest::Contains("finite"), std::invalid_argument);
+    auto free = free_cubic_network<2>(2, 1.0, 1.0, 0.0);
+    free.bonds.front().image = Eigen::Vector2i(1, 0);
+    CHECK_THROWS_WITH_AS(free.scene(), doctest::Contains("open space has no images"),
+                         std::invalid_argument);
 }
 
 TEST_CASE_TEMPLATE("dilate is a change of the unit of length for a network: rest lengths follow", C,

@@ -264,7 +264,8 @@ TEST_CASE_TEMPLATE("state layout, radii, packing fraction and affine deformation
 namespace {
 /// A term that lacks add_contacts: not an energy_term.
 struct incomplete_term {
-    static constexpr bool material = true, translation_invariant = true, contact_term = false;
+    static constexpr bool material = true, translation_invariant = true, rotation_invariant = true,
+                          contact_term = false;
     template <class V>
     double energy(const V&) {
         return 0;

@@ -19,9 +19,9 @@ template <int D>
 double shape_energy(const mat<D, double>& h, voxel_plane plane,
                     const Eigen::Matrix<double, D, Eigen::Dynamic>& p) {
     flexible_walls<D> w = flexible_walls<D>::voxel(h);
-    w.shape() = wall_shape<D, double>::flex(w.mesh(), plane);
+    shape_term<D, double> shape(w.mesh(), plane);
     basic_scene<flexible_walls<D>, shape_term<D, double>> s(std::move(w), Eigen::VectorXd(0),
-                                                            shape_term<D, double>{});
+                                                            std::move(shape));
     Eigen::VectorXd x =
         s.set_free(Eigen::VectorXd(0), std::vector<bool>(std::size_t(s.vertices()), true));
     x = Eigen::Map<const Eigen::VectorXd>(p.data(), p.size());

@@ -22,7 +22,8 @@ struct contact_network {
     long n_rattlers = 0;
     long n_contacts = 0;      ///< contacts of non-rattlers (grain-grain and grain-wall)
     long n_wall_contacts = 0; ///< of which with a wall face
-    /// Zero modes of the grains alone: D translations in a periodic cell, none inside walls.
+    /// Zero modes of the grains alone: D translations in a periodic cell, none inside walls,
+    /// D (D + 1) / 2 rigid motions of a body that nothing holds (basic_scene::rigid_modes).
     int zero_modes = D;
 
     /// Non-rattler grains N'.
@@ -39,7 +40,8 @@ struct contact_network {
 /// Analyses the contacts of `n` grains: a grain with fewer than D + 1 contacts is a rattler;
 /// its contacts are removed and the test repeats until no grain changes. A contact of a grain
 /// with its own image counts for that grain twice; a wall contact (j = -1) counts for its grain.
-/// zero_modes: D for a periodic cell, 0 inside walls (contact_network::isostatic_count).
+/// zero_modes: D for a periodic cell, 0 inside walls (contact_network::isostatic_count); a
+/// scene's are its rigid_modes.
 template <int D, class T>
 contact_network<D, T> analyse_contacts(std::vector<contact<D, T>> contacts, int n,
                                        int zero_modes = D) {
@@ -111,8 +113,8 @@ std::uint64_t network_fingerprint(const std::vector<contact<D, T>>& contacts) {
 /// The contact network of scene s in state x, with the zero modes of its boundary.
 template <class Scene, class State>
 contact_network<Scene::dim, typename Scene::scalar> contact_network_of(Scene& s, const State& x) {
-    return analyse_contacts<Scene::dim, typename Scene::scalar>(
-        s.contacts(x), int(s.size()), Scene::translation_invariant ? Scene::dim : 0);
+    return analyse_contacts<Scene::dim, typename Scene::scalar>(s.contacts(x), int(s.size()),
+                                                                Scene::rigid_modes);
 }
 
 } // namespace granvox

@@ -26,6 +26,8 @@ class periodic {
     /// translation of all grains (D global zero modes). The cell is its own pair geometry.
     static constexpr bool has_images = true;
     static constexpr bool translation_invariant = true;
+    /// Rotating the grains alone, not the cell, changes their images.
+    static constexpr bool rotation_invariant = false;
     static constexpr bool has_vertices = false;
     using geometry_type = periodic;
 

@@ -1,6 +1,7 @@
 /// @file wall_shape.hpp  The rest shape of flexible walls: the strengths and rest values of their
 /// shape energy (energy/shape_term.hpp, paper Eq. (3)) and the FLEX construction, with the hinge
-/// angle they are measured by. Data of the walls (boundary/walls.hpp), below the energy terms.
+/// angle they are measured by. The shape term's data (it carries one; scene/walled_scene.hpp's
+/// rest_shape reads or sets a flexible scene's), below the energy terms.
 #pragma once
 
 #include <cmath>
@@ -52,7 +53,7 @@ S hinge_angle(const Eigen::Matrix<S, D*(D + 1), 1>& q, Eigen::Matrix<S, D*(D + 1
 }
 
 /// Strengths and rest values of the shape energy; rest values are filled from a mesh by
-/// wall_shape::at_rest.
+/// wall_shape::flex.
 template <int D, class T>
 struct wall_shape {
     T volume = 0, area = 0, length = 1,

@@ -21,13 +21,13 @@
 
 #include "granvox/boundary/open_space.hpp"
 #include "granvox/boundary/wall_mesh.hpp"
-#include "granvox/boundary/wall_shape.hpp"
 #include "granvox/core/sample.hpp"
 
 namespace granvox {
 
 /// A walled boundary. Flexible = false (FIX): every vertex held, no shape energy, no vertex in
-/// the state. Flexible = true (FLEX): vertices free or held at run time, shape energy U_w.
+/// the state. Flexible = true (FLEX): vertices free or held at run time, shape energy U_w (the
+/// scene's shape term, which carries the rest shape).
 template <int D, real_scalar T, bool Flexible>
 requires spatial_dimension<D>
 class walls {
@@ -37,6 +37,7 @@ class walls {
     static constexpr bool has_images = false;
     /// Moving the grains alone changes U_gw: no global zero mode of the grains.
     static constexpr bool translation_invariant = false;
+    static constexpr bool rotation_invariant = false;
     static constexpr bool has_vertices = true;
     static constexpr bool flexible = Flexible;
     using geometry_type = open_space<D, T>;
@@ -53,8 +54,6 @@ class walls {
         for (int k = 0; k < mesh_.vertices(); ++k)
             vertices_.col(k) = mesh_.vertex[std::size_t(k)];
         free_.assign(std::size_t(mesh_.vertices()), false);
-        if constexpr (Flexible)
-            shape_ = wall_shape<D, T>::flex(mesh_);
         if (mesh_.cells.size() > 1) {
             std::vector<int> group;
             for (std::size_t c = 0; c < mesh_.cells.size(); ++c) {
@@ -106,10 +105,6 @@ class walls {
     vertex_matrix& vertices() { return vertices_; }
     const std::vector<bool>& free() const { return free_; }
 
-    /// The shape energy's strengths, springs and rest values (FLEX only).
-    const wall_shape<D, T>& shape() const requires Flexible { return shape_; }
-    wall_shape<D, T>& shape() requires Flexible { return shape_; }
-
     /// Marks which vertices are free; the scene keeps the state in step (scene::set_free).
     void set_free_mask(std::vector<bool> mask) {
         if (mask.size() != free_.size())
@@ -156,12 +151,8 @@ class walls {
         geometry_.deform(F);
     }
 
-    /// A change of the unit of length by f: positions and the rest shape.
-    void dilate(T f) {
-        deform(mat<D, T>(f * mat<D, T>::Identity()));
-        if constexpr (Flexible)
-            shape_.dilate(f);
-    }
+    /// A change of the unit of length by f: positions (the shape term scales its rest shape).
+    void dilate(T f) { deform(mat<D, T>(f * mat<D, T>::Identity())); }
 
   private:
     wall_mesh<D, T> mesh_;
@@ -169,8 +160,6 @@ class walls {
     wall_form form_;
     vertex_matrix vertices_;
     std::vector<bool> free_;
-    struct no_shape {};
-    std::conditional_t<Flexible, wall_shape<D, T>, no_shape> shape_{};
 };
 
 /// The free vertices of a tessellation: every interior vertex (on no facet of a single voxel),

@@ -12,7 +12,14 @@
 ///   the null space of H, and every column of Xi is orthogonal to them (Newton's third law). The
 ///   columns are projected onto the complement, one active grain is pinned (its D rows and columns
 ///   dropped, which removes exactly the translations), and the solution is projected back onto
-///   the complement: that is H^+ Xi to round-off, independent of which grain is pinned.
+///   the complement: that is H^+ Xi to round-off, independent of which grain is pinned;
+/// - a rotation-invariant scene (points that nothing holds, boundary/unbounded.hpp) has the
+///   D (D - 1) / 2 rotations of the active points about their centroid in the null space as well,
+///   and at a balanced state every column of Xi is orthogonal to them too (differentiate
+///   r_F(x) . dU/dx(F x) = 0, which holds at every x and F for the rotation r_F of F x, at g = 0).
+///   They are projected out in the same way, with D (D - 1) / 2 more coordinates pinned: those
+///   where the rotations about the pinned grain are largest and independent (a column-pivoted QR
+///   picks them), so that no rigid motion survives the pins.
 /// Any further zero or negative pivot of the factorisation (an unstable or floppy state) is
 /// counted and reported; the result is then flagged, never silently used.
 /// The smallest non-trivial eigenvalues of H come from Lanczos on H^+ (Spectra), with the same
@@ -98,8 +105,9 @@ struct linear_response_result {
 
 namespace detail {
 
-/// y = H^+ x on the complement of the translations of the active coordinates: project, solve
-/// with the pinned factorisation, embed, project. Indices: active coordinate -> reduced (-1 pin).
+/// y = H^+ x on the complement of the rigid motions of the active coordinates (translations,
+/// rotations where the scene has them): project, solve with the pinned factorisation, embed,
+/// project. Indices: active coordinate -> reduced (-1 pin).
 template <int D, class T, class Factor>
 struct pseudo_inverse_op {
     using Scalar = T;
@@ -110,13 +118,23 @@ struct pseudo_inverse_op {
     Eigen::Index n_active;
     Eigen::Index n_reduced;
     bool translations;
+    /// Orthonormal rotations of the active coordinates about their centroid (orthogonal to the
+    /// translations), n_active x (their number); none without rotational zero modes.
+    const block* rotations = nullptr;
 
     Eigen::Index rows() const { return n_active; }
     Eigen::Index cols() const { return n_active; }
+    /// The rigid motions removed.
+    Eigen::Index modes() const {
+        return (translations ? D : 0) + (rotations ? rotations->cols() : 0);
+    }
 
-    /// Removes the mean of every Cartesian component from each column.
+    /// Removes the mean of every Cartesian component from each column, then the rotations.
     template <class M>
     void project(M& v) const {
+        if (rotations)
+            for (Eigen::Index c = 0; c < v.cols(); ++c)
+                v.col(c) -= *rotations * (rotations->transpose() * v.col(c));
         if (!translations)
             return;
         for (Eigen::Index c = 0; c < v.cols(); ++c)
@@ -156,20 +174,90 @@ struct pseudo_inverse_op {
     }
 };
 
-/// The k smallest eigenvalues of H over the active coordinates, translations excluded.
-template <int D, class T, class Factor>
-std::vector<T>
-smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op, const Eigen::SparseMatrix<T>& H,
-                     const std::vector<Eigen::Index>& dof_of, int k, bool translations) {
-    using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+/// The rotations of the active points (positions x at the active coordinates dof_of, D a point)
+/// about their centroid, orthonormal: n_active x r, r = D (D - 1) / 2 unless the points are
+/// collinear (3D: 2) or fewer than two.
+template <int D, class T, class State>
+Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>
+rotation_modes(const State& x, const std::vector<Eigen::Index>& dof_of) {
+    using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    constexpr int R = D * (D - 1) / 2;
     const auto n = Eigen::Index(dof_of.size());
-    const Eigen::Index nontrivial = n - (translations ? D : 0);
+    const Eigen::Index points = n / D;
+    block out(n, 0);
+    if (points < 2)
+        return out;
+    vec<D, T> c = vec<D, T>::Zero();
+    for (Eigen::Index k = 0; k < n; k += D)
+        c += x.template segment<D>(dof_of[std::size_t(k)]);
+    c /= T(points);
+    block r(n, R);
+    for (Eigen::Index k = 0; k < n; k += D) {
+        const vec<D, T> p = x.template segment<D>(dof_of[std::size_t(k)]) - c;
+        if constexpr (D == 2) {
+            r(k, 0) = -p[1];
+            r(k + 1, 0) = p[0];
+        } else {
+            for (int a = 0; a < 3; ++a)
+                r.block(k, a, 3, 1) = vec<3, T>::Unit(a).cross(p);
+        }
+    }
+    Eigen::ColPivHouseholderQR<block> qr(r);
+    qr.setThreshold(T(1e-10));
+    const Eigen::Index rank = qr.rank();
+    out = qr.householderQ() * block::Identity(n, rank);
+    return out;
+}
+
+/// Marks `count` more coordinates to pin, besides those already pinned (the first active point,
+/// which removes the translations): the ones where the rotations about that point are largest
+/// and independent (column-pivoted QR of their transpose), so that the pinned rows of the rigid
+/// motions are invertible and no rigid motion satisfies every pin.
+template <int D, class T, class State>
+void pin_rotations(const State& x, const std::vector<Eigen::Index>& dof_of, Eigen::Index count,
+                   std::vector<char>& pinned) {
+    using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    constexpr int R = D * (D - 1) / 2;
+    if (count == 0)
+        return;
+    const auto n = Eigen::Index(dof_of.size());
+    const vec<D, T> p0 = x.template segment<D>(dof_of[0]);
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index k = 0; k < n; ++k)
+        if (!pinned[std::size_t(k)])
+            free.push_back(k);
+    block rt(R, Eigen::Index(free.size())); // rotations about p0, one row per rotation
+    for (std::size_t j = 0; j < free.size(); ++j) {
+        const Eigen::Index k = free[j], a = k % D;
+        const vec<D, T> p = x.template segment<D>(dof_of[std::size_t(k - a)]) - p0;
+        if constexpr (D == 2)
+            rt(0, Eigen::Index(j)) = a == 0 ? -p[1] : p[0];
+        else
+            for (int b = 0; b < 3; ++b)
+                rt(b, Eigen::Index(j)) = vec<3, T>::Unit(b).cross(p)[a];
+    }
+    Eigen::ColPivHouseholderQR<block> qr(rt);
+    const auto& perm = qr.colsPermutation().indices();
+    for (Eigen::Index j = 0; j < count; ++j)
+        pinned[std::size_t(free[std::size_t(perm[j])])] = 1;
+}
+
+/// The k smallest eigenvalues of H over the active coordinates, rigid motions excluded.
+template <int D, class T, class Factor>
+std::vector<T> smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op,
+                                    const Eigen::SparseMatrix<T>& H,
+                                    const std::vector<Eigen::Index>& dof_of, int k) {
+    using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    const bool translations = op.translations;
+    const auto n = Eigen::Index(dof_of.size());
+    const Eigen::Index nontrivial = n - op.modes();
     k = int(std::min<Eigen::Index>(k, nontrivial));
     std::vector<T> out;
     if (k <= 0)
         return out;
     if (n < 200 || k + 2 >= nontrivial) {
-        // Dense: H_active + c T T^T moves the translations T (orthonormal) above the spectrum.
+        // Dense: H_active + c (T T^T + R R^T) moves the translations T and the rotations R
+        // (orthonormal) above the spectrum.
         const dense hf = dense(H);
         dense ha(n, n);
         for (Eigen::Index i = 0; i < n; ++i)
@@ -181,6 +269,10 @@ smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op, const Eigen::Spa
             for (Eigen::Index i = 0; i < n; ++i)
                 for (Eigen::Index j = i % D; j < n; j += D)
                     ha(i, j) += w;
+        }
+        if (op.rotations) {
+            const T c = T(2) * (ha.cwiseAbs().rowwise().sum().maxCoeff() + T(1));
+            ha += c * (*op.rotations) * op.rotations->transpose();
         }
         Eigen::SelfAdjointEigenSolver<dense> es(ha, Eigen::EigenvaluesOnly);
         for (int i = 0; i < k; ++i)
@@ -275,16 +367,31 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     }
     const auto n_active = Eigen::Index(dof_of.size());
     constexpr bool translations = Scene::translation_invariant;
+    const std::string rigid = Scene::rotation_invariant ? "rigid motions" : "translations";
+    // Rotations of the active points about their centroid, orthonormal, and the coordinates to
+    // pin besides the first active grain so that none of them survives (see the file comment).
+    using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+    block rotations;
+    std::vector<char> pinned(std::size_t(n_active), 0);
+    for (Eigen::Index k = 0; k < std::min<Eigen::Index>(translations ? D : 0, n_active); ++k)
+        pinned[std::size_t(k)] = 1;
+    if constexpr (Scene::rotation_invariant) {
+        static_assert(translations, "a rotation-invariant scene is translation invariant");
+        rotations = detail::rotation_modes<D, T>(x, dof_of);
+        detail::pin_rotations<D, T>(x, dof_of, rotations.cols(), pinned);
+    }
+    const auto n_pinned = Eigen::Index(std::count(pinned.begin(), pinned.end(), char(1)));
 
     out.G2_relaxation.setZero();
     mat<D, T> volume_relaxation = mat<D, T>::Zero();
     bool relaxed_volume = false;
-    if (n_active > (translations ? D : 0)) {
-        // Pin the first active grain when translations are zero modes.
+    if (n_active > n_pinned) {
+        // Pin the coordinates that remove the rigid motions (the first active grain for the
+        // translations).
         std::vector<int> reduced(std::size_t(n_active), -1);
         Eigen::Index n_reduced = 0;
         for (Eigen::Index k = 0; k < n_active; ++k)
-            if (!(translations && k < D))
+            if (!pinned[std::size_t(k)])
                 reduced[std::size_t(k)] = int(n_reduced++);
         // Lower triangle of H over the reduced coordinates. dof -> reduced is increasing, so the
         // filtered columns stay sorted and are written in place (no triplet sort).
@@ -311,7 +418,6 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         // everything (grains, cell, walls) has dU/dF . W = 0 for every antisymmetric W at every
         // state, so Xi(:, ab) = Xi(:, ba): D (D + 1) / 2 solves instead of D^2. Checked, not
         // assumed; otherwise all D^2 columns are solved.
-        using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
         block xa(n_active, D * D), xr(n_active, D * D);
         for (Eigen::Index k = 0; k < n_active; ++k) {
             xa.row(k) = xi.row(dof_of[std::size_t(k)]);
@@ -355,10 +461,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                 out.diagnosis = "Hessian over the free coordinates has " +
                                 std::to_string(out.zero_pivots) + " zero and " +
                                 std::to_string(out.negative_pivots) +
-                                " negative pivots beyond the removed rattlers and translations";
+                                " negative pivots beyond the removed rattlers and " + rigid;
             }
-            detail::pseudo_inverse_op<D, T, factor_type> op{&factor, &reduced, n_active, n_reduced,
-                                                            translations};
+            detail::pseudo_inverse_op<D, T, factor_type> op{
+                &factor,   &reduced,     n_active,
+                n_reduced, translations, rotations.cols() > 0 ? &rotations : nullptr};
             block rhs(n_active, Eigen::Index(solved.size())), lhs(rhs.rows(), rhs.cols());
             for (std::size_t c = 0; c < solved.size(); ++c) {
                 const int ab = solved[c], ba = (ab % D) * D + ab / D;
@@ -393,8 +500,8 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             }
 
             if (prm.hessian_eigenvalues > 0)
-                out.hessian_eigenvalues = detail::smallest_eigenvalues<D, T>(
-                    op, H, dof_of, prm.hessian_eigenvalues, translations);
+                out.hessian_eigenvalues =
+                    detail::smallest_eigenvalues<D, T>(op, H, dof_of, prm.hessian_eigenvalues);
         };
 
         const auto tf = std::chrono::steady_clock::now();
@@ -450,12 +557,13 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                     out.diagnosis = "Hessian over the free coordinates is singular: " +
                                     std::to_string(out.zero_pivots) + " zero and " +
                                     std::to_string(out.negative_pivots) +
-                                    " negative eigenvalues beyond the removed rattlers and "
-                                    "translations (floppy or unstable: no modulus tensor)";
+                                    " negative eigenvalues beyond the removed rattlers and " +
+                                    rigid + " (floppy or unstable: no modulus tensor)";
                 } else {
                     out.zero_pivots = 1;
                     out.diagnosis = "Hessian over the free coordinates is singular (an exactly "
-                                    "zero pivot beyond the removed rattlers and translations)";
+                                    "zero pivot beyond the removed rattlers and " +
+                                    rigid + ")";
                 }
             } else {
                 finish(f);

@@ -47,6 +47,7 @@ class bond_term {
   public:
     static constexpr bool material = true;
     static constexpr bool translation_invariant = true;
+    static constexpr bool rotation_invariant = true;
     static constexpr bool contact_term = false;
 
     bond_term() = default;

@@ -23,6 +23,8 @@ class pair_term {
   public:
     static constexpr bool material = true;
     static constexpr bool translation_invariant = true;
+    /// U depends on the distances between grains only (in a space without images).
+    static constexpr bool rotation_invariant = true;
     static constexpr bool contact_term = true;
     using view = grain_view<D, T, Geometry>;
 

@@ -2,8 +2,9 @@
 ///   U_w = eps_v/2 sum_cells (v/v0 - 1)^2 + eps_a sum_facets (a/a0 - 1)^2
 ///       + eps_l sum_springs (l/l0 - 1)^2 + eps_theta sum_hinges b(theta),
 /// over cell volumes (2D: areas), facet areas (2D: segment lengths), the edges that carry a spring
-/// and the hinges. Rest values are those of the mesh as built (wall_shape,
-/// boundary/wall_shape.hpp). Bending b(theta): a 3D hinge is the signed dihedral angle between the
+/// and the hinges. The term carries its strengths, springs and rest values (wall_shape,
+/// boundary/wall_shape.hpp: by default those of the mesh as built, with the FLEX construction's
+/// springs). Bending b(theta): a 3D hinge is the signed dihedral angle between the
 /// two triangles of a face, 0 for a flat face, where the paper's (theta/theta0 - 1)^2 is undefined:
 /// granvox uses b = (theta - theta0)^2 (radians) for dihedral hinges. A 2D hinge is the angle at a
 /// vertex between its two segments, never 0 in a cell, with the paper's b = (theta/theta0 - 1)^2.
@@ -112,13 +113,26 @@ void volume_gradient(const Eigen::Matrix<S, D*(1 << D), 1>& q,
 
 } // namespace shape
 
-/// The shape term over a scene_view of a flexible boundary (boundary.mesh(), boundary.shape()).
+/// The shape term over a scene_view of a flexible boundary (its mesh and vertex positions), with
+/// the rest shape it carries.
 template <int D, class T>
 class shape_term {
   public:
+    /// The rest shape of `mesh` as built, FLEX springs with diagonals off the faces of `plane`.
+    explicit shape_term(const wall_mesh<D, T>& mesh, voxel_plane plane = voxel_plane::xy)
+        : shape_(wall_shape<D, T>::flex(mesh, plane)) {}
+    explicit shape_term(wall_shape<D, T> shape) : shape_(std::move(shape)) {}
+
+    /// The strengths, springs and rest values.
+    const wall_shape<D, T>& shape() const { return shape_; }
+    wall_shape<D, T>& shape() { return shape_; }
+    /// A change of the unit of length by f: the rest lengths, areas and volumes.
+    void dilate(T f) { shape_.dilate(f); }
+
     static constexpr bool material = false;
     /// The shape energy sees the vertices only.
     static constexpr bool translation_invariant = true;
+    static constexpr bool rotation_invariant = true;
     static constexpr bool contact_term = false;
 
     template <class View, class G>
@@ -184,6 +198,8 @@ class shape_term {
     void add_contacts(const View&, std::vector<contact<D, T>>&) {}
 
   private:
+    wall_shape<D, T> shape_;
+
     template <class Q>
     static auto points(const Q& q) {
         return Eigen::Map<const Eigen::Matrix<T, D, Eigen::Dynamic>>(q.data(), D, q.size() / D);
@@ -207,7 +223,12 @@ class shape_term {
     template <class View, class F>
     void for_each_element(const View& v, F&& f) const {
         const auto& m = v.boundary.mesh();
-        const auto& s = v.boundary.shape();
+        const auto& s = shape_;
+        if (s.spring.size() != m.edges.size() || s.rest_length.size() != m.edges.size() ||
+            s.rest_area.size() != m.facets.size() || s.rest_angle.size() != m.hinges.size() ||
+            s.rest_volume.size() != m.cells.size())
+            throw std::invalid_argument("shape_term: the rest shape is not the one of the walls' "
+                                        "mesh (wall_shape::flex of another mesh?)");
         auto gather = [&](auto& q, auto& dofs, const int* idx, int n) {
             for (int k = 0; k < n; ++k) {
                 q.template segment<D>(D * k) = v.vertices.col(idx[k]);

@@ -22,6 +22,10 @@ namespace granvox {
 /// - `translation_invariant`: whether U is unchanged when every point of the scene (grains or
 ///   nodes, not the boundary's vertices) moves by one vector (the scene's null space has the D
 ///   translations only if the space and every term allow them);
+/// - `rotation_invariant`: the same for a rotation of every point about any centre, in a space
+///   without images (the null space has the D (D - 1) / 2 rotations, at a balanced state, only
+///   where the boundary and every term allow them: points that nothing holds,
+///   boundary/unbounded.hpp; a periodic cell does not, as the images do not turn);
 /// - `contact_term`: whether its contacts come and go with the state (overlaps), so that a point
 ///   with fewer than D + 1 of them is a rattler; permanent interactions (bonds) are not;
 /// - energy and energy_gradient: the minimisers' objective (the gradient is added to g, a state
@@ -38,6 +42,7 @@ concept energy_term = requires(Term& t, const View& v, Eigen::Matrix<T, Eigen::D
                                std::vector<contact<D, T>>& c) {
     { Term::material } -> std::convertible_to<bool>;
     { Term::translation_invariant } -> std::convertible_to<bool>;
+    { Term::rotation_invariant } -> std::convertible_to<bool>;
     { Term::contact_term } -> std::convertible_to<bool>;
     { t.energy(v) } -> std::convertible_to<T>;
     { t.energy_gradient(v, g) } -> std::convertible_to<T>;

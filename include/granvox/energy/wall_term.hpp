@@ -161,8 +161,9 @@ template <int D, class T, class Potential>
 class wall_term {
   public:
     static constexpr bool material = true;
-    /// Moving the grains alone changes their distances to the walls.
+    /// Moving or turning the grains alone changes their distances to the walls.
     static constexpr bool translation_invariant = false;
+    static constexpr bool rotation_invariant = false;
     static constexpr bool contact_term = true;
     static constexpr int P = D + 1; ///< points of an element: the grain and the facet
     static constexpr int Q = D * P; ///< their coordinates

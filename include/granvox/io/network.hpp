@@ -17,9 +17,6 @@
 
 namespace granvox::io {
 
-/// The value of the attribute `model` of a spring network's group.
-inline constexpr const char* spring_network_model_name = "spring_network";
-
 /// A stored spring network: the network, and what readers print of it.
 template <int D>
 struct network_record {
@@ -32,7 +29,7 @@ struct network_record {
 template <int D>
 void write_network(h5_file& file, const std::string& path, const spring_network<D, double>& n) {
     h5_group g = file.require_group(path);
-    g.set_attribute("model", spring_network_model_name);
+    g.set_attribute("model", std::string(model::spring_network_model::record));
     g.set_attribute("dimension", std::int64_t(D));
     g.set_attribute("n_nodes", std::int64_t(n.size()));
     g.set_attribute("granvox_version", version_string);

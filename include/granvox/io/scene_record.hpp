@@ -13,11 +13,13 @@
 #include "granvox/boundary/walls.hpp"
 #include "granvox/io/error.hpp"
 #include "granvox/io/packing.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
+#include "granvox/scene/walled_scene.hpp"
 
 namespace granvox::io {
 
-/// The mesh of walls w as the record's integer tables.
+/// The mesh of walls w as the record's integer tables (`springs` all 0: a flexible scene's come
+/// from its rest shape, set_state_fields).
 template <class Walls>
 void mesh_fields(packing_record<Walls::dim, double>& rec, const Walls& w) {
     constexpr int D = Walls::dim;
@@ -34,10 +36,7 @@ void mesh_fields(packing_record<Walls::dim, double>& rec, const Walls& w) {
     for (std::size_t k = 0; k < m.edges.size(); ++k) {
         rec.edges(Eigen::Index(k), 0) = m.edges[k].a;
         rec.edges(Eigen::Index(k), 1) = m.edges[k].b;
-        if constexpr (Walls::flexible)
-            rec.springs[Eigen::Index(k)] = w.shape().spring[k] ? 1 : 0;
-        else
-            rec.springs[Eigen::Index(k)] = 0;
+        rec.springs[Eigen::Index(k)] = 0;
     }
     rec.hinges.resize(Eigen::Index(m.hinges.size()), 4);
     for (std::size_t k = 0; k < m.hinges.size(); ++k) {
@@ -75,6 +74,11 @@ void set_state_fields(packing_record<Scene::dim, double>& rec, const Scene& s,
             rec.free_vertices.push_back(f ? 1 : 0);
         rec.wall_form = std::string(wall_form_names.name(s.boundary().form()));
         mesh_fields(rec, s.boundary());
+        if constexpr (Scene::boundary_type::flexible) {
+            const auto& spring = rest_shape(s).spring;
+            for (std::size_t k = 0; k < spring.size(); ++k)
+                rec.springs[Eigen::Index(k)] = spring[k] ? 1 : 0;
+        }
     } else {
         rec.cell = s.boundary().cell();
     }
@@ -98,7 +102,7 @@ Eigen::VectorXd grain_state(const packing_record<D, double>& rec) {
 /// Walls of the kind of Scene rebuilt from a record: the mesh of its voxel or tessellation
 /// (`cell`, a voxel's edge matrix at rest, and `lattice`), the stored vertex positions, every
 /// vertex held. Throws input_error on a record that does not fit (another mesh or vertex count,
-/// unknown form or plane).
+/// unknown form).
 template <class Walls>
 Walls walls_of(const packing_record<Walls::dim, double>& rec, const std::string& file) {
     constexpr int D = Walls::dim;
@@ -131,15 +135,20 @@ Walls walls_of(const packing_record<Walls::dim, double>& rec, const std::string&
         !same(mesh.edges, rec.edges) || !same(mesh.hinges, rec.hinges))
         throw input_error(file, "the stored mesh is not the one of its cell and lattice ("
                                 "another topology)");
-    if constexpr (Walls::flexible) {
-        try {
-            w.shape() =
-                wall_shape<D, double>::flex(w.mesh(), voxel_plane_names.parse(rec.flex_plane));
-        } catch (const std::invalid_argument&) {
-            throw input_error(file, "unknown flex_plane '" + rec.flex_plane + "'");
-        }
-    }
     return w;
+}
+
+/// The rest shape of flexible walls w that a record describes: the FLEX construction of w's mesh
+/// with the record's `flex_plane`. Throws input_error on an unknown plane.
+template <class Walls>
+wall_shape<Walls::dim, double> rest_shape_of(const packing_record<Walls::dim, double>& rec,
+                                             const Walls& w, const std::string& file) {
+    try {
+        return wall_shape<Walls::dim, double>::flex(w.mesh(),
+                                                    voxel_plane_names.parse(rec.flex_plane));
+    } catch (const std::invalid_argument&) {
+        throw input_error(file, "unknown flex_plane '" + rec.flex_plane + "'");
+    }
 }
 
 } // namespace granvox::io

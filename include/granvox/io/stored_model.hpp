@@ -8,10 +8,12 @@
 ///       return elastic::linear_response(scene, x).C_energy(0, 0);
 ///   });
 ///
-/// The registry is `stored_models`: a model is a type with its `name` (the group's attribute
-/// `model`; a group without one is a packing), `default_group` and `with_scene<D>(h5, file, group,
-/// f)`, which reads its record from the open file, closes it and calls f. Adding a model is one
-/// such type and one entry in the list.
+/// The models are those of the one registry, model::models (model/registry.hpp): a group's
+/// attribute `model` names the record it holds (a group without one is a packing), and
+/// `stored_reader<M>` reads the record of model M, the first model stored as it: its
+/// `with_scene<D>(h5, file, group, f)` reads the record from the open file, closes it and calls f.
+/// A packing's reader then builds the scene of the boundary its record names. A new packing
+/// boundary needs nothing here; a model with a record of its own, one reader.
 #pragma once
 
 #include <algorithm>
@@ -29,7 +31,7 @@
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "granvox/potential/names.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
@@ -57,6 +59,7 @@ Scene scene_of_record(const packing_record<Scene::dim, double>& rec, const std::
             return Scene(walls_of<walls_type>(rec, file), rec.radius);
         } else {
             Scene s(walls_of<walls_type>(rec, file), rec.radius);
+            rest_shape(s) = rest_shape_of(rec, s.boundary(), file);
             if (any_free) {
                 std::vector<bool> mask;
                 for (const auto v : rec.free_vertices)
@@ -68,11 +71,15 @@ Scene scene_of_record(const packing_record<Scene::dim, double>& rec, const std::
     }
 }
 
-/// Grains in a periodic cell or in walls (the boundaries of model/packing_boundaries.hpp, each
-/// with the potentials it is built for): io/packing.hpp's record.
-struct packing_model {
-    static constexpr std::string_view name = "packing";
-    static constexpr std::string_view default_group = "packing";
+/// The reader of model M's record (specialised below for each record).
+template <class M>
+struct stored_reader;
+
+/// Grains in a periodic cell or in walls (the registry's packing boundaries, each with the
+/// potentials it is built for): io/packing.hpp's record.
+template <class Model>
+requires model::is_packing_boundary<Model>
+struct stored_reader<Model> {
 
     /// Calls f(scene, x, record, group) with the scene and state of the packing record `rec`.
     template <int D, class F>
@@ -110,10 +117,8 @@ struct packing_model {
 };
 
 /// A periodic spring network (model/spring_network.hpp, io/network.hpp).
-struct spring_network_model {
-    static constexpr std::string_view name = spring_network_model_name;
-    static constexpr std::string_view default_group = "network";
-
+template <>
+struct stored_reader<model::spring_network_model> {
     template <int D, class F>
     static auto with_scene(h5_file& h, const std::string& file, const std::string& group, F&& f) {
         const network_record<D> rec = read_network<D>(h, group);
@@ -130,27 +135,21 @@ struct spring_network_model {
     }
 };
 
-/// The name of the model a record describes.
+/// The record a file holds a model as (its group's attribute `model`), of a record read.
 template <int D>
 std::string model_name(const packing_record<D, double>&) {
-    return std::string(packing_model::name);
+    return std::string(model::packing_record_name);
 }
 template <int D>
 std::string model_name(const network_record<D>&) {
-    return std::string(spring_network_model::name);
+    return std::string(model::spring_network_model::record);
 }
 
-/// Every model a file can hold: the one list the readers dispatch on.
-using stored_models = std::tuple<packing_model, spring_network_model>;
-
-/// The names of the stored models, "packing, spring_network".
+/// The records a file can hold, "packing, spring_network".
 inline std::string stored_model_names() {
     std::string out;
-    std::apply(
-        [&](auto... m) {
-            ((out += (out.empty() ? "" : ", ") + std::string(decltype(m)::name)), ...);
-        },
-        stored_models{});
+    model::for_each_record(
+        [&]<class M>() { out += (out.empty() ? "" : ", ") + std::string(M::record); });
     return out;
 }
 
@@ -164,14 +163,10 @@ inline std::string stored_group(const h5_file& f, const std::string& file,
         return path;
     }
     std::string found;
-    std::apply(
-        [&](auto... m) {
-            ((found.empty() && f.is_group(std::string(decltype(m)::default_group))
-                  ? void(found = std::string(decltype(m)::default_group))
-                  : void()),
-             ...);
-        },
-        stored_models{});
+    model::for_each_record([&]<class M>() {
+        if (found.empty() && f.is_group(std::string(M::default_group)))
+            found = std::string(M::default_group);
+    });
     if (!found.empty())
         return found;
     if (f.is_group("sweep")) {
@@ -210,11 +205,10 @@ inline std::string stored_model_name(const h5_file& f, const std::string& file,
                                      const std::string& group) {
     const h5_group g = f.open_group(group);
     if (!g.has_attribute("model"))
-        return std::string(packing_model::name);
+        return std::string(model::packing_record_name);
     std::string name = g.attribute_string("model");
     bool known = false;
-    std::apply([&](auto... m) { ((known = known || name == decltype(m)::name), ...); },
-               stored_models{});
+    model::for_each_record([&]<class M>() { known = known || name == M::record; });
     if (!known)
         throw input_error(file, "group '" + group + "' holds the model '" + name +
                                     "', which this granvox does not know (it reads " +
@@ -223,21 +217,19 @@ inline std::string stored_model_name(const h5_file& f, const std::string& file,
 }
 
 namespace detail {
-template <int D, class F, class Model, class... Rest>
-auto with_model(std::string_view name, h5_file& h, const std::string& file,
-                const std::string& group, F& f) {
-    if constexpr (sizeof...(Rest) == 0)
-        return Model::template with_scene<D>(h, file, group, f); // the name was checked
-    else {
-        if (name == Model::name)
-            return Model::template with_scene<D>(h, file, group, f);
-        return with_model<D, F, Rest...>(name, h, file, group, f);
-    }
-}
-template <int D, class F, class... Models>
-auto with_models(std::tuple<Models...>*, std::string_view name, h5_file& h, const std::string& file,
+/// stored_reader<M>::with_scene<D> of the model M of record_models (from index I on) stored as
+/// `record`.
+template <int D, std::size_t I, class F>
+auto with_record(std::string_view record, h5_file& h, const std::string& file,
                  const std::string& group, F& f) {
-    return with_model<D, F, Models...>(name, h, file, group, f);
+    using M = std::tuple_element_t<I, model::record_models>;
+    if constexpr (I + 1 == std::tuple_size_v<model::record_models>)
+        return stored_reader<M>::template with_scene<D>(h, file, group, f); // the name was checked
+    else {
+        if (record == M::record)
+            return stored_reader<M>::template with_scene<D>(h, file, group, f);
+        return with_record<D, I + 1>(record, h, file, group, f);
+    }
 }
 } // namespace detail
 
@@ -260,9 +252,8 @@ auto with_stored_model(const std::string& file, const std::string& path, int exp
     const int dim = stored_dimension(h, file, group, expected);
     const std::string model = stored_model_name(h, file, group);
     if (dim == 2)
-        return detail::with_models<2>(static_cast<stored_models*>(nullptr), model, h, file, group,
-                                      f);
-    return detail::with_models<3>(static_cast<stored_models*>(nullptr), model, h, file, group, f);
+        return detail::with_record<2, 0>(model, h, file, group, f);
+    return detail::with_record<3, 0>(model, h, file, group, f);
 }
 
 } // namespace granvox::io

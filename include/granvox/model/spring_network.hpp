@@ -2,7 +2,9 @@
 /// two-sided harmonic springs (energy/bond_term.hpp), no pair term. Its scene is
 /// basic_scene<periodic, bond_term>, so the minimisers, linear response and finite strain take it
 /// as they take a packing; the lattices below build the classic networks whose modulus tensors
-/// have closed forms (docs/ELASTIC.md, "Spring networks").
+/// have closed forms (docs/ELASTIC.md, "Spring networks"). The same model in open space that
+/// holds nothing (`free_network`, boundary/unbounded.hpp) is a free body: its Hessian has the
+/// D (D + 1) / 2 rigid motions as zero modes, and its modulus tensor is zero.
 ///
 ///   auto net = granvox::fcc_network<double>(3, 1.0, 1.0);    // 3^3 cubic cells, a = 1, k = 1
 ///   auto s = net.scene();
@@ -12,26 +14,30 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "granvox/boundary/periodic.hpp"
+#include "granvox/boundary/unbounded.hpp"
 #include "granvox/energy/bond_term.hpp"
 #include "granvox/scene/basic_scene.hpp"
 
 namespace granvox {
 
-/// The scene of a periodic spring network: D coordinates a node, the bonds its only term.
-template <int D, real_scalar T = double>
+/// The scene of a spring network in Space (a periodic cell, or unbounded: a free body): D
+/// coordinates a node, the bonds its only term.
+template <int D, real_scalar T = double, class Space = periodic<D, T>>
 requires spatial_dimension<D>
-using spring_network_scene = basic_scene<periodic<D, T>, bond_term<D, T>>;
+using spring_network_scene = basic_scene<Space, bond_term<D, T>>;
 
-/// A periodic spring network: the cell, the node positions (D x nodes) and the bonds.
-template <int D, real_scalar T = double>
+/// A spring network in Space: the cell (or the frame of open space), the node positions
+/// (D x nodes) and the bonds.
+template <int D, real_scalar T = double, class Space = periodic<D, T>>
 requires spatial_dimension<D>
 struct spring_network {
-    periodic<D, T> cell;
+    Space cell;
     Eigen::Matrix<T, D, Eigen::Dynamic> nodes;
     std::vector<bond<D, T>> bonds;
 
@@ -39,8 +45,9 @@ struct spring_network {
 
     /// The network's scene (nodes carry radius 0). Throws std::invalid_argument on no nodes, a
     /// non-finite position, a bond naming a node that does not exist, a bond of length zero (its
-    /// direction, and so its force, undefined) and on the bond errors of bond_term.
-    spring_network_scene<D, T> scene() const {
+    /// direction, and so its force, undefined), an image shift in a space without images and on
+    /// the bond errors of bond_term.
+    spring_network_scene<D, T, Space> scene() const {
         if (nodes.cols() < 1)
             throw std::invalid_argument("a spring network needs at least one node");
         if (!nodes.allFinite())
@@ -52,13 +59,17 @@ struct spring_network {
                                         " nodes");
         for (std::size_t k = 0; k < bonds.size(); ++k) {
             const auto& b = bonds[k];
-            const vec<D, T> r =
-                nodes.col(b.j) + cell.cell() * b.image.template cast<T>() - nodes.col(b.i);
+            vec<D, T> r = nodes.col(b.j) - nodes.col(b.i);
+            if constexpr (Space::has_images)
+                r += cell.cell() * b.image.template cast<T>();
+            else if (!b.image.isZero())
+                throw std::invalid_argument("bond " + std::to_string(k) +
+                                            " has an image shift, but open space has no images");
             if (!(r.norm() > T(0)))
                 throw std::invalid_argument("bond " + std::to_string(k) + " joins node " +
                                             std::to_string(b.i) + " to a point at its own place");
         }
-        return spring_network_scene<D, T>(
+        return spring_network_scene<D, T, Space>(
             cell, Eigen::Matrix<T, Eigen::Dynamic, 1>::Zero(nodes.cols()), std::move(term));
     }
 
@@ -79,16 +90,17 @@ struct spring_network {
         int added = 0;
         for (Eigen::Index i = 0; i < nodes.cols(); ++i)
             for (Eigen::Index j = i; j < nodes.cols(); ++j)
-                cell.for_each_image(vec<D, T>(nodes.col(j) - nodes.col(i)), hi,
-                                    [&](const Eigen::Matrix<int, D, 1>& n, const vec<D, T>& r) {
-                                        if (i == j && !lexicographically_positive(n))
-                                            return; // n = 0, and one of each pair +n, -n
-                                        const T l = r.norm();
-                                        if (l < lo)
-                                            return;
-                                        bonds.push_back({int(i), int(j), n, l, k});
-                                        ++added;
-                                    });
+                cell.geometry().for_each_image(
+                    vec<D, T>(nodes.col(j) - nodes.col(i)), hi,
+                    [&](const Eigen::Matrix<int, D, 1>& n, const vec<D, T>& r) {
+                        if (i == j && !lexicographically_positive(n))
+                            return; // n = 0, and one of each pair +n, -n
+                        const T l = r.norm();
+                        if (l < lo)
+                            return;
+                        bonds.push_back({int(i), int(j), n, l, k});
+                        ++added;
+                    });
         return added;
     }
 
@@ -100,6 +112,11 @@ struct spring_network {
         return false;
     }
 };
+
+/// A spring network that nothing holds: a free body in open space.
+template <int D, real_scalar T = double>
+requires spatial_dimension<D>
+using free_network = spring_network<D, T, unbounded<D, T>>;
 
 /// The nodes of `copies`^D cells of the lattice with lattice vectors the columns of `a` and the
 /// sites `basis` (fractional coordinates of one cell, D x sites), in the periodic cell
@@ -139,6 +156,29 @@ spring_network<D, T> cubic_network(int copies, T a, T k1, T k2 = T(0)) {
     return net;
 }
 
+/// A free block of n^D nodes of the square (2D) or simple cubic (3D) grid of spacing a, springs
+/// k1 to the nearest neighbours and k2 to the next-nearest (the face diagonals; k2 > 0 makes it
+/// rigid), in open space with the frame n a I.
+template <int D, real_scalar T = double>
+free_network<D, T> free_cubic_network(int n, T a, T k1, T k2) {
+    if (n < 2)
+        throw std::invalid_argument("a free cubic network needs at least 2 nodes a side");
+    free_network<D, T> net{unbounded<D, T>(mat<D, T>(T(n) * a * mat<D, T>::Identity())), {}, {}};
+    Eigen::Index nodes = 1;
+    for (int d = 0; d < D; ++d)
+        nodes *= n;
+    net.nodes.resize(D, nodes);
+    for (Eigen::Index c = 0; c < nodes; ++c) {
+        Eigen::Index rest = c;
+        for (int d = 0; d < D; ++d, rest /= n)
+            net.nodes(d, c) = a * T(rest % n);
+    }
+    net.add_shell(a, k1);
+    if (k2 > T(0))
+        net.add_shell(a * std::sqrt(T(2)), k2);
+    return net;
+}
+
 /// Face-centred cubic network of cubic lattice constant a, springs k to the 12 nearest
 /// neighbours (distance a / sqrt 2); copies^3 cubic cells of 4 nodes.
 template <real_scalar T = double>
@@ -160,5 +200,19 @@ spring_network<2, T> triangular_network(int copies, T a, T k) {
     net.add_shell(a, k);
     return net;
 }
+
+namespace model {
+
+/// The periodic spring network's entry in the model registry (model/registry.hpp): stored as a
+/// record of its own (io/network.hpp), read from the group "network" by default.
+struct spring_network_model {
+    static constexpr std::string_view name = "spring_network";
+    static constexpr std::string_view record = name;
+    static constexpr std::string_view default_group = "network";
+    template <int D>
+    using scene = spring_network_scene<D>;
+};
+
+} // namespace model
 
 } // namespace granvox

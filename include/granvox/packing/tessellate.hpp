@@ -223,9 +223,9 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
             x.template segment<D>(D * next) = origin + p.x.col(i);
         }
     }
-    if constexpr (walls_type::flexible)
-        w.shape() = wall_shape<D, T>::flex(w.mesh(), plane);
     Scene s(std::move(w), radius);
+    if constexpr (walls_type::flexible)
+        rest_shape(s) = wall_shape<D, T>::flex(s.boundary().mesh(), plane);
     if (!free.empty()) {
         if constexpr (walls_type::flexible)
             x = s.set_free(x, free);

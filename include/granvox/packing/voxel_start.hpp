@@ -25,13 +25,12 @@ voxel_start(const typename Scene::radius_vector& radius, typename Scene::scalar 
     using T = typename Scene::scalar;
     using walls_type = typename Scene::boundary_type;
     const mat<D, T> h = cell_for_fraction<D, T>(radius, phi, shape);
-    walls_type w = walls_type::voxel(h, form);
-    if constexpr (walls_type::flexible)
-        w.shape() = wall_shape<D, T>::flex(w.mesh(), plane);
-    Scene s(std::move(w), radius);
+    Scene s(walls_type::voxel(h, form), radius);
     auto x = random_positions<D, T>(h, int(radius.size()), seed);
-    if constexpr (walls_type::flexible)
+    if constexpr (walls_type::flexible) {
+        rest_shape(s) = wall_shape<D, T>::flex(s.boundary().mesh(), plane);
         x = s.set_free(x, std::vector<bool>(std::size_t(s.vertices()), true));
+    }
     return {std::move(s), std::move(x)};
 }
 

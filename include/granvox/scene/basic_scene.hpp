@@ -41,7 +41,8 @@ T ball_volume(T r) {
 /// What a boundary policy declares: dimension, scalar, the geometry the points live in (a
 /// periodic cell, or open space inside walls), its affine deformation and change of length unit,
 /// whether it has vertices and whether its space is invariant under a uniform translation of the
-/// points alone (a periodic cell; not walls, which hold the grains in place).
+/// points alone (a periodic cell, open space that holds nothing; not walls, which hold the grains
+/// in place) and under a rotation of them (open space that holds nothing only).
 template <class B>
 concept boundary_policy = requires(const B& b, B& m, const mat<B::dim, typename B::scalar>& F) {
     requires spatial_dimension<B::dim>;
@@ -51,6 +52,7 @@ concept boundary_policy = requires(const B& b, B& m, const mat<B::dim, typename 
     m.dilate(typename B::scalar(1));
     { B::has_vertices } -> std::convertible_to<bool>;
     { B::translation_invariant } -> std::convertible_to<bool>;
+    { B::rotation_invariant } -> std::convertible_to<bool>;
 };
 
 /// Points inside a boundary with the energy U = sum of Terms (energy/term.hpp). Satisfies
@@ -64,8 +66,10 @@ concept boundary_policy = requires(const B& b, B& m, const mat<B::dim, typename 
 /// non-material terms' d2U/dx dF, which the relaxation of free vertices feels.
 ///
 /// Null space: the D uniform translations of the points are zero modes of H when the boundary's
-/// space and every term are translation invariant (`translation_invariant`); linear response
-/// removes them exactly. Rattlers exist only where some term is a `contact_term`.
+/// space and every term are translation invariant (`translation_invariant`), and the
+/// D (D - 1) / 2 rotations of the points when they are all rotation invariant
+/// (`rotation_invariant`: a body that nothing holds); linear response removes exactly those
+/// (`rigid_modes` of them). Rattlers exist only where some term is a `contact_term`.
 ///
 /// Vertices: held vertices are not in the state; they keep the boundary's stored position and
 /// move only with deform() and dilate(). Free vertices (flexible walls only) are in the state after
@@ -97,6 +101,14 @@ class basic_scene {
     /// Whether U is invariant under a uniform translation of the points (D zero modes of H).
     static constexpr bool translation_invariant =
         Boundary::translation_invariant && (Terms::translation_invariant && ...);
+    /// Whether U is invariant under a rotation of the points (D (D - 1) / 2 zero modes of H).
+    static constexpr bool rotation_invariant =
+        Boundary::rotation_invariant && (Terms::rotation_invariant && ...);
+    /// The rigid motions of the points that are zero modes of H at a balanced state (at most: the
+    /// rotations of collinear points in 3D are 2, of a single point none; linear response counts
+    /// the ones it removes by their rank).
+    static constexpr int rigid_modes =
+        (translation_invariant ? dim : 0) + (rotation_invariant ? dim * (dim - 1) / 2 : 0);
     static constexpr bool has_vertices = Boundary::has_vertices;
     /// Whether some term is not material (then structure_mixed_hessian may be non-zero).
     static constexpr bool has_structure_terms = (!Terms::material || ...);
@@ -145,6 +157,15 @@ class basic_scene {
     template <std::size_t I>
     const auto& term() const {
         return std::get<I>(terms_);
+    }
+    /// The term of type Term (one of Terms, listed once).
+    template <class Term>
+    Term& term_of() {
+        return std::get<Term>(terms_);
+    }
+    template <class Term>
+    const Term& term_of() const {
+        return std::get<Term>(terms_);
     }
 
     void set_radius(radius_vector r) { radius_ = std::move(r); }

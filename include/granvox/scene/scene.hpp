@@ -85,14 +85,23 @@ class scene
         if (!(radius.minCoeff() > T(0)))
             throw std::invalid_argument("grain radii must be positive");
         return [&]<class... BoundaryTerms>(std::tuple<BoundaryTerms...>*) {
-            return base_type(std::move(b), std::move(radius), pair_type(pot, skin, method),
-                             make_term<BoundaryTerms>(pot)...);
+            std::tuple<BoundaryTerms...> terms{make_term<BoundaryTerms>(pot, b)...};
+            return std::apply(
+                [&](auto&... t) {
+                    return base_type(std::move(b), std::move(radius), pair_type(pot, skin, method),
+                                     std::move(t)...);
+                },
+                terms);
         }(static_cast<typename boundary_terms<Boundary, Potential>::type*>(nullptr));
     }
+    /// A boundary term from the potential (the grain-wall term), from the boundary's mesh (the
+    /// shape term: the rest shape of the walls as built) or default.
     template <class Term>
-    static Term make_term(const Potential& pot) {
+    static Term make_term(const Potential& pot, const Boundary& b) {
         if constexpr (std::is_constructible_v<Term, Potential>)
             return Term(pot);
+        else if constexpr (requires { Term(b.mesh()); })
+            return Term(b.mesh());
         else
             return Term{};
     }

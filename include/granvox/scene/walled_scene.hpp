@@ -29,4 +29,15 @@ template <int D, class Potential = harmonic, real_scalar T = double>
 requires spatial_dimension<D> && pair_potential<Potential, T>
 using flexible_scene = scene<flexible_walls<D, T>, Potential>;
 
+/// The rest shape of a flexible scene's walls: its shape term's strengths, springs and rest values
+/// (by default the mesh as built, FLEX springs off the faces of the xy plane).
+template <int D, class T, class Potential>
+wall_shape<D, T>& rest_shape(scene<flexible_walls<D, T>, Potential>& s) {
+    return s.template term_of<shape_term<D, T>>().shape();
+}
+template <int D, class T, class Potential>
+const wall_shape<D, T>& rest_shape(const scene<flexible_walls<D, T>, Potential>& s) {
+    return s.template term_of<shape_term<D, T>>().shape();
+}
+
 } // namespace granvox

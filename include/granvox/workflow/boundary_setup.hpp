@@ -12,7 +12,7 @@
 #include "granvox/core/parameter_error.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/io/scene_record.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "granvox/scene/periodic_scene.hpp"
 #include "granvox/scene/walled_scene.hpp"
 

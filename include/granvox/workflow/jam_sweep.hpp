@@ -22,7 +22,7 @@
 #include "granvox/io/atomic_write.hpp"
 #include "granvox/io/moduli_store.hpp"
 #include "granvox/io/packing.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "granvox/packing/jamming.hpp"
 #include "granvox/packing/voxel_start.hpp"
 #include "granvox/potential/names.hpp"

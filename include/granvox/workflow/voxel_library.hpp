@@ -13,7 +13,7 @@
 #include "granvox/io/error.hpp"
 #include "granvox/io/hdf5.hpp"
 #include "granvox/io/packing.hpp"
-#include "granvox/model/packing_boundaries.hpp"
+#include "granvox/model/registry.hpp"
 #include "granvox/packing/tessellate.hpp"
 #include "granvox/potential/names.hpp"
 

@@ -42,9 +42,9 @@ struct voxel_modes_result {
 template <int D>
 voxel_modes_result<D> voxel_modes(const mat<D, double>& h, voxel_plane plane) {
     flexible_walls<D> w = flexible_walls<D>::voxel(h);
-    w.shape() = wall_shape<D, double>::flex(w.mesh(), plane);
+    shape_term<D, double> shape(w.mesh(), plane);
     basic_scene<flexible_walls<D>, shape_term<D, double>> s(std::move(w), Eigen::VectorXd(0),
-                                                            shape_term<D, double>{});
+                                                            std::move(shape));
     const Eigen::VectorXd x =
         s.set_free(Eigen::VectorXd(0), std::vector<bool>(std::size_t(s.vertices()), true));
     const int nv = s.vertices(), n = D * nv;
