@@ -103,6 +103,7 @@ int run_jam(std::span<char*> args) {
         o.json = vm.count("json") > 0;
         check_jam_setup(o);
         check_jam_sweep(o, o.sweep, o.sweep_max);
+        workflow::check_jam_outputs(o.out, o.xyz);
         return with_dimension_and_potential(o, [&]<int D, class P>() { return jam_run<D, P>(o); });
     });
 }

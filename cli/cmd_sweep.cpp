@@ -163,6 +163,7 @@ int run_sweep(std::span<char*> args) {
         if (o.pressures > 1 && (!(o.pmax > o.pressure) || !std::isfinite(o.pmax)))
             throw usage_error("--pmax must be above --pmin");
         check_jam_setup(o);
+        workflow::check_jam_outputs(o.out, "");
         o.mod.finite.relax = o.m.choice; // finite-strain relaxations use the jamming settings
         return with_dimension_and_potential(o,
                                             [&]<int D, class P>() { return sweep_run<D, P>(o); });

@@ -231,6 +231,8 @@ int run_tessellate(std::span<char*> args) {
         o.json = vm.count("json") > 0;
         finish_moduli_options(names, o.m);
         workflow::check_tessellate_setup(o);
+        if (!o.out.empty())
+            io::check_output_path(o.out);
         const int dim = workflow::library_dimension(o.library.front(), o.dim);
         return dim == 2 ? tessellate_run<2>(o) : tessellate_run<3>(o);
     });
@@ -296,6 +298,8 @@ int run_design(std::span<char*> args) {
         workflow::check_design_setup(o);
         if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
             throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");
+        if (!o.out.empty())
+            io::check_output_path(o.out);
         const int dim = workflow::library_dimension(o.library.front(), o.dim);
         return dim == 2 ? design_run<2>(o) : design_run<3>(o);
     });

@@ -1,5 +1,6 @@
 /// @file main.cpp  The granvox command line: `granvox <subcommand> [options]`, like git.
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -76,6 +77,9 @@ void print_usage(std::ostream& out) {
 
 int main(int argc, char** argv) {
     granvox::keep_freed_memory(); // core/allocator.hpp: no page faults per factorisation
+    // A file size limit (ulimit -f) must fail a write with EFBIG, reported like a full disk, and
+    // not kill the process with SIGXFSZ and no message; the writer children inherit this.
+    std::signal(SIGXFSZ, SIG_IGN);
     if (argc < 2) {
         print_usage(std::cerr);
         return granvox::cli::exit_bad_input;

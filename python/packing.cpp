@@ -195,8 +195,7 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
     // The checks of `granvox jam`, in its order.
     workflow::check_jam_setup(o);
     workflow::check_jam_sweep(o, sweep, sweep_max);
-    if (!xyz.empty() && out.empty())
-        throw parameter_error("{xyz} needs {out} (the extended XYZ goes beside the HDF5 file)");
+    workflow::check_jam_outputs(out, xyz);
 
     std::vector<any_state> states = released([&] {
         return workflow::with_dimension_and_potential(o, [&]<int D, class P>() {

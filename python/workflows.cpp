@@ -124,6 +124,8 @@ py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>
     workflow::finish_moduli_options(names, o.m);
     o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_tessellate_setup(o);
+    if (!out.empty())
+        io::check_output_path(out);
     // The report of tessellate_report, with its matrices as arrays: the field tables.
     const auto [table, moduli] = released([&] {
         const int d = workflow::library_dimension(o.library.front(), o.dim);
@@ -174,6 +176,8 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
     p.goal.positive_definite = positive_definite;
     o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_design_setup(o);
+    if (!out.empty())
+        io::check_output_path(out);
     // The report of design_json, with its matrices as arrays: the field table.
     const std::vector<field> table = released([&] {
         const int d = workflow::library_dimension(o.library.front(), o.dim);

@@ -17,6 +17,8 @@
 
 #include "granvox/elastic/finite_strain.hpp"
 #include "granvox/elastic/linear_response.hpp"
+#include "granvox/elastic/measurement.hpp"
+#include "granvox/io/scene_record.hpp"
 #include "granvox/packing/tessellate.hpp"
 #include "granvox/packing/voxel_start.hpp"
 #include "granvox/scene/walled_scene.hpp"
@@ -579,6 +581,16 @@ TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls 
     CHECK(std::isnan(p.energy_gradient(y, g)));
     const auto res = minimize::run(p, y, minimize::choice<double>{});
     CHECK(res.stat == minimize::status::non_finite);
+    // Measuring or recording such a state is refused, naming the grain (issue 31: its pairs
+    // compared false, so it looked balanced and alone, C = 0 and ok).
+    y[7] = std::numeric_limits<double>::quiet_NaN();
+    const std::string which = "non-finite coordinate (grain " + std::to_string(7 / D) + ")";
+    CHECK_THROWS_WITH_AS(elastic::measure(p, y, elastic::measure_params<double>{}),
+                         doctest::Contains(which.c_str()), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(elastic::measure(s, x, elastic::measure_params<double>{}),
+                         doctest::Contains(which.c_str()), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(io::record_of(s, x), doctest::Contains("non-finite coordinate"),
+                         std::invalid_argument);
     // Back to finite positions, the list is rebuilt and the energy is finite again.
     x[7] = 0.5;
     CHECK(std::isfinite(s.energy_gradient(x, g)));

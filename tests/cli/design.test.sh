@@ -56,6 +56,7 @@ json_check "$tmp/n3.json" "j['voxels']==9 and len(j['best_assignment'])==9 and j
 # --- bad input: exit 2, a message, nothing written
 lib="--library $tmp/lib2-1.h5 --library $tmp/lib2-2.h5"
 expect 2 "--objective must be" "$bin" design $lib --objective A_X
+expect 2 "d.h5: cannot write: the directory '.*missing' does not exist" "$bin" design $lib --out "$tmp/missing/d.h5"
 expect 2 "--objective target needs --target" "$bin" design $lib --objective target
 expect 2 "--target goes with --objective target" "$bin" design $lib --target C11=1
 expect 2 "is not C<m><n>=<value> with m, n in 1..3" "$bin" design $lib --objective target --target C44=1

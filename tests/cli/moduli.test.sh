@@ -86,6 +86,13 @@ rc=$?
 [ $rc -eq 2 ] && grep -q "granvox moduli: .*j3.h5: cannot copy" "$tmp/full.err" && ok || bad "moduli --out on a full disk: exit $rc, $(head -c 300 "$tmp/full.err")"
 [ ! -e "$tmp/j3.h5.partial" ] && ok || bad "moduli --out on a full disk left $tmp/j3.h5.partial"
 cmp -s "$tmp/before_full.h5" "$tmp/j3.h5" && ok || bad "moduli --out on a full disk changed the file"
+# The same limit without SIGXFSZ ignored by the caller: granvox ignores it itself, so the write
+# fails with a message instead of the process dying of the signal (exit 153) without one.
+( ulimit -f 4; exec "$bin" moduli --in "$tmp/j3.h5" --out ) > /dev/null 2> "$tmp/full2.err"
+rc=$?
+[ $rc -eq 2 ] && grep -q "granvox moduli: .*j3.h5: cannot copy" "$tmp/full2.err" && ok || bad "moduli --out under ulimit -f, SIGXFSZ not ignored: exit $rc, $(head -c 300 "$tmp/full2.err")"
+[ ! -e "$tmp/j3.h5.partial" ] && ok || bad "moduli --out under ulimit -f left $tmp/j3.h5.partial"
+cmp -s "$tmp/before_full.h5" "$tmp/j3.h5" && ok || bad "moduli --out under ulimit -f changed the file"
 if $py - "$tmp/orig.h5" "$tmp/j3.h5" "$tmp/l3.json" <<'PY'
 import sys, json, h5py, numpy as np
 a, b = h5py.File(sys.argv[1], 'r'), h5py.File(sys.argv[2], 'r')

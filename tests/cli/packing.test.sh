@@ -15,6 +15,12 @@ done
 "$bin" jam --dim 2 --n 16 --pressure 1e-4 --seed 3 --protocol paper --out "$tmp/p.h5" --json > "$tmp/p.json" && ok || bad "jam paper"
 json_check "$tmp/p.json" "j['protocol']=='paper' and abs(j['pressure']-1e-4)/1e-4<1e-3"
 "$bin" jam --dim 2 --n 32 --pressure 1e-6 --seed 3 --protocol fast --out "$tmp/j2b.h5" > /dev/null && ok || bad "jam again"
+# Every output path is checked before the jamming (issue 31): a missing directory fails at once,
+# and the --out that the jamming would have written first is not there.
+expect 2 "x.xyz: cannot write: the directory '.*missing' does not exist" "$bin" jam --dim 3 --n 64 --pressure 1e-6 --seed 3 --out "$tmp/early.h5" --xyz "$tmp/missing/x.xyz"
+[ ! -e "$tmp/early.h5" ] && ok || bad "jam with a bad --xyz wrote --out before failing"
+expect 2 "s.h5: cannot write: the directory '.*missing' does not exist" "$bin" sweep --dim 2 --n 16 --seed 3 --out "$tmp/missing/s.h5"
+expect 2 "cannot write: it is a directory" "$bin" jam --dim 2 --n 16 --pressure 1e-3 --out "$tmp"
 # the enthalpy protocol: a quench and one enthalpy minimisation; its sweep one per pressure; with
 # walls refused
 for d in 2 3; do

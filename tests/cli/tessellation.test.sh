@@ -84,6 +84,7 @@ expect 2 "one packing per voxel, 8 here" "$bin" tessellate --library "$tmp/lib3-
 expect 2 "not in the library of 1" "$bin" tessellate --library "$tmp/lib3-1.h5" --pick 3
 expect 2 "cannot free 99 of 26" "$bin" tessellate --library "$tmp/lib3-1.h5" --free-exterior 99 --out "$tmp/no.h5"
 [ ! -e "$tmp/no.h5" ] && ok || bad "a failed tessellate left a file"
+expect 2 "t.h5: cannot write: the directory '.*missing' does not exist" "$bin" tessellate --library "$tmp/lib3-1.h5" --out "$tmp/missing/t.h5"
 "$bin" jam --dim 3 --n 8 --pressure 1e-3 --protocol fast --seed 1 --out "$tmp/pbc.h5" > /dev/null && ok || bad "jam pbc"
 expect 2 "voxel packings" "$bin" tessellate --library "$tmp/pbc.h5"
 expect 2 "cannot open|No such file|does not exist" "$bin" tessellate --library "$tmp/missing.h5"

@@ -313,6 +313,26 @@ def test_positions_are_views_of_the_state(gv):
     assert v.sum() == pytest.approx(x.sum() + 0.0)  # the view keeps the state alive
 
 
+def test_a_non_finite_coordinate_is_refused_by_moduli_and_save(gv, stored, tmp_path):
+    # Its pairs compare false, so a NaN grain looked balanced and alone: C = 0, ok (issue 31).
+    for key in [(2, "pbc"), (3, "fix")]:
+        p = gv.read_packing(stored[key])
+        p.positions[3, 1] = float("nan")
+        with pytest.raises(ValueError, match=r"non-finite coordinate \(grain 3\)"):
+            p.moduli()
+        path = tmp_path / "nan.h5"
+        with pytest.raises(ValueError, match="non-finite coordinate"):
+            p.save(str(path))
+        assert not path.exists()
+
+
+def test_jam_checks_its_output_paths_before_jamming(gv, cli, tmp_path):
+    out, xyz = tmp_path / "a.h5", tmp_path / "missing" / "a.xyz"
+    with pytest.raises(gv.OutputError, match="the directory '.*missing' does not exist"):
+        gv.jam(dim=3, n=64, pressure=1e-6, seed=3, out=str(out), xyz=str(xyz))
+    assert not out.exists()  # failed before the jamming, which would have written it
+
+
 def test_views_survive_a_new_layout(gv, stored, tmp_path):
     p = flexible(gv, stored, 2, tmp_path)
     old = p.state

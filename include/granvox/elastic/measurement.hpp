@@ -11,10 +11,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -112,7 +114,9 @@ struct measurement {
 };
 
 /// The moduli of the relaxed packing (s, x) by prm.method. Never throws on an unstable or
-/// ill-conditioned packing: what went wrong is in flags and ok.
+/// ill-conditioned packing: what went wrong is in flags and ok. A state with a non-finite
+/// coordinate is not a packing (its pairs compare false, so it would look balanced and empty):
+/// throws std::invalid_argument.
 template <class Scene>
 measurement<Scene::dim, typename Scene::scalar>
 measure(Scene& s, const typename Scene::dof_vector& x,
@@ -120,6 +124,17 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     constexpr int D = Scene::dim;
     using T = typename Scene::scalar;
     const auto t0 = std::chrono::steady_clock::now();
+    s.check_size(x);
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+        using std::isfinite;
+        if (!isfinite(x[k]))
+            throw std::invalid_argument(
+                "the state has a non-finite coordinate (" +
+                (k < s.grain_dof()
+                     ? "grain " + std::to_string(k / D)
+                     : "free vertex coordinate " + std::to_string(k - s.grain_dof())) +
+                "): no modulus tensor");
+    }
     measurement<D, T> r;
     r.params = prm;
     r.n = long(s.size());

@@ -18,6 +18,27 @@
 
 namespace granvox::io {
 
+/// Checks, before anything is computed, that a file can be written at `path`: not a directory,
+/// in a directory that exists and may be written. Throws output_error naming the path
+/// ("cannot write: the directory 'runs' does not exist"), so that a bad output path fails before
+/// hours of work rather than after.
+inline void check_output_path(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path p(path);
+    if (path.empty())
+        throw output_error(path, "cannot write: the path is empty");
+    if (fs::is_directory(p, ec))
+        throw output_error(path, "cannot write: it is a directory");
+    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+    if (!fs::is_directory(dir, ec))
+        throw output_error(path,
+                           "cannot write: the directory '" + dir.string() + "' does not exist");
+    if (::access(dir.c_str(), W_OK) != 0)
+        throw output_error(path,
+                           "cannot write: the directory '" + dir.string() + "' is not writable");
+}
+
 /// Which process writes a file (write_h5_atomically).
 enum class writer {
     child,    ///< a child process (fork): the default, for single-threaded callers

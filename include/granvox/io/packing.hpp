@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -255,8 +256,12 @@ void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
             out << ' ' << (a < D ? double(p.vertices(a, k)) : 0.0);
         out << " 0\n";
     }
-    if (!out)
-        throw output_error(path, "write failed");
+    // The last block reaches the file on close: a full disk or a file size limit shows there.
+    out.close();
+    if (!out) {
+        std::remove(path.c_str()); // no truncated file left behind
+        throw output_error(path, "write failed (a full disk or a file size limit?)");
+    }
 }
 
 } // namespace granvox::io

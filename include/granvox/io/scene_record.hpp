@@ -6,6 +6,7 @@
 ///   auto walls = io::walls_of<fixed_walls<3>>(rec, "file.h5");
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 #include <Eigen/Dense>
@@ -48,11 +49,16 @@ void mesh_fields(packing_record<Walls::dim, double>& rec, const Walls& w) {
 /// The fields of a packing record that scene s in state x gives: grain positions and radii, the
 /// potential's name, the boundary name, the cell, and for walls the lattice, voxel grains,
 /// vertices, free vertices, wall form and mesh. How it was made (protocol, seed) and what was
-/// measured (results) are the caller's; the shape name and FLEX plane of a voxel too.
+/// measured (results) are the caller's; the shape name and FLEX plane of a voxel too. Throws
+/// std::invalid_argument on a state with a non-finite coordinate (the reader refuses one too).
 template <class Scene>
 void set_state_fields(packing_record<Scene::dim, double>& rec, const Scene& s,
                       const Eigen::VectorXd& x) {
     constexpr int D = Scene::dim;
+    s.check_size(x);
+    if (!x.allFinite())
+        throw std::invalid_argument("the state has a non-finite coordinate: a packing with NaN "
+                                    "or infinite positions is not recorded");
     rec.positions =
         Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>>(x.data(), D, s.size());
     rec.radius = s.radius();

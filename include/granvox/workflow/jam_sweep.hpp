@@ -219,6 +219,18 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
     });
 }
 
+/// Checks the outputs of a jam before it runs: an extended XYZ file needs the HDF5 file beside it,
+/// and each path must be writable (io::check_output_path), so that a bad path fails before the
+/// jamming rather than after it.
+inline void check_jam_outputs(const std::string& out, const std::string& xyz) {
+    if (!xyz.empty() && out.empty())
+        throw parameter_error("{xyz} needs {out} (the extended XYZ goes beside the HDF5 file)");
+    if (!out.empty())
+        io::check_output_path(out);
+    if (!xyz.empty())
+        io::check_output_path(xyz);
+}
+
 /// Writes the packings of one jam as `granvox jam` does: one packing as group "packing", a
 /// sweep as "sweep/00", "sweep/01", ... of the HDF5 file `out` (written atomically), and, when
 /// `xyz` is not empty, the first packing as extended XYZ. `who` writes the HDF5 file
