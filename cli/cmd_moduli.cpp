@@ -25,6 +25,7 @@ struct moduli_cli {
 template <class Scene, class Record, int D = Scene::dim>
 int moduli_run(const moduli_cli& o, Scene& s, const Eigen::VectorXd& x, const Record& rec,
                const std::string& path) {
+    io::require_force_balance(s, x, o.m.balance_tol, o.in, path, workflow::balance_why);
     const auto r = elastic::measure(s, x, o.m);
 
     const std::string stored = o.store ? store_moduli<D>(o.in, path, r) : std::string();

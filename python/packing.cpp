@@ -294,7 +294,8 @@ elastic::measure_params<double>
 measure_params_of(const std::string& method, const std::string& definition, double step,
                   const std::string& scheme, const std::string& factorisation,
                   const std::string& convention, int hessian_eigenvalues,
-                  const std::string& minimizer, double tol, double dt) {
+                  const std::string& minimizer, double tol, double dt,
+                  double balance_tol = elastic::measure_params<double>{}.balance_tol) {
     workflow::moduli_names names;
     names.method = method;
     names.definition = definition;
@@ -304,6 +305,7 @@ measure_params_of(const std::string& method, const std::string& definition, doub
     elastic::measure_params<double> m;
     m.finite.gamma = step;
     m.linear.hessian_eigenvalues = hessian_eigenvalues;
+    m.balance_tol = balance_tol;
     workflow::finish_moduli_options(names, m);
     m.finite.relax =
         minimizer_of(minimizer, tol, dt, minimize::choice<double>{}.max_iterations).choice;
@@ -319,6 +321,7 @@ py::dict moduli_py(const std::string& in, const std::string& path, int dim,
             in, path, dim,
             [&](auto& s, const Eigen::VectorXd& x, const auto& rec, const std::string& g) {
                 constexpr int D = std::decay_t<decltype(s)>::dim;
+                io::require_force_balance(s, x, m.balance_tol, in, g, workflow::balance_why);
                 const auto r = elastic::measure(s, x, m);
                 const std::string stored = store ? io::store_moduli<D>(in, g, r) : std::string();
                 const nlohmann::json more = {
@@ -773,17 +776,21 @@ potential: "harmonic" or "hertzian". The state is a copy of positions.)doc");
         [](const std::string& path, const std::string& group, int dim, const std::string& method,
            const std::string& definition, double step, const std::string& scheme,
            const std::string& factorisation, const std::string& convention, int hessian_eigenvalues,
-           const std::string& minimizer, double tol, double dt, bool out) {
-            const auto prm = measure_params_of(method, definition, step, scheme, factorisation,
-                                               convention, hessian_eigenvalues, minimizer, tol, dt);
+           const std::string& minimizer, double tol, double dt, bool out, double balance_tol) {
+            const auto prm =
+                measure_params_of(method, definition, step, scheme, factorisation, convention,
+                                  hessian_eigenvalues, minimizer, tol, dt, balance_tol);
             return moduli_py(path, group, dim, prm, out);
         },
         py::arg("path"), py::arg("group") = "", py::arg("dim") = 0, GRANVOX_MODULI_ARGS,
         py::arg("out") = false,
+        py::arg("balance_tol") = elastic::measure_params<double>{}.balance_tol,
         R"doc(`granvox moduli --json` on the packing stored in group `group` of the file `path`
 (--in, --path, --dim of the CLI; as read_packing takes them): the same dict, the same numbers,
 C and the other matrices as arrays. out=True stores the result into the file as
-<group>/moduli/<method>, as --out does. The other options are Packing.moduli's.)doc");
+<group>/moduli/<method>, as --out does. A state off force balance (max |dU/dx| above
+balance_tol, 1e-12) is refused with InputError, as the CLI refuses it; a larger balance_tol
+accepts it (the result's balance_tolerance says so). The other options are Packing.moduli's.)doc");
 }
 
 } // namespace granvox::python

@@ -21,7 +21,9 @@ for d in 2 3; do
     # the Hessian's smallest eigenvalues on request (none by default: a diagnostic)
     "$bin" moduli --in "$tmp/j$d.h5" --hessian-eigenvalues 4 --json > "$tmp/h$d.json" && ok || bad "moduli --hessian-eigenvalues $d"
     json_check "$tmp/h$d.json" "len(j['hessian_eigenvalues'])==4 and j['hessian_eigenvalues']==sorted(j['hessian_eigenvalues']) and j['hessian_eigenvalues'][0]>0 and j['C']==json.load(open('$tmp/l$d.json'))['C']"
-    # off force balance: every coordinate moved by up to 1e-3 is flagged and not ok
+    # off force balance (every coordinate moved by up to 1e-3): refused, exit 2 and a message on
+    # stderr, by either method (issue 31: one rule; it was exit 0 with ok false, and finite
+    # strain reported an eigenvalue of -1e4); a larger --balance-tol accepts it, and says so
     cp "$tmp/j$d.h5" "$tmp/o$d.h5"
     $py - "$tmp/o$d.h5" <<'PY'
 import h5py, numpy, sys
@@ -29,8 +31,9 @@ with h5py.File(sys.argv[1], 'r+') as f:
     x = f['packing/positions']
     x[...] = x[...] + 1e-3 * numpy.random.default_rng(3).uniform(-1, 1, x.shape)
 PY
-    "$bin" moduli --in "$tmp/o$d.h5" --json > "$tmp/o$d.json" && ok || bad "moduli off balance $d"
-    json_check "$tmp/o$d.json" "not j['ok'] and j['max_force']>1e-5 and any(f.startswith('off force balance: max |dU/dx| = ') for f in j['flags'])"
+    expect 2 "granvox moduli: .*o$d.h5: packing 'packing' is not at force balance \(max \|dU/dx\| = .* > 1.0e-12\): C holds at force balance only; relax the packing first, or accept it with a larger --balance-tol" "$bin" moduli --in "$tmp/o$d.h5" --json
+    expect 2 "is not at force balance" "$bin" moduli --in "$tmp/o$d.h5" --method finite --json
+    "$bin" moduli --in "$tmp/o$d.h5" --json > /dev/null 2>&1; [ $? -eq 2 ] && ok || bad "moduli off balance $d: not exit 2"
     "$bin" moduli --in "$tmp/o$d.h5" --balance-tol 1 --json > "$tmp/o1$d.json" && ok || bad "moduli --balance-tol $d"
     json_check "$tmp/o1$d.json" "not any(f.startswith('off force balance') for f in j['flags']) and j['balance_tolerance']==1"
     json_check "$tmp/l$d.json" "(j['negative_eigenvalues']>0)==any('boundary-stabilised' in f for f in j['flags']) and (j['negative_eigenvalues']>0)==(j['eigenvalues'][0]<0)"

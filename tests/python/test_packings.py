@@ -194,6 +194,21 @@ def test_moduli_bad_input_same_message(gv, cli, stored, bad):
     same_message(e.value, message)
 
 
+def test_moduli_refuses_a_state_off_force_balance_as_the_cli(gv, cli, stored, tmp_path):
+    path = tmp_path / "moved.h5"
+    with open(stored[(2, "pbc")], "rb") as a, open(path, "wb") as b:
+        b.write(a.read())
+    with h5py.File(path, "r+") as f:
+        x = f["packing/positions"]
+        x[...] = x[...] + 1e-3 * np.random.default_rng(3).uniform(-1, 1, x.shape)
+    message = cli.fails("moduli", "--in", str(path))
+    assert "is not at force balance" in message
+    with pytest.raises(gv.InputError) as e:
+        gv.moduli(str(path))
+    same_message(e.value, message)
+    assert gv.moduli(str(path), balance_tol=1.0)["balance_tolerance"] == 1.0
+
+
 def test_bad_files_same_message(gv, cli, tmp_path, stored):
     empty = tmp_path / "empty.h5"
     with h5py.File(empty, "w") as f:

@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -232,6 +233,26 @@ auto with_record(std::string_view record, h5_file& h, const std::string& file,
     }
 }
 } // namespace detail
+
+/// The rule of every command that measures a stored state: refuse one off force balance unless
+/// the caller's tolerance accepts it. Throws input_error naming the file, the group, the largest
+/// force and the tolerance when max |dU/dx| of scene s at x exceeds `tol` (or is not finite);
+/// `why` says what needs the balance and how to accept the state. Returns max |dU/dx|.
+template <class Scene>
+double require_force_balance(Scene& s, const Eigen::VectorXd& x, double tol,
+                             const std::string& file, const std::string& group,
+                             const std::string& why) {
+    Eigen::VectorXd g(x.size());
+    s.energy_gradient(x, g);
+    const double max_force = g.size() > 0 ? g.template lpNorm<Eigen::Infinity>() : 0.0;
+    if (!(max_force <= tol)) {
+        char text[96];
+        std::snprintf(text, sizeof text,
+                      " is not at force balance (max |dU/dx| = %.3e > %.1e): ", max_force, tol);
+        throw input_error(file, "packing '" + group + "'" + text + why);
+    }
+    return max_force;
+}
 
 /// Checks the dimension a caller expects of a stored model: 0 (the file's), 2 or 3.
 inline void check_expected_dimension(int dim) {

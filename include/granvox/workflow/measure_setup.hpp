@@ -13,6 +13,12 @@
 
 namespace granvox::workflow {
 
+/// Why a stored state off force balance is refused by `granvox moduli` and granvox.moduli
+/// (io::require_force_balance), and how to accept it.
+inline constexpr const char* balance_why =
+    "C holds at force balance only; relax the packing first, or accept it with a larger "
+    "{balance_tol}";
+
 /// The modulus options as given (--method, --definition, --scheme, --convention,
 /// --factorisation: names), parsed by finish_moduli_options.
 struct moduli_names {

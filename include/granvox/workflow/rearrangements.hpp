@@ -143,14 +143,10 @@ rearrangement_report rearrangements(Scene& s, const Eigen::VectorXd& x,
         prm.hold_pressure =
             shear_hold_names.parse_option("hold", setup.hold) == shear_hold::pressure;
     }
-    Eigen::VectorXd g(x.size());
     Scene s0 = s;
-    s0.energy_gradient(x, g);
-    const double max_force = g.size() > 0 ? g.template lpNorm<Eigen::Infinity>() : 0.0;
-    if (!(max_force <= 1e3 * prm.relax.force_tol))
-        throw io::input_error(file, "packing '" + group + "' is not at force balance (max force " +
-                                        std::to_string(max_force) +
-                                        "): contact changes are measured from a relaxed state");
+    const double max_force =
+        io::require_force_balance(s0, x, 1e3 * prm.relax.force_tol, file, group,
+                                  "contact changes are measured from a relaxed state");
     rearrangement_report out;
     field_writer w(out.table);
     w.text("test", setup.test);
