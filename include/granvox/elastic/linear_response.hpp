@@ -175,13 +175,33 @@ struct pseudo_inverse_op {
 };
 
 /// The rotations of the active points (positions x at the active coordinates dof_of, D a point)
-/// about their centroid, orthonormal: n_active x r, r = D (D - 1) / 2 unless the points are
-/// collinear (3D: 2) or fewer than two.
+/// about `centre`, one column per rotation axis (2D: one), not normalised: the motion
+/// e_a x (p - centre) of every point p.
+template <int D, class T, class State>
+Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>
+rotation_generators(const State& x, const std::vector<Eigen::Index>& dof_of,
+                    const vec<D, T>& centre) {
+    const auto n = Eigen::Index(dof_of.size());
+    Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> r(n, D * (D - 1) / 2);
+    for (Eigen::Index k = 0; k < n; k += D) {
+        const vec<D, T> p = x.template segment<D>(dof_of[std::size_t(k)]) - centre;
+        if constexpr (D == 2) {
+            r(k, 0) = -p[1];
+            r(k + 1, 0) = p[0];
+        } else {
+            for (int a = 0; a < 3; ++a)
+                r.block(k, a, 3, 1) = vec<3, T>::Unit(a).cross(p);
+        }
+    }
+    return r;
+}
+
+/// The rotations of the active points about their centroid, orthonormal: n_active x r,
+/// r = D (D - 1) / 2 unless the points are collinear (3D: 2) or fewer than two.
 template <int D, class T, class State>
 Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>
 rotation_modes(const State& x, const std::vector<Eigen::Index>& dof_of) {
     using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
-    constexpr int R = D * (D - 1) / 2;
     const auto n = Eigen::Index(dof_of.size());
     const Eigen::Index points = n / D;
     block out(n, 0);
@@ -191,18 +211,7 @@ rotation_modes(const State& x, const std::vector<Eigen::Index>& dof_of) {
     for (Eigen::Index k = 0; k < n; k += D)
         c += x.template segment<D>(dof_of[std::size_t(k)]);
     c /= T(points);
-    block r(n, R);
-    for (Eigen::Index k = 0; k < n; k += D) {
-        const vec<D, T> p = x.template segment<D>(dof_of[std::size_t(k)]) - c;
-        if constexpr (D == 2) {
-            r(k, 0) = -p[1];
-            r(k + 1, 0) = p[0];
-        } else {
-            for (int a = 0; a < 3; ++a)
-                r.block(k, a, 3, 1) = vec<3, T>::Unit(a).cross(p);
-        }
-    }
-    Eigen::ColPivHouseholderQR<block> qr(r);
+    Eigen::ColPivHouseholderQR<block> qr(rotation_generators<D, T>(x, dof_of, c));
     qr.setThreshold(T(1e-10));
     const Eigen::Index rank = qr.rank();
     out = qr.householderQ() * block::Identity(n, rank);
@@ -217,25 +226,17 @@ template <int D, class T, class State>
 void pin_rotations(const State& x, const std::vector<Eigen::Index>& dof_of, Eigen::Index count,
                    std::vector<char>& pinned) {
     using block = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
-    constexpr int R = D * (D - 1) / 2;
     if (count == 0)
         return;
     const auto n = Eigen::Index(dof_of.size());
-    const vec<D, T> p0 = x.template segment<D>(dof_of[0]);
+    const block r = rotation_generators<D, T>(x, dof_of, x.template segment<D>(dof_of[0]));
     std::vector<Eigen::Index> free;
     for (Eigen::Index k = 0; k < n; ++k)
         if (!pinned[std::size_t(k)])
             free.push_back(k);
-    block rt(R, Eigen::Index(free.size())); // rotations about p0, one row per rotation
-    for (std::size_t j = 0; j < free.size(); ++j) {
-        const Eigen::Index k = free[j], a = k % D;
-        const vec<D, T> p = x.template segment<D>(dof_of[std::size_t(k - a)]) - p0;
-        if constexpr (D == 2)
-            rt(0, Eigen::Index(j)) = a == 0 ? -p[1] : p[0];
-        else
-            for (int b = 0; b < 3; ++b)
-                rt(b, Eigen::Index(j)) = vec<3, T>::Unit(b).cross(p)[a];
-    }
+    block rt(r.cols(), Eigen::Index(free.size())); // the unpinned rows, one row per rotation
+    for (std::size_t j = 0; j < free.size(); ++j)
+        rt.col(Eigen::Index(j)) = r.row(free[j]).transpose();
     Eigen::ColPivHouseholderQR<block> qr(rt);
     const auto& perm = qr.colsPermutation().indices();
     for (Eigen::Index j = 0; j < count; ++j)
@@ -263,17 +264,16 @@ std::vector<T> smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op,
         for (Eigen::Index i = 0; i < n; ++i)
             for (Eigen::Index j = 0; j < n; ++j)
                 ha(i, j) = hf(dof_of[std::size_t(i)], dof_of[std::size_t(j)]);
+        // c exceeds every eigenvalue of H (Gershgorin)
+        const T c = T(2) * (ha.cwiseAbs().rowwise().sum().maxCoeff() + T(1));
         if (translations) {
-            const T c = T(2) * (ha.cwiseAbs().rowwise().sum().maxCoeff() + T(1));
             const T w = c / T(n / D);
             for (Eigen::Index i = 0; i < n; ++i)
                 for (Eigen::Index j = i % D; j < n; j += D)
                     ha(i, j) += w;
         }
-        if (op.rotations) {
-            const T c = T(2) * (ha.cwiseAbs().rowwise().sum().maxCoeff() + T(1));
+        if (op.rotations)
             ha += c * (*op.rotations) * op.rotations->transpose();
-        }
         Eigen::SelfAdjointEigenSolver<dense> es(ha, Eigen::EigenvaluesOnly);
         for (int i = 0; i < k; ++i)
             out.push_back(es.eigenvalues()[i]);
