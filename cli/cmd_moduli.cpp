@@ -62,7 +62,8 @@ int run_moduli(std::span<char*> args) {
         add_moduli_options(
             opts, names, o.m,
             "linear (linear response) | finite (paper: strain, relax, difference)",
-            "stress (slope of the stress, the paper's) | energy (Hessian of the relaxed energy)");
+            "stress (slope of the grains' stress, the paper's) | energy (Hessian of the relaxed "
+            "total energy, the walls' shape energy included)");
         opts.add_options()(
             "balance-tol", po::value(&o.m.balance_tol)->default_value(o.m.balance_tol),
             "flag the packing (not ok) when its max |dU/dx| exceeds this: linear response holds "

@@ -150,7 +150,8 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
     // 3. The store, from the parts, in member order; then the parts go.
     const long failed_total = workflow::assemble_store<D>(
         c, members, out,
-        mpi.parallel() ? writer::this_one : writer::child); // Open MPI runs threads of its own
+        mpi.parallel() ? writer::this_one_on_disk // Open MPI runs threads of its own; a store
+                       : writer::child);          // may not fit in memory twice
     const double secs = seconds_since(t0);
     if (ro.json)
         print_json({{"command", "run"},

@@ -45,38 +45,44 @@ int describe(const tessellation_options& o) {
     const Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> p(m.vertex[0].data(), D,
                                                                        m.vertices());
     const double volume = enclosed_volume(m, p);
-    const char* facet_name = D == 3 ? "triangles" : "segments";
+    // One table for the text and the JSON: the names of the record's mesh group (FORMAT.md).
+    std::vector<field> table;
+    field_writer w(table);
+    w.count("dimension", D);
+    w.count("n", o.n);
+    w.vector("angles", Eigen::Map<const Eigen::VectorXd>(o.b.angle_values.data(),
+                                                         Eigen::Index(o.b.angle_values.size())));
+    w.text("flex_plane", D == 3 ? o.b.plane_name : std::string(""));
+    w.count("voxels", long(m.cells.size()));
+    w.count("vertices", m.vertices());
+    w.count("interior_vertices", interior);
+    w.count("exterior_vertices", m.vertices() - interior);
+    w.count("faces", m.faces());
+    w.text("facet_kind", D == 3 ? "triangle" : "segment");
+    w.count("facets", long(m.facets.size()));
+    w.count("shared_facets", shared);
+    w.count("edges", long(m.edges.size()));
+    w.count("springs", long(m.edges.size()) - springless);
+    w.count("edges_without_spring", springless);
+    w.text("edges_without_spring_are", D == 3 ? "the diagonals of the faces normal to the FLEX "
+                                                "plane's normal"
+                                              : "none (2D)");
+    w.count("hinges", long(m.hinges.size()));
+    w.text("hinges_are", D == 3 ? "one per face, about its diagonal" : "the corners of each voxel");
+    w.number("eps_v", shape.volume);
+    w.number("eps_a", shape.area);
+    w.number("eps_l", shape.length);
+    w.number("eps_theta", shape.bending);
+    w.text("bending_form", bending_form<D>());
+    w.number("volume", volume);
     if (o.json) {
-        print_json({{"command", "tessellation"},
-                    {"dimension", D},
-                    {"n", o.n},
-                    {"angles", o.b.angle_values},
-                    {"flex_plane", D == 3 ? o.b.plane_name : std::string("")},
-                    {"voxels", int(m.cells.size())},
-                    {"vertices", m.vertices()},
-                    {"interior_vertices", interior},
-                    {"exterior_vertices", m.vertices() - interior},
-                    {"faces", m.faces()},
-                    {"facets", int(m.facets.size())},
-                    {"shared_facets", shared},
-                    {"edges", int(m.edges.size())},
-                    {"springless_edges", springless},
-                    {"hinges", int(m.hinges.size())},
-                    {"volume", volume}});
+        nlohmann::json j = io::to_json(table);
+        j["command"] = "tessellation";
+        print_json(j);
     } else {
-        std::printf("# granvox tessellation: %d^%d voxels, %dD, angles", o.n, D, D);
-        for (const double a : o.b.angle_values)
-            std::printf(" %g", a);
-        std::printf("\nvoxels             %zu\n", m.cells.size());
-        std::printf("vertices           %d (interior %d, exterior %d)\n", m.vertices(), interior,
-                    m.vertices() - interior);
-        std::printf("faces              %d\n", m.faces());
-        std::printf("%-18s %zu (%d shared by two voxels)\n", facet_name, m.facets.size(), shared);
-        std::printf("edges              %zu (%d without a spring: diagonals of the %s faces)\n",
-                    m.edges.size(), springless, D == 3 ? o.b.plane_name.c_str() : "(none: 2D)");
-        std::printf("hinges             %zu (%s)\n", m.hinges.size(),
-                    D == 3 ? "one per face, about its diagonal" : "the corners of each voxel");
-        std::printf("volume             %.15g\n", volume);
+        std::printf("# granvox tessellation: the FLEX mesh of %d^%d voxels%s\n", o.n, D,
+                    D == 2 ? " (eps_theta = 0: 2D hinges carry no energy)" : "");
+        print_fields(table);
     }
     return exit_ok;
 }
@@ -91,14 +97,14 @@ int tessellate_run(const tessellate_options& o) {
     const auto r = workflow::tessellate_library<D>(o);
     if (!o.out.empty())
         workflow::write_tessellation(o.out, "tessellate", r.sim, r.shape, o.plane_name, o.seed,
-                                     o.free_exterior, r.table);
+                                     r.table);
     if (o.json) {
         print_json(workflow::tessellate_report(r, o.out));
     } else {
         std::printf("# granvox tessellate: %d^%d voxels from %zu library packings, %d free "
-                    "vertices (%d interior, %d exterior freed with seed %llu)\n",
-                    o.n, D, r.library, r.sim.scene.free_vertices(), r.interior, o.free_exterior,
-                    static_cast<unsigned long long>(o.seed));
+                    "vertices (held: %s; %d interior, %d exterior freed with seed %llu)\n",
+                    o.n, D, r.library, r.sim.scene.free_vertices(), o.hold.c_str(), r.interior,
+                    o.free_exterior, static_cast<unsigned long long>(o.seed));
         print_fields(r.table);
         std::printf("# the tessellation's moduli\n");
         print_moduli(r.sim.m);
@@ -214,6 +220,9 @@ int run_tessellate(std::span<char*> args) {
             "0,1)")("free-exterior", po::value(&o.free_exterior)->default_value(0),
                     "exterior vertices freed at random (the paper: 6)")(
             "seed", po::value(&o.seed)->default_value(0), "seed of the freed exterior vertices")(
+            "hold", po::value(&o.hold)->default_value(o.hold),
+            "vertices held: exterior (the paper's; the interior relaxes with the grains) | all "
+            "(every voxel keeps its walls: C^S is the mean of the voxels')")(
             "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
             "3D: the faces whose diagonals carry no spring: xy | xz | yz");
         add_moduli_options(opts, names, o.m, "C by linear | finite (the paper's strains)",

@@ -137,6 +137,11 @@ inline void print_fields(const std::vector<field>& table) {
                     for (Eigen::Index k = 0; k < v.size(); ++k)
                         std::printf(" %.8e", v[k]);
                     std::printf("\n");
+                } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>>) {
+                    std::printf("%s:%s", name, v.empty() ? " none" : "");
+                    for (const std::int64_t k : v)
+                        std::printf(" %lld", static_cast<long long>(k));
+                    std::printf("\n");
                 } else {
                     std::printf("%s:%s\n", name, v.empty() ? " none" : "");
                     for (const auto& s : v)

@@ -126,16 +126,18 @@ void run(const std::vector<io::crystal_record>& crystals, int tensors) {
         std::printf("(a non-finite measure)\n");
 
     // 5. When the measures mean nothing. A_G = G_AC / G_DC and A_C assume a stable tensor: with
-    //    a negative eigenvalue the mean shear response G_DC can be negative, and A_G is then
-    //    negative (or huge) without meaning. A_C carries a flag (A_C_defined: G_DC B_DC > 0); for
-    //    A_G check G_DC > 0, or the smallest eigenvalue that analyse() (tensor/report.hpp)
-    //    reports with every measure. Packings give such tensors: near jamming in a fixed cell,
-    //    and inside held walls (examples 3 and 5); `granvox moduli` flags them.
+    //    a negative eigenvalue the mean shear response G_DC can be negative, and the ratio would
+    //    be negative (or huge) without meaning. Each measure carries a flag (A_G_defined: G_DC > 0;
+    //    A_C_defined: G_DC > 0 and B_DC > 0; A_U_defined) and is NaN where it is false (null in
+    //    JSON), beside the smallest eigenvalue that analyse() (tensor/report.hpp) reports with
+    //    every measure. Packings give such tensors: near jamming in a fixed cell, and inside held
+    //    walls (examples 3 and 5); `granvox moduli` flags them.
     const voigt_matrix<D> unstable = cubic_tensor<D, double>(2.3, 1.1, -0.8); // C44 < 0
     const tensor_report<double> rep = analyse<D>(unstable, convention::paper);
     put<D>("unstable: smallest eigenvalue", rep.min_eigenvalue);
     put<D>("unstable: G_DC", rep.a.G_DC);
     put<D>("unstable: A_G", rep.a.A_G);
+    put<D>("unstable: A_G defined", rep.a.A_G_defined ? 1.0 : 0.0);
 
     // 6. A crystal from the database (de Jong et al. 2015, data/crystals_2015.json.gz): body-
     //    centred cubic iron, mp-13, and tungsten, mp-91, nearly isotropic. In 3D also the

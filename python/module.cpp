@@ -224,7 +224,7 @@ convention: "engineering" (the default of `granvox anisotropy`) or "paper" (the 
    shear-probe normalisation, the default of `granvox crystals` and `granvox moduli`).
 
 Returns a dict of arrays of shape C.shape[:-2], one per field of `granvox anisotropy --json`:
-G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_C, A_C_defined (bool), A_U, A_U_defined (bool), G_V, G_R,
+G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_G_defined (bool), A_C, A_C_defined (bool), A_U, A_U_defined (bool), G_V, G_R,
 K_V, K_R, min_eigenvalue (numpy scalars for one tensor). The loop runs in C++ without the
 GIL.)doc");
     m.def("read_crystals", &read_crystals, py::arg("path"),

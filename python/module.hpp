@@ -78,7 +78,8 @@ py::array_t<double> matrix_array(const M& m) {
     return adopt(std::move(r), {rows, cols});
 }
 
-/// One field's value as a Python object: bool, int, float, str, 2-D or 1-D array, list of str.
+/// One field's value as a Python object: bool, int, float, str, 2-D or 1-D array (float64; int64
+/// for a list of counts), list of str.
 inline py::object to_python(const field_value& value) {
     return std::visit(
         [](const auto& v) -> py::object {
@@ -88,7 +89,9 @@ inline py::object to_python(const field_value& value) {
             else if constexpr (std::is_same_v<V, Eigen::VectorXd>) {
                 const auto n = py::ssize_t(v.size());
                 return adopt(Eigen::VectorXd(v), {n});
-            } else
+            } else if constexpr (std::is_same_v<V, std::vector<std::int64_t>>)
+                return py::array_t<std::int64_t>(py::ssize_t(v.size()), v.data());
+            else
                 return py::cast(v);
         },
         value);

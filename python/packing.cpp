@@ -160,14 +160,10 @@ template <class St>
 auto current_record(St& st) {
     auto rec = st.rec;
     io::set_state_fields(rec, st.scene, *st.x);
-    const workflow::packing_report r = report_now(st);
-    rec.results["phi"] = r.phi;
-    rec.results["pressure"] = r.pressure;
-    rec.results["energy"] = r.energy;
-    rec.results["max_force"] = r.max_force;
-    rec.results["contacts"] = double(r.contacts);
-    rec.results["rattlers"] = double(r.rattlers);
-    rec.results["isostatic_contacts"] = double(r.isostatic);
+    auto results = workflow::results_of(report_now(st));
+    for (const char* unmeasured : {"force_floor", "iterations"}) // no minimisation here
+        results.erase(unmeasured);
+    rec.results = std::move(results);
     return rec;
 }
 
@@ -503,11 +499,12 @@ at the current state. Calls release the GIL; one packing serves one call at a ti
             },
             "Boundary vertex positions (V, D), free and held ((0, D) in a periodic cell).")
         .def_property_readonly(
-            "free_vertices",
+            "free_vertex_count",
             [](const packing& p) {
                 return p.peek([](const auto& st) { return st.scene.free_vertices(); });
             },
-            "The number of free boundary vertices (in the state).")
+            "The number of free boundary vertices (in the state); the file's 'free_vertices' is "
+            "the per-vertex mask.")
         .def_property_readonly(
             "info",
             [](const packing& p) {

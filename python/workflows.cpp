@@ -101,17 +101,18 @@ library_files(const std::variant<std::string, std::vector<std::string>>& v) {
 py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>& library, int n,
                        int dim, const std::variant<std::string, std::vector<long>>& assign,
                        const std::optional<std::variant<std::string, std::vector<long>>>& pick,
-                       int free_exterior, std::uint64_t seed, const std::string& flex_plane,
-                       const std::string& method, const std::string& definition, double step,
-                       const std::string& scheme, const std::string& convention,
-                       const std::string& minimizer, double tol, double dt, long max_iterations,
-                       const std::string& out) {
+                       const std::string& hold, int free_exterior, std::uint64_t seed,
+                       const std::string& flex_plane, const std::string& method,
+                       const std::string& definition, double step, const std::string& scheme,
+                       const std::string& convention, const std::string& minimizer, double tol,
+                       double dt, long max_iterations, const std::string& out) {
     workflow::tessellate_setup o;
     o.library = library_files(library);
     o.n = n;
     o.dim = dim;
     o.assign = index_text(assign);
     o.pick = pick ? index_text(*pick) : std::string();
+    o.hold = hold;
     o.free_exterior = free_exterior;
     o.seed = seed;
     o.plane_name = flex_plane;
@@ -133,8 +134,7 @@ py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>
             const auto r = workflow::tessellate_library<D>(o);
             if (!out.empty())
                 workflow::write_tessellation(out, "tessellate", r.sim, r.shape, o.plane_name,
-                                             o.seed, o.free_exterior, r.table,
-                                             io::writer::this_one);
+                                             o.seed, r.table, io::writer::this_one);
             return std::pair(r.table, elastic::fields(r.sim.m));
         };
         return d == 2 ? run.template operator()<2>() : run.template operator()<3>();
@@ -268,13 +268,13 @@ a file that is not a relaxed packing (a spring network is refused).)doc");
     const minimize::choice<double> relax;
     m.def("tessellate", &tessellate_py, py::arg("library"), py::arg("n") = t.n,
           py::arg("dim") = t.dim, py::arg("assign") = t.assign, py::arg("pick") = py::none(),
-          py::arg("free_exterior") = t.free_exterior, py::arg("seed") = t.seed,
-          py::arg("flex_plane") = t.plane_name, py::arg("method") = "linear",
-          py::arg("definition") = "stress", py::arg("step") = t.m.finite.gamma,
-          py::arg("scheme") = "forward", py::arg("convention") = "paper",
-          py::arg("minimizer") = t.relax.name, py::arg("tol") = relax.force_tol,
-          py::arg("dt") = relax.dt0, py::arg("max_iterations") = relax.max_iterations,
-          py::arg("out") = "",
+          py::arg("hold") = t.hold, py::arg("free_exterior") = t.free_exterior,
+          py::arg("seed") = t.seed, py::arg("flex_plane") = t.plane_name,
+          py::arg("method") = "linear", py::arg("definition") = "stress",
+          py::arg("step") = t.m.finite.gamma, py::arg("scheme") = "forward",
+          py::arg("convention") = "paper", py::arg("minimizer") = t.relax.name,
+          py::arg("tol") = relax.force_tol, py::arg("dt") = relax.dt0,
+          py::arg("max_iterations") = relax.max_iterations, py::arg("out") = "",
           R"doc(A tessellation of voxel packings, relaxed and measured: `granvox tessellate --json`
 (paper Sec. II C; docs/PHYSICS.md, section 2).
 
@@ -282,13 +282,16 @@ library: a file written by `granvox jam` or `granvox sweep` (or granvox.jam) wit
 boundary="fix" or "flex", or a list of them; their packings are numbered from 0 across the
 files in order. n: voxels per side. assign: "homogeneous" (one packing everywhere, pick=[k]),
 "layers" (the lower half of the layers along the last axis, then the upper: pick=[i, j]), or a
-map, one library index per voxel (voxel index sum_a c_a n^a), as a list or "0,1,...". The
-interior vertices are freed, and free_exterior exterior ones drawn with seed; every state is
+map, one library index per voxel (voxel index sum_a c_a n^a), as a list or "0,1,...".
+hold="exterior" (the paper's): the interior vertices are freed, and free_exterior exterior ones
+drawn with seed; hold="all": every vertex stays held (C^S is then the mean of the voxels'
+C^S, C_reference, exactly). Every state is
 relaxed with `minimizer` (damped Newton) to max force `tol`; C is measured by `method` as
 granvox.moduli does. out="FILE.h5" stores the tessellation as group 'tessellation' (readable by
 read_packing and moduli).
 
-Returns the dict of the CLI's JSON: the tessellation's fields (grains, free_vertices, relaxed,
+Returns the dict of the CLI's JSON: the tessellation's fields (grains, hold, free_vertex_count,
+freed_exterior_vertices, relaxed,
 unjammed and why, C_difference against C_reference, the mean C of its voxels alone, ...) and
 "moduli" (the measurement's fields, C among them). The same numbers as the CLI, bit for bit
 (the timings aside). Raises ValueError for bad parameters, InputError for a library file that

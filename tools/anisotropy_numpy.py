@@ -4,7 +4,7 @@
 order xx yy xy) or (..., 6, 6) (3D, order xx yy zz yz xz xy; engineering shear strains, so
 C_mn = C_ijkl), the quantities of `granvox.anisotropy` (include/granvox/tensor/anisotropy.hpp and
 report.hpp; definitions in docs/PHYSICS.md section 5 and docs/ANISOTROPY.md):
-G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_C, A_C_defined and the Voigt-Reuss quantities A_U,
+G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_G_defined, A_C, A_C_defined and the Voigt-Reuss quantities A_U,
 A_U_defined, G_V, G_R, K_V, K_R, plus min_eigenvalue, each an array of shape C.shape[:-2].
 
 The route differs from the C++ one. The C++ takes the Haar mean and variance of the probe
@@ -228,12 +228,13 @@ def _measures(C, dim, convention, voigt_reuss, eigenvalues):
     out["U_DC"] = _mean(reduced, uniaxial)
     out["U_AC"] = _stdev(reduced, uniaxial)
     with np.errstate(divide="ignore", invalid="ignore"):
-        # A_G = G_AC / G_DC, NaN where G_DC == 0.
-        out["A_G"] = np.where(out["G_DC"] != 0, out["G_AC"] / out["G_DC"], np.nan)
-        # A_C = U_AC / sqrt(G_DC B_DC), defined (else NaN) where G_DC B_DC > 0.
-        gb = out["G_DC"] * out["B_DC"]
-        out["A_C"] = np.where(gb > 0, out["U_AC"] / np.sqrt(np.abs(gb)), np.nan)
-        out["A_C_defined"] = gb > 0
+        # A_G = G_AC / G_DC, defined (else NaN) where G_DC > 0.
+        out["A_G_defined"] = out["G_DC"] > 0
+        out["A_G"] = np.where(out["A_G_defined"], out["G_AC"] / out["G_DC"], np.nan)
+        # A_C = U_AC / sqrt(G_DC B_DC), defined (else NaN) where G_DC > 0 and B_DC > 0.
+        out["A_C_defined"] = (out["G_DC"] > 0) & (out["B_DC"] > 0)
+        gb = np.abs(out["G_DC"] * out["B_DC"])
+        out["A_C"] = np.where(out["A_C_defined"], out["U_AC"] / np.sqrt(gb), np.nan)
     if voigt_reuss:
         out.update(_voigt_reuss(C, dim, reduced, out["B_DC"]))
     if eigenvalues:
@@ -246,7 +247,7 @@ def _voigt_reuss(C, dim, reduced, B_DC):
     """voigt_reuss_averages: G_V = engineering G_DC, K_V = B_DC; with S = C^-1, G_R = 1/s_shear,
     s_shear the orientation mean of S (tensor components) under a unit tensor shear, and
     K_R = 1/s_bulk, s_bulk = sum_{m,n<D} S_mn; A_U = (n-1) G_V s_shear + K_V s_bulk - n with
-    n = D(D+1)/2. Singular C: G_R = K_R = 0, A_U = inf, not defined."""
+    n = D(D+1)/2. Singular C: G_R = K_R = 0; A_U is NaN wherever it is not defined."""
     n = C.shape[-1]
     G_V = _mean(reduced, _probe_forms(dim, "shear", 0.5))
     K_V = B_DC
@@ -258,6 +259,7 @@ def _voigt_reuss(C, dim, reduced, B_DC):
     with np.errstate(divide="ignore", invalid="ignore"):
         G_R = np.where(invertible, 1 / s_shear, 0.0)
         K_R = np.where(invertible, 1 / s_bulk, 0.0)
-        A_U = np.where(invertible, (n - 1) * G_V * s_shear + K_V * s_bulk - n, np.inf)
-    return {"A_U": A_U, "A_U_defined": invertible & (G_R > 0) & (K_R > 0),
+        defined = invertible & (G_R > 0) & (K_R > 0)
+        A_U = np.where(defined, (n - 1) * G_V * s_shear + K_V * s_bulk - n, np.nan)
+    return {"A_U": A_U, "A_U_defined": defined,
             "G_V": G_V, "G_R": G_R, "K_V": K_V, "K_R": K_R}

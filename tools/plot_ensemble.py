@@ -3,8 +3,9 @@
 
 Input: CSV files written by examples/pbc_ensemble (one line per packing and pressure). For every
 (D, N, pressure index) the ensemble means are taken as in the paper (docs/PHYSICS.md section 5):
-A_G = <G_AC> / <G_DC>, A_C = <U_AC> / <sqrt(B_DC G_DC)>; packings with G_DC B_DC <= 0 (no real
-square root; boundary-stabilised states) are left out of the A_C denominator only, and counted.
+A_G = <G_AC> / <G_DC>, A_C = <U_AC> / <sqrt(B_DC G_DC)>; packings without A_C_defined
+(G_DC <= 0 or B_DC <= 0: unstable or boundary-stabilised states) are left out of the A_C
+denominator only, and counted.
 Prints a table, the log-log slope of the tail (p N^2 above --tail) for each D, the scaling of the
 mean moduli <G_DC> ~ p^a and <B_DC> ~ p^b over the same range per N (Goodrich et al., PRE 90,
 022138: a -> 1/2, b -> 0 for harmonic contacts at large p N^2), and writes the figure.
@@ -47,7 +48,8 @@ def ensemble(rows):
         pn2 = sum(float(r["pN2"]) for r in rs) / len(rs)
         mg = sum(gdc) / len(gdc)
         ag = (sum(gac) / len(gac)) / mg if mg != 0 else float("nan")
-        ok = [i for i, v in enumerate(bg) if v > 0]
+        # A_C_defined: G_DC > 0 and B_DC > 0 (tensor/anisotropy.hpp)
+        ok = [i for i, r in enumerate(rs) if float(r["G_DC"]) > 0 and float(r["B_DC"]) > 0]
         ac = (
             (sum(uac) / len(uac)) / (sum(math.sqrt(bg[i]) for i in ok) / len(ok))
             if ok

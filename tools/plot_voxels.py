@@ -5,7 +5,7 @@ Input: CSV files of examples/voxel_ensemble (one per voxel kind; any D) and, opt
 examples/pbc_ensemble (--pbc) for the periodic reference. Writes a figure with, for every voxel
 kind, A_G against A_C of every packing and pressure coloured by p N^2 (left), and the ensemble means
 A_G = <G_AC>/<G_DC>, A_C = <U_AC>/<sqrt(B_DC G_DC)> (docs/PHYSICS.md section 5) against p N^2 beside
-the PBC curve (right). Packings with G_DC B_DC <= 0 are left out of the A_C denominator and counted.
+the PBC curve (right). Packings without A_C_defined (G_DC <= 0 or B_DC <= 0) are left out of the A_C denominator and counted.
 
 It also prints, per kind (and for PBC), the fit G = G_0 + lambda_c p of each packing within each
 stretch of at least --min-points pressures with one contact network (the `network` column), and
@@ -50,7 +50,7 @@ def means(rows):
         g_dc = sum(float(r["G_DC"]) for r in rs) / len(rs)
         g_ac = sum(float(r["G_AC"]) for r in rs) / len(rs)
         u_ac = sum(float(r["U_AC"]) for r in rs) / len(rs)
-        ok = [r for r in rs if float(r["B_DC"]) * float(r["G_DC"]) > 0]
+        ok = [r for r in rs if float(r["B_DC"]) > 0 and float(r["G_DC"]) > 0]  # A_C_defined
         den = sum(math.sqrt(float(r["B_DC"]) * float(r["G_DC"])) for r in ok) / max(1, len(ok))
         out.append((key, pn2, g_ac / g_dc if g_dc else math.nan, u_ac / den if den else math.nan,
                     len(rs), len(rs) - len(ok)))

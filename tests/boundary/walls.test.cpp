@@ -24,6 +24,7 @@
 #include "granvox/scene/walled_scene.hpp"
 #include "support/configs.hpp"
 #include "support/jammed.hpp"
+#include "support/relaxed_energy.hpp"
 #include "support/term_check.hpp"
 
 using namespace granvox;
@@ -60,6 +61,14 @@ typename Scene::dof_vector perturb_vertices(Scene& s, const typename Scene::dof_
     for (Eigen::Index k = s.grain_dof(); k < y.size(); ++k)
         y[k] += u(rng);
     return y;
+}
+
+/// Damped Newton to 1e-14: tessellations with free vertices relax in a few iterations where FIRE
+/// crawls along their soft modes (docs/BENCHMARKS.md, "Damped Newton on voxels").
+minimize::choice<double> newton() {
+    minimize::choice<double> c;
+    c.which = minimize::method::newton;
+    return c;
 }
 
 } // namespace
@@ -421,6 +430,29 @@ void check_methods_agree(Scene& s, const Eigen::VectorXd& x, double tol,
     }
 }
 
+/// C^E is the Hessian of the relaxed total energy, the walls' shape energy included: second
+/// differences of fully relaxed energies at strains +-1e-5 (Newton to 1e-13). Where the walls
+/// have a shape energy, C^S - C^E is not the pre-stress term of the grains' stress alone: the
+/// springs that the strain stretches are in C^E and not in the grains' stress.
+template <class Scene>
+void check_energy_definition(Scene& s, const Eigen::VectorXd& x) {
+    constexpr int D = Scene::dim;
+    const auto lr = elastic::linear_response(s, x);
+    REQUIRE_MESSAGE(lr.ok, lr.diagnosis);
+    CHECK(elastic::asymmetry<D, double>(lr.C_energy) < 1e-12);
+    auto relax = newton();
+    relax.force_tol = 1e-13;
+    test::check_relaxed_energy_hessian(s, x, lr.C_energy, 1e-5, 1e-5, [&](auto& sc, auto& y) {
+        return minimize::run(sc, y, relax).converged();
+    });
+    const voigt_matrix<D, double> prestress = elastic::stress_minus_energy<D, double>(lr.stress);
+    const double gap = (lr.C_stress - lr.C_energy - prestress).norm() / lr.C_energy.norm();
+    if constexpr (Scene::has_structure_terms)
+        CHECK(gap > 1e-3);
+    else
+        CHECK(gap < 1e-10);
+}
+
 } // namespace
 
 TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear response equals "
@@ -444,6 +476,7 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         CHECK(counted - (D * net.n_active() + 1) == net.excess());
         CHECK(net.excess() >= 0);
         check_methods_agree(s, x, 1e-6);
+        check_energy_definition(s, x);
         // The fast protocol's Newton steps use the affine pressure slope: walls included.
         CHECK(affine_pressure_slope(s, x) ==
               doctest::Approx(test::affine_slope_difference(s, x)).epsilon(1e-5));
@@ -460,6 +493,7 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
             s.template visit_term<2>(x, [](auto& t, const auto& v) { return t.energy(v); });
         CHECK(uw > 0);
         check_methods_agree(s, x, 1e-6);
+        check_energy_definition(s, x);
         // Half the vertices free (those off the face x = min): the shape energy enters the
         // relaxation, and both methods still agree.
         std::vector<bool> mask(std::size_t(s.vertices()));
@@ -469,6 +503,7 @@ TEST_CASE_TEMPLATE("jammed in fixed and flexible voxels: contacts, and linear re
         const auto rel = minimize::run(s, y, minimize::choice<double>{});
         REQUIRE(rel.converged());
         check_methods_agree(s, y, 1e-6);
+        check_energy_definition(s, y);
     }
 }
 
@@ -597,14 +632,6 @@ TEST_CASE_TEMPLATE("a non-finite coordinate gives a non-finite energy, in walls 
 }
 
 namespace {
-
-/// Damped Newton to 1e-14: tessellations with free vertices relax in a few iterations where FIRE
-/// crawls along their soft modes (docs/BENCHMARKS.md, "Damped Newton on voxels").
-minimize::choice<double> newton() {
-    minimize::choice<double> c;
-    c.which = minimize::method::newton;
-    return c;
-}
 
 constexpr int ipow(int b, int e) {
     return e == 0 ? 1 : b * ipow(b, e - 1);
@@ -840,8 +867,10 @@ TEST_CASE_TEMPLATE("homogeneous tessellation of a jammed voxel: its energy, forc
             const auto lt = elastic::linear_response(s, y);
             REQUIRE(lt.ok);
             CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
-            if (side == 2)
+            if (side == 2) {
                 check_methods_agree(s, y, 1e-6, minimize::method::newton);
+                check_energy_definition(s, y);
+            }
         }
     }
 }
@@ -893,6 +922,7 @@ TEST_CASE_TEMPLATE("layered tessellation of two voxels: held, C is their mean; t
     const voigt_matrix<D, double> mean = (l1.C_stress + l2s.C_stress) / 2;
     CHECK((lf.C_stress - mean).norm() > 1e-6 * mean.norm());
     check_methods_agree(fs, y, 1e-6, minimize::method::newton);
+    check_energy_definition(fs, y);
 }
 
 TEST_CASE_TEMPLATE("unjammed tessellations are detected: floppy walls, and empty voxels", C,
@@ -958,7 +988,9 @@ TEST_CASE_TEMPLATE("rattlers that touch: linear response takes them out of the p
     REQUIRE(lt.ok);
     CHECK(lt.rattlers == ipow(2, D) * lv.rattlers);
     CHECK((lt.C_stress - lv.C_stress).norm() <= 1e-10 * lv.C_stress.norm());
-    CHECK((lt.C_energy - lv.C_energy).norm() <= 1e-10 * lv.C_energy.norm());
+    // (C^E is not the voxel's: it holds the walls' springs too, which the held exterior
+    // stretches; it is the Hessian of the tessellation's relaxed total energy)
+    check_energy_definition(s, y);
     check_methods_agree(s, y, 1e-6, minimize::method::newton);
 }
 

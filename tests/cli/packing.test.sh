@@ -95,6 +95,15 @@ json_check "$tmp/l.json" "j['status']=='converged' and j['max_force']<=1e-12"
 "$bin" minimize --init "$tmp/conf.txt" --box 7 --minimizer newton --json > "$tmp/n.json" && ok || bad "newton"
 json_check "$tmp/n.json" "j['status']=='converged' and j['max_force']<=1e-14 and j['iterations']<1000"
 
+# --- overlaps deeper than the grains' size: outside the model, refused (exit 1), nothing written
+expect 1 "the jammed state at p = 0.999 has overlaps deeper than the grains' size \(overlap depth 1.33" \
+    "$bin" jam --dim 2 --n 16 --pressure 1 --protocol fast --out "$tmp/deep.h5"
+[ ! -e "$tmp/deep.h5" ] && ok || bad "a refused jamming left a file"
+expect 1 "sweep step 2 at p = .* has overlaps deeper than the grains' size" \
+    "$bin" sweep --dim 2 --n 16 --pressures 3 --pmin 1e-2 --pmax 1 --protocol fast --out "$tmp/deep.h5"
+"$bin" jam --dim 2 --n 16 --pressure 1e-1 --protocol fast --json --out "$tmp/d1.h5" > "$tmp/d1.json" && ok || bad "jam at p = 0.1"
+json_check "$tmp/d1.json" "0 < j['overlap_depth'] < 1"
+
 # --- bad input: exit 2, clear message
 expect 2 "even" "$bin" jam --dim 3 --n 15 --pressure 1e-4 --out "$tmp/x.h5"
 expect 2 "even" "$bin" jam --dim 3 --n 1 --pressure 1e-4 --out "$tmp/x.h5"

@@ -180,6 +180,19 @@ bad_config "field 'dimension'" '{"n": [8], "dimension": 4}'
 bad_config "field 'dimension' must be an integer" '{"n": [8], "dimension": "2"}'
 bad_config "field 'pressures.max'" '{"n": [8], "pressures": {"min": 1e-2, "max": 1e-3, "count": 3}}'
 bad_config "field 'pressures.min'" '{"n": [8], "pressures": {"min": -1}}'
+# pressures.max beyond the model: every member fails at its step whose overlaps pass the grains'
+# size, its earlier pressures kept, status "failed" with why
+echo '{"n": [8], "seeds": {"count": 1}, "pressures": {"min": 1e-2, "max": 1e3, "count": 3}}' > "$tmp/deep.json"
+expect 0 "" "$bin" run "$tmp/deep.json" --out "$tmp/deep.h5"
+$py - "$tmp/deep.h5" <<'PY' && ok || bad "a run past the model"
+import sys, h5py
+f = h5py.File(sys.argv[1], 'r')
+m = f['members/N000008_seed000001']
+why = m.attrs['diagnosis']
+why = why.decode() if isinstance(why, bytes) else why
+assert f.attrs['n_failed'] == 1 and m.attrs['status'] in ('failed', b'failed'), dict(m.attrs)
+assert "overlaps deeper than the grains' size" in why and m.attrs['n_pressures'] == 1, why
+PY
 bad_config "field 'minimizer.name'" '{"n": [8], "minimizer": {"name": "sgd"}}'
 bad_config "field 'moduli.method'" '{"n": [8], "moduli": {"method": "exact"}}'
 bad_config "field 'sedes' is not a configuration field" '{"n": [8], "sedes": {"count": 2}}'

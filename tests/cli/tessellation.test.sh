@@ -11,24 +11,27 @@ expect 0 "usage: granvox tessellation" "$bin" tessellation --help
 
 # --- 3D, the paper's counts (Sec. III B): xy diagonals without springs
 "$bin" tessellation --describe --dim 3 --n 2 --json > "$tmp/t2.json" && ok || bad "describe 3D n=2"
-json_check "$tmp/t2.json" "j['voxels']==8 and j['vertices']==27 and j['edges']==90 and j['springless_edges']==12 and j['facets']==72 and j['interior_vertices']==1 and j['shared_facets']==24 and j['hinges']==36 and abs(j['volume']-8)<1e-12"
+json_check "$tmp/t2.json" "j['voxels']==8 and j['vertices']==27 and j['edges']==90 and j['edges_without_spring']==12 and j['facets']==72 and j['interior_vertices']==1 and j['shared_facets']==24 and j['hinges']==36 and abs(j['volume']-8)<1e-12"
 "$bin" tessellation --describe --dim 3 --n 3 --json > "$tmp/t3.json" && ok || bad "describe 3D n=3"
-json_check "$tmp/t3.json" "j['vertices']==64 and j['edges']==252 and j['springless_edges']==36 and j['facets']==216 and j['interior_vertices']==8"
+json_check "$tmp/t3.json" "j['vertices']==64 and j['edges']==252 and j['edges_without_spring']==36 and j['facets']==216 and j['interior_vertices']==8"
 # another plane and shape: the same counts (every plane has n^2 (n+1) diagonals), the volume of 8
 # triclinic voxels
 "$bin" tessellation --describe --dim 3 --n 2 --shape triclinic --flex-plane yz --json > "$tmp/tt.json" && ok || bad "describe triclinic"
-json_check "$tmp/tt.json" "j['springless_edges']==12 and j['edges']==90 and 0<j['volume']<8"
+json_check "$tmp/tt.json" "j['edges_without_spring']==12 and j['edges']==90 and 0<j['volume']<8"
 # one voxel: the single voxel's mesh
 "$bin" tessellation --describe --dim 3 --n 1 --json > "$tmp/t1.json" && ok || bad "describe n=1"
-json_check "$tmp/t1.json" "j['vertices']==8 and j['edges']==18 and j['facets']==12 and j['hinges']==6 and j['springless_edges']==2 and j['shared_facets']==0"
+json_check "$tmp/t1.json" "j['vertices']==8 and j['edges']==18 and j['facets']==12 and j['hinges']==6 and j['edges_without_spring']==2 and j['shared_facets']==0"
 
 # --- 2D, n x n: (n+1)^2 vertices, (n-1)^2 interior, 2n(n+1) segments = edges, 4n^2 hinges
 for n in 1 2 3 4; do
     "$bin" tessellation --describe --dim 2 --n $n --json > "$tmp/s$n.json" && ok || bad "describe 2D n=$n"
-    json_check "$tmp/s$n.json" "j['vertices']==($n+1)**2 and j['interior_vertices']==($n-1)**2 and j['facets']==2*$n*($n+1) and j['edges']==2*$n*($n+1) and j['hinges']==4*$n*$n and j['springless_edges']==0 and j['shared_facets']==2*$n*($n-1)"
+    json_check "$tmp/s$n.json" "j['vertices']==($n+1)**2 and j['interior_vertices']==($n-1)**2 and j['facets']==2*$n*($n+1) and j['edges']==2*$n*($n+1) and j['hinges']==4*$n*$n and j['edges_without_spring']==0 and j['shared_facets']==2*$n*($n-1) and j['eps_theta']==0 and j['facet_kind']=='segment'"
 done
-expect 0 "vertices +27 \(interior 1, exterior 26\)" "$bin" tessellation --describe --dim 3 --n 2
-expect 0 "edges +90 \(12 without a spring" "$bin" tessellation --describe --dim 3 --n 2
+# the text names what the JSON names (one table)
+expect 0 "interior_vertices: 1" "$bin" tessellation --describe --dim 3 --n 2
+expect 0 "edges_without_spring: 12" "$bin" tessellation --describe --dim 3 --n 2
+expect 0 "eps_theta: 0" "$bin" tessellation --describe --dim 2 --n 2
+json_check "$tmp/t2.json" "j['facet_kind']=='triangle' and j['springs']==78 and j['eps_theta']==1 and j['eps_l']==1 and 'dihedral' in j['bending_form']"
 
 # --- bad input
 expect 2 "needs --describe" "$bin" tessellation --dim 3 --n 2
@@ -46,14 +49,20 @@ for d in 2 3; do
     lib="--library $tmp/lib$d-1.h5 --library $tmp/lib$d-2.h5"
     "$bin" tessellate $lib --n 2 --json --out "$tmp/h$d.h5" > "$tmp/h$d.json" && ok || bad "tessellate homogeneous ${d}D"
     cells=$((d == 2 ? 4 : 8))
-    json_check "$tmp/h$d.json" "j['voxels']==$cells and j['grains']==12*$cells and j['free_vertices']==1 and j['interior_vertices']==1 and j['relaxed'] and j['max_force']<=1e-14 and not j['unjammed'] and j['C_difference']<1e-8 and j['moduli']['ok'] and j['assignment']==[0]*$cells"
+    json_check "$tmp/h$d.json" "j['voxels']==$cells and j['grains']==12*$cells and j['free_vertex_count']==1 and j['interior_vertices']==1 and j['relaxed'] and j['max_force']<=1e-14 and not j['unjammed'] and j['C_difference']<1e-8 and j['moduli']['ok'] and j['assignment']==[0]*$cells"
     "$bin" tessellate $lib --n 2 --assign layers --pick 0,1 --json > "$tmp/l$d.json" && ok || bad "tessellate layers ${d}D"
     json_check "$tmp/l$d.json" "j['assignment']==[0]*($cells//2)+[1]*($cells//2) and not j['unjammed'] and len(j['library_packings'])==2 and 1e-8<j['C_difference']<0.5"
     map=$($py -c "print(','.join(str(k % 2) for k in range($cells)))")
     "$bin" tessellate $lib --n 2 --assign "$map" --json > "$tmp/m$d.json" && ok || bad "tessellate map ${d}D"
     json_check "$tmp/m$d.json" "j['assignment']==[k % 2 for k in range($cells)] and j['relaxed']"
     "$bin" tessellate $lib --n 2 --free-exterior 3 --seed 5 --json > "$tmp/f$d.json" && ok || bad "tessellate free exterior ${d}D"
-    json_check "$tmp/f$d.json" "j['free_vertices']==4 and j['free_exterior']==3 and j['relaxed'] and isinstance(j['unjammed'], bool)"
+    json_check "$tmp/f$d.json" "j['free_vertex_count']==4 and j['free_exterior']==3 and len(j['freed_exterior_vertices'])==3 and j['relaxed'] and isinstance(j['unjammed'], bool) and j['hold']=='exterior'"
+    # every vertex held: each voxel keeps its walls, C^S is exactly the mean of the voxels'
+    "$bin" tessellate $lib --n 2 --assign layers --hold all --json > "$tmp/a$d.json" && ok || bad "tessellate --hold all ${d}D"
+    json_check "$tmp/a$d.json" "j['hold']=='all' and j['free_vertex_count']==0 and j['freed_exterior_vertices']==[] and j['C_difference']<1e-10 and not j['unjammed']"
+    expect 2 "--free-exterior frees exterior vertices: it goes with --hold exterior, not all" \
+        "$bin" tessellate $lib --n 2 --hold all --free-exterior 2
+    expect 2 "--hold" "$bin" tessellate $lib --n 2 --hold some
     # read back: granvox moduli on the stored tessellation gives the same C
     "$bin" moduli --in "$tmp/h$d.h5" --path tessellation --json > "$tmp/r$d.json" && ok || bad "moduli of a stored tessellation ${d}D"
     if $py - "$tmp/h$d.json" "$tmp/r$d.json" "$tmp/h$d.h5" $d <<'PY'
@@ -66,6 +75,13 @@ g = h5py.File(sys.argv[3], 'r')['tessellation']
 assert g.attrs['lattice'] == 2 and list(g['voxel_grains'][()]) == [12] * 2 ** d
 assert g['vertices'].shape == (3 ** d, d) and sum(g['free_vertices'][()]) == 1
 assert abs(g['tessellate'].attrs['C_difference'] - t['C_difference']) < 1e-15
+# integers stay integers; the record says what the shape energy was
+assert g['tessellate']['assignment'].dtype == np.int64 and list(g['tessellate']['assignment'][()]) == [0] * 2 ** d
+assert g['tessellate'].attrs['free_vertex_count'] == 1 and 'free_exterior' not in g['protocol_parameters'].attrs
+m = g['mesh'].attrs
+assert m['eps_l'] == 1 and m['eps_theta'] == (1 if d == 3 else 0) and m['eps_a'] == 0 and m['eps_v'] == 0
+form = m['bending_form'].decode() if isinstance(m['bending_form'], bytes) else m['bending_form']
+assert ('dihedral' if d == 3 else 'theta0 - 1') in form
 PY
     then ok; else bad "stored tessellation ${d}D"; fi
 done
@@ -136,7 +152,8 @@ for path, seeds in ((sys.argv[1], int(sys.argv[2])), (sys.argv[3], int(sys.argv[
             if e['kind'] == 'homogeneous':
                 assert float(e['C_difference']) < 1e-8, e
             assert math.isfinite(float(e['C_difference'])), e
-            assert all(math.isfinite(float(e[k])) for k in ('A_G_tess', 'A_G_ref')), e  # A_C: nan where G_DC B_DC <= 0
+            # A_G, A_C: NaN exactly where undefined (G_DC <= 0; a voxel held by its walls)
+            assert all(float(e[k]) > 0 or math.isnan(float(e[k])) for k in ('A_G_tess', 'A_G_ref')), e
 PY
     then ok; else bad "example tessellation output"; fi
     grep -q "0 not relaxed to 1e-14; homogeneous" "$tmp/x3.err" && ok || bad "example tessellation summary"

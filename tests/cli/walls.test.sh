@@ -92,7 +92,9 @@ for path, rows in counts.items():
         p, pt = float(e['p']), float(e['p_target'])
         assert abs(p - pt) / pt < 1e-3, e
         assert e['lr_ok'] == '1' and int(e['wall_contacts']) > 0 and int(e['excess']) >= 0, e
-        assert all(math.isfinite(float(e[k])) for k in ('G_DC', 'B_DC', 'A_G')), e
+        assert all(math.isfinite(float(e[k])) for k in ('G_DC', 'B_DC')), e
+        # A_G: defined where G_DC > 0 (a voxel held by its walls may have G_DC < 0), NaN elsewhere
+        assert math.isnan(float(e['A_G'])) == (float(e['G_DC']) <= 0), e
         assert float(e['pN2']) == float(e['p']) * int(e['N']) ** 2 or abs(float(e['pN2']) / (p * int(e['N']) ** 2) - 1) < 1e-5
 PY
     then ok; else bad "voxel_ensemble output"; fi

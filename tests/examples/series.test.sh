@@ -79,7 +79,7 @@ if run 01_anisotropy "$src/data/crystals_2015.json.gz" 200; then
         x['cubic A_G'] == v[2]['cubic A_G'] if D == 2 else abs(x['cubic A_G'] - 0.1091089451) < 1e-9;
         D == 2 or abs(x['Fe (mp-13) A^U'] / x['Fe (mp-13) A^U database'] - 1) < 1e-6;
         D == 2 or abs(x['W (mp-91) A^U'] / x['W (mp-91) A^U database'] - 1) < 1e-6;
-        x['unstable: smallest eigenvalue'] < 0 and x['unstable: G_DC'] < 0 and x['unstable: A_G'] < 0;
+        x['unstable: smallest eigenvalue'] < 0 and x['unstable: G_DC'] < 0 and x['unstable: A_G'] != x['unstable: A_G'] and x['unstable: A_G defined'] == 0;
         (x['W (mp-91) A_G'] if D == 3 else x['W (mp-91) xy plane A_G']) < 0.05;
         (x['Fe (mp-13) A_G'] if D == 3 else x['Fe (mp-13) xy plane A_G']) > 0.1"
     ag0=$(sed -n 's/^2D cubic tensor: A_G \([^ ]*\).*/\1/p' "$tmp/00_tour.out")

@@ -14,6 +14,7 @@
 #include "granvox/model/spring_network.hpp"
 #include "granvox/tensor/random.hpp"
 #include "support/configs.hpp"
+#include "support/relaxed_energy.hpp"
 #include "support/term_check.hpp"
 
 using namespace granvox;
@@ -115,25 +116,9 @@ TEST_CASE_TEMPLATE("C^E of a pre-stressed disordered network equals second diffe
     CHECK(lr.stress.norm() > 1e-3); // the bonds are stretched: C^S and C^E differ
     CHECK(rel<D>(lr.C_stress, lr.C_energy) > 1e-3);
 
-    const double V = s.volume(), h = 1e-4;
-    // W(I + h E): the energy relaxed at a strain, from the relaxed state, every point moved.
-    auto relaxed = [&](const mat<D, double>& E, double t) {
-        auto sc = s;
-        Eigen::VectorXd y = x;
-        sc.deform(y, mat<D, double>(mat<D, double>::Identity() + t * E));
-        REQUIRE(minimize::fire2(sc, y, fp).converged());
-        return sc.energy(y);
-    };
-    const double w0 = s.energy(x);
-    for (int m = 0; m < voigt_size<D>; ++m)
-        for (int n = m; n < voigt_size<D>; ++n) {
-            const mat<D, double> E =
-                elastic::strain_direction<D, double>(m) + elastic::strain_direction<D, double>(n);
-            // E_m + E_n probes C_mm + 2 C_mn + C_nn; m == n: 4 C_mm.
-            const double q = (relaxed(E, h) - 2 * w0 + relaxed(E, -h)) / (h * h * V);
-            const double c = lr.C_energy(m, m) + lr.C_energy(n, n) + 2 * lr.C_energy(m, n);
-            CHECK(std::abs(q - c) <= 1e-5 * lr.C_energy.norm());
-        }
+    test::check_relaxed_energy_hessian(s, x, lr.C_energy, 1e-4, 1e-5, [&](auto& sc, auto& y) {
+        return minimize::fire2(sc, y, fp).converged();
+    });
 }
 
 TEST_CASE_TEMPLATE("a floppy network is reported with its zero modes, not as a modulus tensor", C,

@@ -42,6 +42,10 @@ def test_jam_and_moduli(tmp_path, dim):
         # A_G and A_C are ratios of differences of moduli: they move more than C itself
         assert float(ag_f) == pytest.approx(float(ag_l), rel=1e-2)
         assert float(ac_f) == pytest.approx(float(ac_l), rel=1e-2)
+    # the summary: counts of defined values, mean and median, the paper's ensemble ratio
+    assert "# A_G: defined for 2 of 2 packings; mean " in out and ", median " in out
+    assert "# A_C: defined for 2 of 2 packings; mean " in out
+    assert "# ensemble A_G = <G_AC>/<G_DC> over all 2 = " in out
     assert png.stat().st_size > 1000
 
 

@@ -292,7 +292,7 @@ def flexible(gv, stored, dim, tmp_path):
         f["packing"].attrs["boundary"] = "flex"
         f["packing"].attrs["flex_plane"] = "xy"
     p = gv.read_packing(str(path))
-    assert p.boundary == "flex" and p.free_vertices == 0
+    assert p.boundary == "flex" and p.free_vertex_count == 0
     return p
 
 
@@ -303,7 +303,7 @@ def test_walled_derivatives_against_finite_differences(gv, stored, tmp_path, dim
     else:
         p = flexible(gv, stored, dim, tmp_path)
         p.set_free([True] * len(p.vertices))
-        assert p.free_vertices == len(p.vertices) and p.dof == dim * (16 + len(p.vertices))
+        assert p.free_vertex_count == len(p.vertices) and p.dof == dim * (16 + len(p.vertices))
         # off the rest shape, so that the walls' own energy has a gradient too
         p.state[16 * dim:] += np.random.default_rng(2).normal(scale=1e-3, size=p.dof - 16 * dim)
     p.positions *= 1.02   # more overlaps, with the walls too
@@ -346,6 +346,18 @@ def test_jam_checks_its_output_paths_before_jamming(gv, cli, tmp_path):
     with pytest.raises(gv.OutputError, match="the directory '.*missing' does not exist"):
         gv.jam(dim=3, n=64, pressure=1e-6, seed=3, out=str(out), xyz=str(xyz))
     assert not out.exists()  # failed before the jamming, which would have written it
+
+
+def test_overlaps_deeper_than_the_grains_are_refused_as_by_the_cli(gv, cli, tmp_path):
+    """p = 1 squeezes harmonic grains past each other's surfaces: outside the model, refused by
+    the library for every route (RuntimeError here, exit 1 with the same message in the CLI)."""
+    r = cli.run("jam", "--dim", 2, "--n", 16, "--pressure", 1, "--protocol", "fast",
+                "--out", tmp_path / "cli.h5")
+    assert r.returncode == 1 and "overlaps deeper than the grains' size" in r.stderr
+    with pytest.raises(RuntimeError) as e:
+        gv.jam(dim=2, n=16, pressure=1, protocol="fast", out=str(tmp_path / "py.h5"))
+    assert str(e.value) == r.stderr.strip().splitlines()[-1][len("granvox jam: "):]
+    assert not (tmp_path / "py.h5").exists() and not (tmp_path / "cli.h5").exists()
 
 
 def test_views_survive_a_new_layout(gv, stored, tmp_path):

@@ -130,6 +130,36 @@ def test_no_reference_or_memory_leak_over_many_calls(gv):
     assert rss_bytes() - rss0 < 32 << 20, rss_bytes() - rss0
 
 
+FULL_DISK = r"""
+import resource, sys
+import granvox
+p = granvox.jam(dim=3, n=64, pressure=1e-3, seed=1)
+soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+resource.setrlimit(resource.RLIMIT_FSIZE, (4096, hard))  # a disk that is full after 4 kB
+for attempt in range(2):
+    try:
+        p.save(sys.argv[1] + "/full.h5")
+        sys.exit("the save should have failed")
+    except granvox.OutputError as e:
+        print("refused:", e)
+resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+p.save(sys.argv[1] + "/ok.h5")
+print("saved")
+"""
+
+
+def test_a_refused_write_leaves_the_interpreter_whole(tmp_path):
+    """A save that the disk refuses (RLIMIT_FSIZE; Python ignores SIGXFSZ) raises OutputError,
+    leaves no file behind, the next save works, and the interpreter exits 0: HDF5 1.10 crashed
+    at exit on a file whose close had failed (io/hdf5.hpp, handle::reset)."""
+    import subprocess
+    r = subprocess.run([sys.executable, "-c", FULL_DISK, str(tmp_path)], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, (r.returncode, r.stdout, r.stderr[-2000:])
+    assert r.stdout.count("refused:") == 2 and "saved" in r.stdout
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["ok.h5"]
+
+
 def test_default_install_dir_is_on_the_interpreter_path():
     """`cmake --install` puts the module where this interpreter looks (GRANVOX_PYTHON_SITE:
     CMAKE_INSTALL_PREFIX / GRANVOX_PYTHON_INSTALL_DIR of this tree)."""

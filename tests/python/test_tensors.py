@@ -49,14 +49,34 @@ def test_anisotropy_keeps_the_stack_shape(gv):
     stacked = gv.anisotropy(C.reshape(3, 4, 6, 6))
     one = gv.anisotropy(C[4])
     assert stacked["A_G"].shape == (3, 4) and isinstance(one["A_G"], np.float64)
-    assert np.array_equal(stacked["A_G"].ravel(), flat["A_G"])
+    assert np.array_equal(stacked["A_G"].ravel(), flat["A_G"], equal_nan=True)
     assert np.array_equal(one["A_C"], flat["A_C"][4], equal_nan=True)
     assert isinstance(one["A_C_defined"], np.bool_)
     assert stacked["A_C_defined"].dtype == bool
     # Fortran order and integer input are converted, not misread
-    assert np.array_equal(gv.anisotropy(np.asfortranarray(C))["A_G"], flat["A_G"])
+    assert np.array_equal(gv.anisotropy(np.asfortranarray(C))["A_G"], flat["A_G"], equal_nan=True)
     iso = gv.anisotropy(np.array([[2, 1, 0], [1, 2, 0], [0, 0, 0.5]]) * 1)
     assert abs(iso["A_G"]) < 1e-15
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_undefined_measures_are_nan_with_their_flag(gv, cli, tmp_path, dim):
+    """G_DC < 0 < B_DC (an isotropic tensor with a negative shear modulus): A_G, A_C and A_U are
+    NaN in Python and null in the CLI's JSON, each with its flag false, never a number."""
+    lam, mu = 1.0, -0.1
+    m = 3 if dim == 2 else 6
+    C = np.zeros((m, m))
+    C[:dim, :dim] = lam
+    C[np.arange(dim), np.arange(dim)] = lam + 2 * mu
+    C[np.arange(dim, m), np.arange(dim, m)] = mu
+    r = gv.anisotropy(C)
+    path = tmp_path / "lines.txt"
+    write_lines(path, [C])
+    ref = cli.json("anisotropy", path)["tensors"][0]
+    assert r["G_DC"] < 0 < r["B_DC"]
+    for name in ["A_G", "A_C", "A_U"]:
+        assert math.isnan(r[name]) and not r[name + "_defined"], name
+        assert ref[name] is None and ref[name + "_defined"] is False, name
 
 
 def test_anisotropy_of_isotropic_and_cubic_tensors(gv):

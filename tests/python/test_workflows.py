@@ -147,8 +147,9 @@ def library_args(files):
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("options", [dict(), dict(assign="layers", pick=[0, 2]),
                                      dict(free_exterior=1, seed=4),
-                                     dict(method="finite", definition="energy")],
-                         ids=["homogeneous", "layers", "free-exterior", "finite"])
+                                     dict(method="finite", definition="energy"),
+                                     dict(hold="all", assign="layers", pick=[0, 2])],
+                         ids=["homogeneous", "layers", "free-exterior", "finite", "hold-all"])
 def test_tessellate_equals_cli(gv, cli, tmp_path, voxel_library, dim, options):
     files = voxel_library[dim]
     args = []
@@ -176,7 +177,7 @@ def test_tessellate_map_as_list_or_text(gv, voxel_library):
     for key in ("C_reference", "assignment", "max_force"):
         assert np.array_equal(a[key], b[key])
     assert np.array_equal(a["moduli"]["C_stress"], b["moduli"]["C_stress"])
-    assert list(a["assignment"]) == [0, 1, 2, 0]
+    assert list(a["assignment"]) == [0, 1, 2, 0] and a["assignment"].dtype == np.int64
 
 
 SMALL_DESIGN = dict(generations=10, refine_population=4, refine_generations=2, candidates=2,

@@ -20,7 +20,9 @@ void check_measures_close(const anisotropy_measures<T>& a, const anisotropy_meas
     CHECK(close<T>(a.B_DC, b.B_DC, tol, scale));
     CHECK(close<T>(a.U_DC, b.U_DC, tol, scale));
     CHECK(close<T>(a.U_AC, b.U_AC, tol, scale));
-    CHECK(close<T>(a.A_G, b.A_G, T(10) * tol));
+    CHECK(a.A_G_defined == b.A_G_defined);
+    if (a.A_G_defined)
+        CHECK(close<T>(a.A_G, b.A_G, T(10) * tol));
     CHECK(a.A_C_defined == b.A_C_defined);
     if (a.A_C_defined)
         CHECK(close<T>(a.A_C, b.A_C, T(10) * tol));
@@ -150,6 +152,7 @@ TEST_CASE_TEMPLATE("measures are invariant under rotation of C", C, GRANVOX_DIMS
     constexpr int D = C::D;
     using T = typename C::T;
     std::mt19937_64 rng(5);
+    int defined = 0;
     for (int trial = 0; trial < 10; ++trial) {
         const voigt_matrix<D, T> Cm =
             test::random_symmetric<D, T>(rng) + T(4) * voigt_matrix<D, T>::Identity();
@@ -157,10 +160,15 @@ TEST_CASE_TEMPLATE("measures are invariant under rotation of C", C, GRANVOX_DIMS
         const auto a = anisotropy<D, T>(Cm), b = anisotropy<D, T>(R);
         check_measures_close<D, T>(a, b, T(1e-12), Cm.norm());
         const auto va = voigt_reuss_averages<D, T>(Cm), vb = voigt_reuss_averages<D, T>(R);
-        CHECK(close<T>(va.A_U, vb.A_U, T(1e-11), T(1)));
+        CHECK(va.defined == vb.defined);
+        if (va.defined) {
+            CHECK(close<T>(va.A_U, vb.A_U, T(1e-11), T(1)));
+            ++defined;
+        }
         CHECK(close<T>(va.G_R, vb.G_R, T(1e-11)));
         CHECK(close<T>(va.K_R, vb.K_R, T(1e-11)));
     }
+    CHECK(defined >= 3); // A^U compared on enough of them
 }
 
 TEST_CASE_TEMPLATE("cubic (2D square) tensors match their own closed forms", C,
@@ -268,17 +276,35 @@ TEST_CASE_TEMPLATE("universal index is non-negative for stable tensors and flags
     sing(D, D) = 0; // a vanishing shear stiffness: G_R = 0
     const auto vr = voigt_reuss_averages<D, T>(sing);
     CHECK_FALSE(vr.defined);
-    CHECK(std::isinf(vr.A_U));
+    CHECK(std::isnan(vr.A_U)); // undefined is NaN (JSON null), never a number
 }
 
-TEST_CASE_TEMPLATE("A_C is flagged where G_DC B_DC <= 0 and ensembles skip it", C, GRANVOX_DIMS) {
+TEST_CASE_TEMPLATE("A_G, A_C and A_U are NaN with their flag where undefined, and ensembles skip "
+                   "A_C",
+                   C, GRANVOX_DIMS) {
     constexpr int D = C::D;
     using T = typename C::T;
     const voigt_matrix<D, T> neg = isotropic_tensor<D, T>(T(1), T(-0.1)); // G_DC < 0 < B_DC
     const auto a = anisotropy<D, T>(neg);
     CHECK(a.G_DC < 0);
+    CHECK(a.B_DC > 0);
+    CHECK_FALSE(a.A_G_defined);
+    CHECK(std::isnan(a.A_G));
     CHECK_FALSE(a.A_C_defined);
     CHECK(std::isnan(a.A_C));
+    // Invertible, G_R < 0: A^U's formula gives a number, which means nothing.
+    const auto vr = voigt_reuss_averages<D, T>(neg);
+    CHECK(vr.G_R < 0);
+    CHECK_FALSE(vr.defined);
+    CHECK(std::isnan(vr.A_U));
+    // G_DC < 0 and B_DC < 0: the product is positive, A_C still undefined.
+    const auto both = anisotropy<D, T>(isotropic_tensor<D, T>(T(-1), T(-0.1)));
+    CHECK(both.G_DC < 0);
+    CHECK(both.B_DC < 0);
+    CHECK_FALSE(both.A_C_defined);
+    CHECK(std::isnan(both.A_C));
+    const auto good = anisotropy<D, T>(cubic_tensor<D, T>(T(3), T(1), T(2)));
+    CHECK((good.A_G_defined && good.A_C_defined));
     const auto b = anisotropy<D, T>(cubic_tensor<D, T>(T(3), T(1), T(2)));
     ensemble_anisotropy<T> ens;
     ens.add(a);

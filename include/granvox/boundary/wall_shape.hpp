@@ -78,6 +78,15 @@ struct wall_shape {
     }
 };
 
+/// The bending b(theta) of the shape energy in dimension D, as records name it
+/// (energy/shape_term.hpp).
+template <int D>
+constexpr const char* bending_form() {
+    return D == 3 ? "(theta - theta0)^2, theta the signed dihedral angle between a face's two "
+                    "triangles (radians)"
+                  : "(theta/theta0 - 1)^2, theta the angle at a vertex between its two segments";
+}
+
 template <int D, class T>
 wall_shape<D, T> wall_shape<D, T>::flex(const wall_mesh<D, T>& m, voxel_plane plane) {
     wall_shape s;

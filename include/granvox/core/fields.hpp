@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -17,9 +18,11 @@
 
 namespace granvox {
 
-/// What a field holds: a flag, a count, a number, a text, a matrix, a vector, or a list of texts.
-using field_value = std::variant<bool, std::int64_t, double, std::string, Eigen::MatrixXd,
-                                 Eigen::VectorXd, std::vector<std::string>>;
+/// What a field holds: a flag, a count, a number, a text, a matrix, a vector, a list of texts,
+/// or a list of counts (indices: integers stay integers).
+using field_value =
+    std::variant<bool, std::int64_t, double, std::string, Eigen::MatrixXd, Eigen::VectorXd,
+                 std::vector<std::string>, std::vector<std::int64_t>>;
 
 /// One named entry of a result.
 struct field {
@@ -50,6 +53,11 @@ class field_writer {
     template <class V>
     void vector(const char* name, const V& v) {
         table_.push_back({name, Eigen::VectorXd(v.template cast<double>())});
+    }
+    /// A list of integers (indices, counts), kept as integers.
+    template <class Range>
+    void counts(const char* name, const Range& v) {
+        table_.push_back({name, std::vector<std::int64_t>(std::begin(v), std::end(v))});
     }
 
   private:

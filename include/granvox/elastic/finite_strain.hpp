@@ -3,12 +3,13 @@
 /// vertex, held or free), relax the free degrees of freedom (grains and free vertices) with the
 /// held ones fixed, and difference the measured response.
 ///
-/// From every relaxed strained state F = I + Gamma_m^T it records the virial Sigma(F) and
-/// dU/dF = G1(F) F^-T (G1(F) = -V(F) Sigma(F) the strain gradient of the deformed scene; the
-/// factor F^-T refers it to the undeformed reference). Then, with Delta e_m = s_m gamma (forward)
-/// or 2 s_m gamma (central),
+/// From every relaxed strained state F = I + Gamma_m^T it records the virial Sigma(F) of the
+/// material terms and dW/dF = G1(F) F^-T of every term (G1(F) the strain gradient of the
+/// deformed scene, the shape energy of flexible walls included: W is the relaxed total energy;
+/// the factor F^-T refers it to the undeformed reference). Then, with Delta e_m = s_m gamma
+/// (forward) or 2 s_m gamma (central),
 ///   C^S_mn = d sigma_n / d e_m ~ -(Sigma_n(+) - Sigma_n(0 or -)) / Delta e_m      (stress slope)
-///   C^E_mn = (1/V) d (dU/dF : E_n) / d e_m                                       (energy)
+///   C^E_mn = (1/V) d (dW/dF : E_n) / d e_m                                       (energy)
 /// i.e. both definitions of elastic/moduli.hpp by finite differences of first derivatives (a
 /// difference of energies would lose everything to round-off at gamma = 1e-9).
 #pragma once
@@ -26,6 +27,7 @@
 #include "granvox/instances.hpp"
 #endif
 #include "granvox/elastic/moduli.hpp"
+#include "granvox/energy/term.hpp"
 #include "granvox/minimize/choice.hpp"
 
 namespace granvox::elastic {
@@ -86,7 +88,8 @@ finite_strain(const Scene& s, const typename Scene::dof_vector& x,
         // Named inverse: GCC 12 at -O1 flags the nested Transpose<Inverse> expression as
         // maybe-uninitialized (a false positive that -Werror turns into a failed CI build).
         const mat<D, T> F_inv = F.inverse();
-        return response{sc.stress(y), mat<D, T>(sc.strain_gradient(y) * F_inv.transpose())};
+        return response{sc.stress(y),
+                        mat<D, T>(sc.strain_gradient(y, term_set::every) * F_inv.transpose())};
     };
     Scene s0 = s;
     const response base = measure(s0, x, mat<D, T>::Identity());

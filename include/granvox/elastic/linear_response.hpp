@@ -1,5 +1,9 @@
 /// @file linear_response.hpp  The elastic modulus tensor by linear response,
 ///   G2 = d2U/dF dF - Xi^T H^+ Xi,   C from G2 and G1 = dU/dF (elastic/moduli.hpp),
+/// and, in a scene with a shape energy (flexible walls), the two routes apart: C^S from the
+/// grains' terms with every term relaxed, G2_grains = A - Xi^T H^+ (Xi + Xi_w), and C^E from the
+/// relaxed total energy, G2_energy = (A + A_w) - (Xi + Xi_w)^T H^+ (Xi + Xi_w) (A_w, Xi_w the
+/// shape energy's d2U/dF dF and d2U/dx dF; docs/ELASTIC.md "Walls with a shape energy"),
 /// with a sparse factorisation of the Hessian H over the free degrees of freedom (Eigen's
 /// simplicial LDL^T, or CHOLMOD's supernodal LL^T where built: linalg/factorisation.hpp).
 ///
@@ -50,6 +54,7 @@
 #endif
 #include "granvox/analysis/contacts.hpp"
 #include "granvox/elastic/moduli.hpp"
+#include "granvox/energy/term.hpp"
 #include "granvox/linalg/factorisation.hpp"
 
 namespace granvox::elastic {
@@ -78,12 +83,17 @@ struct linear_response_params {
 /// What linear_response() returns.
 template <int D, class T>
 struct linear_response_result {
-    voigt_matrix<D, T> C_energy; ///< C^E (symmetric)
+    voigt_matrix<D, T> C_energy; ///< C^E, (1/V) E : G2_energy : E (symmetric)
     voigt_matrix<D, T> C_stress; ///< C^S (row = strain, column = stress)
-    mat<D, T> stress;            ///< virial Sigma (compression positive)
-    mat<D, T> G1;                ///< dU/dF at F = I
-    /// d2U/dF dF and Xi^T H^+ Xi; row = response (component of dU/dF), column = strain
+    mat<D, T> stress;            ///< virial Sigma of the material terms (compression positive)
+    mat<D, T> G1;                ///< dU/dF of the material terms at F = I (-V Sigma)
+    /// Of the material terms, d2U/dF dF and Xi^T H^+ (Xi + Xi_w); row = response (component of
+    /// dU/dF), column = strain: the slope of G1 is G2_affine - G2_relaxation.
     strain_matrix<D, T> G2_affine, G2_relaxation;
+    /// The relaxed total energy W(F) (every term: the shape energy too): its dW/dF and its
+    /// d2W/dF dF (symmetric). Without a shape energy, G1 and G2_affine - G2_relaxation.
+    mat<D, T> G1_energy;
+    strain_matrix<D, T> G2_energy;
     std::vector<T> hessian_eigenvalues; ///< smallest non-trivial eigenvalues of H, ascending
     long rattlers = 0;
     long contacts = 0;         ///< contacts between non-rattlers
@@ -341,13 +351,19 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     out.G2_affine = m.strain_hessian(x);
     const auto xi = m.mixed_hessian(x);
     // The relaxation responds to every term: with free vertices the shape energy of flexible
-    // walls adds to the right-hand side, d x / d F = -H^+ (Xi + Xi_structure), while dU/dF is
-    // of the material terms (scene/basic_scene.hpp). Then G2 = A - Xi^T H^+ (Xi + Xi_structure).
-    const bool structure = Scene::has_structure_terms && s.free_vertices() > 0;
+    // walls adds to the right-hand side, d x / d F = -H^+ (Xi + Xi_w), while the grains' dU/dF is
+    // of the material terms (scene/basic_scene.hpp): the slope of the grains' G1 is
+    // A - Xi^T H^+ (Xi + Xi_w). The relaxed total energy has (A + A_w) - (Xi + Xi_w)^T H^+ (...).
+    constexpr bool shape_energy = Scene::has_structure_terms;
+    const bool structure = shape_energy && s.free_vertices() > 0;
     typename Scene::mixed_matrix xi_structure;
     if (structure)
-        xi_structure = xi + m.structure_mixed_hessian(x);
+        xi_structure = m.mixed_hessian(x, term_set::every);
     const auto& xi_rhs = structure ? xi_structure : xi;
+    out.G1_energy = shape_energy ? m.strain_gradient(x, term_set::every) : out.G1;
+    const strain_matrix<D, T> energy_affine =
+        shape_energy ? m.strain_hessian(x, term_set::every) : out.G2_affine;
+    strain_matrix<D, T> energy_relaxation = strain_matrix<D, T>::Zero();
     const Eigen::SparseMatrix<T> H = m.hessian(x);
 
     // Free coordinates: non-rattler grains, then free boundary vertices.
@@ -479,13 +495,21 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
             op.project(lhs);
             // g(p, q) = (P Xi)_p^T H^+ (P Xi_rhs)_q over the solved columns: row = response
             // (the component p of dU/dF), column = strain applied (q).
-            const block g = lhs.transpose() * u;
-            for (int p = 0; p < D * D; ++p)
-                for (int q = 0; q < D * D; ++q)
-                    out.G2_relaxation(p, q) =
-                        g(solved_of[std::size_t(p)], solved_of[std::size_t(q)]);
+            const auto expand = [&](const block& g, strain_matrix<D, T>& out_g) {
+                for (int p = 0; p < D * D; ++p)
+                    for (int q = 0; q < D * D; ++q)
+                        out_g(p, q) = g(solved_of[std::size_t(p)], solved_of[std::size_t(q)]);
+            };
+            expand(lhs.transpose() * u, out.G2_relaxation);
             if (!structure) // otherwise not symmetric in general (the shape term is not in A)
                 out.G2_relaxation = (out.G2_relaxation + out.G2_relaxation.transpose()) / T(2);
+            if (structure) { // (P Xi_rhs)^T H^+ (P Xi_rhs): symmetric
+                op.project(rhs);
+                expand(rhs.transpose() * u, energy_relaxation);
+                energy_relaxation = (energy_relaxation + energy_relaxation.transpose()) / T(2);
+            } else {
+                energy_relaxation = out.G2_relaxation;
+            }
             if (s.free_vertices() > 0) {
                 // The volume relaxes with the free vertices: dV/dF_q = V delta + dV/dx . dx/dF_q,
                 // dx/dF_q = -H^+ Xi_rhs(:, q) (u holds H^+ Xi_rhs over the solved columns).
@@ -572,9 +596,8 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     }
 
     const strain_matrix<D, T> g2 = out.G2_affine - out.G2_relaxation;
-    // energy_moduli contracts E_m : g2 : E_n with m the strain: the transpose of g2's (response,
-    // strain) order, which matters only when g2 is not symmetric.
-    out.C_energy = energy_moduli<D, T>(structure ? strain_matrix<D, T>(g2.transpose()) : g2, V);
+    out.G2_energy = energy_affine - energy_relaxation;
+    out.C_energy = energy_moduli<D, T>(out.G2_energy, V);
     out.C_stress =
         stress_moduli<D, T>(g2, out.G1, V, relaxed_volume ? &volume_relaxation : nullptr);
     out.seconds_total = seconds_since(t0);

@@ -50,20 +50,50 @@ inline std::string_view to_string(method m) {
     return method_names.name(m);
 }
 
-/// One sentence on a method, as outputs print it.
-inline const char* describe(method m) {
-    return m == method::linear
-               ? "linear response, C = (1/V) (d2U/de de - Xi^T H^+ Xi), rattlers and "
-                 "translations removed"
-               : "finite strain (paper protocol): affine step, relax grains, difference";
+/// What a description needs to know of the scene measured.
+struct scene_traits {
+    bool shape_energy = false; ///< a term that is not material (flexible walls' shape energy)
+    bool free_vertices = false;
+    bool translations = false; ///< removed exactly (a periodic cell, a free body)
+    bool rotations = false;    ///< removed exactly (a free body)
+
+    template <class Scene>
+    static scene_traits of(const Scene& s) {
+        return {Scene::has_structure_terms, s.free_vertices() > 0, Scene::translation_invariant,
+                Scene::rotation_invariant};
+    }
+};
+
+/// One sentence on a method for this kind of scene, as outputs print it.
+inline std::string describe(method m, const scene_traits& s) {
+    const std::string removed = s.rotations      ? "rattlers and rigid motions removed"
+                                : s.translations ? "rattlers and translations removed"
+                                                 : "rattlers removed (the walls hold the rest)";
+    if (m == method::finite)
+        return std::string("finite strain (paper protocol): affine step of grains and boundary, "
+                           "relax grains") +
+               (s.free_vertices ? " and free vertices" : "") +
+               ", difference of the grains' stress (C^S) and of dW/dF (C^E)" +
+               (s.shape_energy ? ", W the total energy, shape energy included" : "");
+    if (!s.shape_energy)
+        return "linear response, C = (1/V) (d2U/de de - Xi^T H^+ Xi), " + removed;
+    return "linear response, every term relaxed: C^S from the grains' slope A - Xi^T H^+ "
+           "(Xi + Xi_w), C^E = (1/V) ((A + A_w) - (Xi + Xi_w)^T H^+ (Xi + Xi_w)) of the total "
+           "energy (A_w, Xi_w: the walls' shape energy), " +
+           removed;
 }
 
-/// One sentence on a definition, as outputs print it.
-inline const char* describe(definition d) {
-    return d == definition::stress
-               ? "stress slope C_mn = d sigma_n / d e_m (the paper's dSigma_n/dgamma_m with the "
-                 "strain sign; row m = strain, column n = stress)"
-               : "energy C_mn = (1/V) d2W/de_m de_n (symmetric)";
+/// One sentence on a definition for this kind of scene, as outputs print it.
+inline std::string describe(definition d, const scene_traits& s) {
+    if (d == definition::stress)
+        return std::string("stress slope C_mn = d sigma_n / d e_m of the grains' stress (the "
+                           "paper's dSigma_n/dgamma_m with the strain sign; row m = strain, "
+                           "column n = stress)") +
+               (s.shape_energy ? "; the walls' shape energy is not in sigma" : "");
+    return s.shape_energy
+               ? "energy C_mn = (1/V) d2W/de_m de_n of the relaxed total energy W, the walls' "
+                 "shape energy included (symmetric)"
+               : "energy C_mn = (1/V) d2W/de_m de_n of the relaxed energy W (symmetric)";
 }
 
 /// What to measure and how.
@@ -89,6 +119,7 @@ inline constexpr double negative_eigenvalue_tol = 1e-12;
 template <int D, class T>
 struct measurement {
     measure_params<T> params;
+    scene_traits scene; ///< what kind of scene was measured (for the descriptions)
     voigt_matrix<D, T> C_energy, C_stress; ///< by params.method
     linear_response_result<D, T> linear;   ///< always computed (Hessian, rattlers)
     std::optional<finite_strain_result<D, T>> finite;
@@ -137,6 +168,7 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     }
     measurement<D, T> r;
     r.params = prm;
+    r.scene = scene_traits::of(s);
     r.n = long(s.size());
     r.pressure = s.pressure(x);
     r.phi = s.packing_fraction(x);
@@ -196,8 +228,10 @@ measure(Scene& s, const typename Scene::dof_vector& x,
                       r.negative_eigenvalues, double(ev[0]));
         r.flags.push_back(text);
     }
+    if (!r.report.a.A_G_defined)
+        r.flags.push_back("A_G undefined (G_DC <= 0)");
     if (!r.report.a.A_C_defined)
-        r.flags.push_back("A_C undefined (G_DC B_DC <= 0)");
+        r.flags.push_back("A_C undefined (G_DC <= 0 or B_DC <= 0)");
     if (!r.report.vr.defined)
         r.flags.push_back("A^U undefined (C singular or G_R, K_R <= 0)");
     r.seconds_total = seconds_since(t0);
@@ -218,9 +252,9 @@ std::vector<field> fields(const measurement<D, T>& r) {
     const auto& he = r.linear.hessian_eigenvalues;
 
     w.text("method", to_string(p.method));
-    w.text("method_description", describe(p.method));
+    w.text("method_description", describe(p.method, r.scene));
     w.text("definition", to_string(p.def));
-    w.text("definition_description", describe(p.def));
+    w.text("definition_description", describe(p.def, r.scene));
     w.text("convention", to_string(p.conv));
     w.text("A_U_definition", universal_index_definition(D));
     w.texts("voigt_order", labels);

@@ -14,6 +14,11 @@
 
 namespace granvox {
 
+/// Which terms a strain derivative sums: the material ones (the grains' stress and the stress
+/// definition of C), the others (the shape energy of flexible walls) or every term (the relaxed
+/// total energy, the energy definition of C).
+enum class term_set { material, structure, every };
+
 /// A term of the energy U(x, F) of a scene, over View (scene_view of the scene's boundary).
 /// Each call, and why the scene needs it:
 /// - `material`: whether the term belongs to the packing (its dU/dF is the grains' stress and

@@ -5,9 +5,11 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,11 +41,39 @@ inline void check_output_path(const std::string& path) {
                            "cannot write: the directory '" + dir.string() + "' is not writable");
 }
 
-/// Which process writes a file (write_h5_atomically).
+/// Which process writes a file, and how (write_h5_atomically).
 enum class writer {
     child,    ///< a child process (fork): the default, for single-threaded callers
-    this_one, ///< this process: where other threads may be running (fork is unsafe there)
+    this_one, ///< this process, the file built in memory and then written as plain bytes: where
+              ///< other threads may be running (fork is unsafe there); costs twice the file's
+              ///< size in memory
+    this_one_on_disk, ///< this process, HDF5 writing to disk: for files too large for memory
+                      ///< (a run's assembled store); a write the disk refuses leaves HDF5 unable
+                      ///< to end cleanly (the CLI ends without its clean-up)
 };
+
+/// Writes `bytes` to `path` (created or truncated). Throws output_error naming the system's
+/// reason (a full disk, a file-size limit: SIGXFSZ is ignored where granvox runs) and removes
+/// what it wrote.
+inline void write_bytes(const std::filesystem::path& path,
+                        const std::vector<unsigned char>& bytes) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (f == nullptr)
+        throw output_error(path.string(), std::string("cannot write: ") + std::strerror(errno));
+    const std::size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
+    const int why = errno;
+    const bool flushed = std::fflush(f) == 0;
+    const int why_flush = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (written != bytes.size() || !flushed || !closed) {
+        std::error_code ec;
+        std::filesystem::remove(path, ec);
+        throw output_error(path.string(),
+                           std::string("cannot write the file (") +
+                               std::strerror(written != bytes.size() ? why : why_flush) +
+                               "): is the disk full?");
+    }
+}
 
 /// Creates the HDF5 file `path` with the root attributes granvox_version and command, lets
 /// `fill` write the rest, and only then moves it into place: the file is written to
@@ -59,22 +89,30 @@ enum class writer {
 /// or the signal that ended it) and goes on. `fill` must not change the parent's state (it runs
 /// in the child's copy). A process with other threads running (`granvox run --threads K`, MPI,
 /// Python) passes writer::this_one: a child forked there can deadlock on a lock another thread
-/// held (AddressSanitizer's allocator did, in CI), so there the write fails in this process: the
-/// failure is reported as well, the partial file removed, and the program ends without HDF5's
-/// exit clean-up, which would crash on the refused file (detail::failed_close_seen,
-/// the CLI's main.cpp). The Python module cannot skip it: there a refused write raises, the files
-/// already written are intact, and the interpreter may crash at exit (docs/FUZZING.md).
+/// held (AddressSanitizer's allocator did, in CI). The file is then built in memory (HDF5's core
+/// driver, file_mode::create_in_memory) and its image written with stdio: a full disk is a
+/// failed fwrite, reported as output_error with the partial file removed, and HDF5 never sees
+/// it (tests/python/test_runtime.py: refused saves, then a good one, the interpreter exits 0).
+/// writer::this_one_on_disk (a run's store, which may not fit in memory) writes through HDF5;
+/// a failure there is reported too, and the CLI then ends without HDF5's exit clean-up, which
+/// would crash on the refused file (detail::failed_close_seen, the CLI's main.cpp).
 template <class Fill>
 void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill,
                          writer who = writer::child) {
     const std::filesystem::path target(path), tmp(path + ".partial");
     std::error_code ec;
-    auto write_file = [&] {
-        h5_file f(tmp, file_mode::create);
+    auto write_file = [&](file_mode mode) {
+        h5_file f(tmp, mode);
         f.set_attribute("granvox_version", version_string);
         f.set_attribute("command", command);
         fill(f);
-        f.close();
+        if (mode == file_mode::create_in_memory) {
+            const std::vector<unsigned char> bytes = f.image();
+            f.close();
+            write_bytes(tmp, bytes);
+        } else {
+            f.close();
+        }
     };
     auto move_into_place = [&] {
         std::filesystem::rename(tmp, target, ec);
@@ -82,9 +120,9 @@ void write_h5_atomically(const std::string& path, std::string_view command, Fill
             throw output_error(path,
                                "cannot move " + tmp.string() + " into place: " + ec.message());
     };
-    if (who == writer::this_one) {
+    if (who != writer::child) {
         try {
-            write_file();
+            write_file(who == writer::this_one ? file_mode::create_in_memory : file_mode::create);
         } catch (...) {
             std::filesystem::remove(tmp, ec);
             throw;
@@ -106,7 +144,7 @@ void write_h5_atomically(const std::string& path, std::string_view command, Fill
         ::close(channel[0]);
         std::string failure;
         try {
-            write_file();
+            write_file(file_mode::create);
         } catch (const std::exception& e) {
             failure = e.what();
             if (failure.empty())

@@ -2,10 +2,10 @@
 /// rule each, so every output of a result carries the same fields under the same names.
 ///
 /// JSON: flags as booleans, counts as integers, numbers as numbers (null when not finite), texts
-/// as strings, matrices as arrays of rows, vectors and text lists as arrays.
-/// HDF5: matrices and vectors as float64 datasets (matrices row-major), everything else as an
-/// attribute of the group: numbers float64, counts int64, flags int64 0/1, texts strings, text
-/// lists one string joined by "; ".
+/// as strings, matrices as arrays of rows, vectors, count lists and text lists as arrays.
+/// HDF5: matrices and vectors as float64 datasets (matrices row-major), count lists as int64
+/// datasets, everything else as an attribute of the group: numbers float64, counts int64, flags
+/// int64 0/1, texts strings, text lists one string joined by "; ".
 #pragma once
 
 #include <cmath>
@@ -71,7 +71,8 @@ inline void write_fields(h5_group& group, const std::vector<field>& table) {
             [&](const auto& v) {
                 using V = std::decay_t<decltype(v)>;
                 if constexpr (std::is_same_v<V, Eigen::MatrixXd> ||
-                              std::is_same_v<V, Eigen::VectorXd>) {
+                              std::is_same_v<V, Eigen::VectorXd> ||
+                              std::is_same_v<V, std::vector<std::int64_t>>) {
                     if (group.exists(f.name))
                         group.remove(f.name);
                     group.write_dataset(f.name, v);

@@ -22,6 +22,11 @@
 #include <utility>
 #include <vector>
 
+// HDF5's checksum of its metadata (Jenkins' lookup3), exported by the library but declared in
+// its private headers only: h5_file::image() needs it to repair a superblock.
+extern "C" std::uint32_t H5_checksum_metadata(const void* data, std::size_t len,
+                                              std::uint32_t initval);
+
 namespace granvox::io {
 
 /// Element types a dataset can hold; each is stored as its native HDF5 type (long double as
@@ -39,9 +44,11 @@ concept eigen_dense = std::is_class_v<T> && std::derived_from<T, Eigen::DenseBas
 
 /// How h5_file opens its file.
 enum class file_mode {
-    create,     ///< create, truncating an existing file
-    read_only,  ///< open an existing file for reading
-    read_write, ///< open an existing file for reading and writing
+    create,           ///< create, truncating an existing file
+    read_only,        ///< open an existing file for reading
+    read_write,       ///< open an existing file for reading and writing
+    create_in_memory, ///< create in memory (HDF5's core driver: nothing reaches the disk; the
+                      ///< bytes of the file come from h5_file::image())
 };
 
 /// Storage options of a written dataset.
@@ -137,11 +144,13 @@ class error_stack_kept {
     hid_t stack_;
 };
 
-/// Set once an HDF5 file failed to close (a file whose writes the disk refused): HDF5
-/// 1.10 keeps such a file in its tables, and its clean-up at exit (H5_term_library, an atexit
-/// handler) then crashes on it (measured: SIGSEGV in H5F__close_cb after a full disk, `granvox run
-/// --threads 2`, tests/cli/run.test.sh). A program that has reported the failure ends without
-/// that clean-up (std::_Exit; cli/main.cpp).
+/// Set once an HDF5 file failed to close (a file whose writes the disk refused). After a write
+/// the disk refused, HDF5 1.10's clean-up at exit (H5_term_library, an atexit handler) crashes
+/// (SIGSEGV in H5F__close_cb), whatever is closed or kept open before: measured on the C API with
+/// chunked datasets, in every order of closing, flushing first, or never closing the file.
+/// Writers in a process that goes on therefore build files in memory (file_mode::
+/// create_in_memory, io/atomic_write.hpp); a program that met a failure on disk anyway ends
+/// without that clean-up (std::_Exit; cli/main.cpp).
 inline std::atomic<bool>& failed_close_seen() noexcept {
     static std::atomic<bool> seen{false};
     return seen;
@@ -543,6 +552,15 @@ class h5_object {
         double value = 0;
         read_scalar_attribute<double>(name, &value);
         return value;
+    }
+
+    /// Whether attribute `name` holds integers (of any width or sign). Throws input_error when
+    /// it is missing.
+    [[nodiscard]] bool integer_attribute(std::string_view name) const {
+        const detail::error_scope scope;
+        const detail::handle attr = open_attribute(name, scope);
+        const detail::handle type(H5Aget_type(attr.get()), &H5Tclose);
+        return H5Tget_class(type.get()) == H5T_INTEGER;
     }
 
     /// Reads a scalar integer attribute as int64.
@@ -1101,6 +1119,37 @@ class h5_file : public h5_group {
         }
     }
 
+    /// The bytes of the file as it would be on disk once closed: what a file created in memory
+    /// is written as. Flushed first (without, the image lacks the cached metadata). HDF5 1.10.8
+    /// clears the "open for writing" flags of a version 2 or 3 superblock in the image but keeps
+    /// the checksum of the flags set, so such a file is refused when read ("incorrect metadata
+    /// checksum"): the checksum is computed again here, with HDF5's own function (measured on
+    /// the C API: with it the image opens and reads back). Throws output_error when HDF5 fails.
+    [[nodiscard]] std::vector<unsigned char> image() const {
+        const detail::error_scope scope;
+        if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) {
+            throw output_error(file_name(), "cannot flush" + scope.suffix());
+        }
+        const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
+        std::vector<unsigned char> bytes(size > 0 ? std::size_t(size) : 0);
+        if (size < 0 || H5Fget_file_image(id(), bytes.data(), bytes.size()) != size) {
+            throw output_error(file_name(), "cannot take the file's image" + scope.suffix());
+        }
+        // Superblock at 0: signature (8 bytes), version, size of offsets O, size of lengths,
+        // status flags, then 4 addresses of O bytes and the checksum of all that (versions 2, 3).
+        static constexpr unsigned char signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+        if (bytes.size() >= 12 && std::equal(signature, signature + 8, bytes.begin()) &&
+            bytes[8] >= 2) {
+            const std::size_t covered = 12 + 4 * std::size_t(bytes[9]);
+            if (bytes.size() >= covered + 4) {
+                const std::uint32_t sum = H5_checksum_metadata(bytes.data(), covered, 0);
+                for (int k = 0; k < 4; ++k) // little-endian
+                    bytes[covered + std::size_t(k)] = static_cast<unsigned char>(sum >> (8 * k));
+            }
+        }
+        return bytes;
+    }
+
     /// Closes the file now (objects opened from it stay usable until they close). Throws
     /// output_error when HDF5 reports a failure; afterwards valid() is false.
     void close() {
@@ -1118,7 +1167,7 @@ class h5_file : public h5_group {
     static detail::handle open(const std::filesystem::path& path, file_mode mode) {
         const std::string name = path.string();
         const detail::error_scope scope;
-        if (mode == file_mode::create) {
+        if (mode == file_mode::create || mode == file_mode::create_in_memory) {
             // The HDF5 1.10 file format (superblock version 3, version-2 object headers): its
             // metadata carry checksums, so a damaged header or attribute table is refused when
             // read instead of misread (the original format's tables have none; an HDF5 1.10
@@ -1127,7 +1176,9 @@ class h5_file : public h5_group {
             // `granvox run` were 2.5 times larger). h5py and every HDF5 from 1.10 on read it.
             const detail::handle fapl(H5Pcreate(H5P_FILE_ACCESS), &H5Pclose);
             if (!fapl.valid() ||
-                H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST) < 0) {
+                H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST) < 0 ||
+                (mode == file_mode::create_in_memory &&
+                 H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0) < 0)) {
                 throw output_error(name, "cannot set the HDF5 file format" + scope.suffix());
             }
             detail::handle file(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -20,6 +21,9 @@
 #include "granvox/version.hpp"
 
 namespace granvox::io {
+
+/// A measured scalar of a record: a number, or a count (stored as int64: integers stay integers).
+using record_scalar = std::variant<double, std::int64_t>;
 
 /// One packing: its state, how it was made, and what was measured on it.
 template <int D, class T = double>
@@ -43,6 +47,11 @@ struct packing_record {
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 2> edges;
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> springs;
     Eigen::Matrix<std::int64_t, Eigen::Dynamic, 4> hinges;
+    /// FLEX only: the strengths of the shape energy, eps_v, eps_a, eps_l and eps_theta (paper
+    /// Eq. (3); 2D: eps_theta = 0, its hinges carry no energy), and the bending form b(theta),
+    /// stored as attributes of 'mesh'. Empty: the defaults (a file of granvox 0.x before them).
+    std::map<std::string, double> shape_strengths;
+    std::string bending_form;
     /// Walls only: voxels per side (1: one voxel; above 1 a tessellation, whose `cell` is the
     /// edge matrix of one of its voxels, not of the whole) and, for a tessellation, the grains of
     /// each voxel in voxel order (boundary/wall_mesh.hpp), grain order following.
@@ -50,8 +59,8 @@ struct packing_record {
     std::vector<std::int64_t> voxel_grains;
     std::string potential = "harmonic";
     std::uint64_t seed = 0;
-    std::map<std::string, double> protocol; ///< protocol parameters by name
-    std::map<std::string, double> results;  ///< measured scalars by name
+    std::map<std::string, double> protocol;       ///< protocol parameters by name
+    std::map<std::string, record_scalar> results; ///< measured scalars by name
     std::string protocol_name;
     std::string library_version = version_string;
 };
@@ -85,6 +94,10 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
         m.write_dataset("edges", p.edges);
         m.write_dataset("springs", p.springs);
         m.write_dataset("hinges", p.hinges);
+        for (const auto& [name, strength] : p.shape_strengths)
+            m.set_attribute(name, strength);
+        if (!p.bending_form.empty())
+            m.set_attribute("bending_form", p.bending_form);
         if (p.lattice != 1) {
             g.set_attribute("lattice", p.lattice);
             g.write_dataset("voxel_grains", p.voxel_grains);
@@ -94,8 +107,10 @@ void write_packing(h5_file& file, const std::string& path, const packing_record<
     for (const auto& [k, v] : p.protocol)
         prm.set_attribute(k, v);
     h5_group res = g.require_group("results");
-    for (const auto& [k, v] : p.results)
-        res.set_attribute(k, v);
+    for (const auto& [k, v] : p.results) {
+        const std::string& name = k; // (a structured binding is not captured before C++20's fix)
+        std::visit([&](auto value) { res.set_attribute(name, value); }, v);
+    }
 }
 
 namespace detail {
@@ -173,6 +188,16 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
         p.edges = m.read_matrix<std::int64_t, Eigen::Dynamic, 2>("edges");
         p.springs = m.read_matrix<std::int64_t, Eigen::Dynamic, 1>("springs");
         p.hinges = m.read_matrix<std::int64_t, Eigen::Dynamic, 4>("hinges");
+        for (const char* k : {"eps_v", "eps_a", "eps_l", "eps_theta"})
+            if (m.has_attribute(k)) {
+                const double v = m.attribute_double(k);
+                if (!(v >= 0 && std::isfinite(v)))
+                    throw input_error(file.file_name(), "packing '" + path + "': mesh/" + k +
+                                                            " must be finite and >= 0");
+                p.shape_strengths[k] = v;
+            }
+        if (m.has_attribute("bending_form"))
+            p.bending_form = m.attribute_string("bending_form");
         if (g.has_attribute("lattice")) {
             p.lattice = g.attribute_int64("lattice");
             if (p.lattice < 1 || p.lattice > 256)
@@ -207,7 +232,8 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
         p.protocol[k] = prm.attribute_double(k);
     const h5_group res = g.open_group("results");
     for (const auto& k : res.attribute_names())
-        p.results[k] = res.attribute_double(k);
+        p.results[k] = res.integer_attribute(k) ? record_scalar(res.attribute_int64(k))
+                                                : record_scalar(res.attribute_double(k));
     return p;
 }
 

@@ -81,9 +81,14 @@ void set_state_fields(packing_record<Scene::dim, double>& rec, const Scene& s,
         rec.wall_form = std::string(wall_form_names.name(s.boundary().form()));
         mesh_fields(rec, s.boundary());
         if constexpr (Scene::boundary_type::flexible) {
-            const auto& spring = rest_shape(s).spring;
-            for (std::size_t k = 0; k < spring.size(); ++k)
-                rec.springs[Eigen::Index(k)] = spring[k] ? 1 : 0;
+            const auto& shape = rest_shape(s);
+            for (std::size_t k = 0; k < shape.spring.size(); ++k)
+                rec.springs[Eigen::Index(k)] = shape.spring[k] ? 1 : 0;
+            rec.shape_strengths = {{"eps_v", double(shape.volume)},
+                                   {"eps_a", double(shape.area)},
+                                   {"eps_l", double(shape.length)},
+                                   {"eps_theta", double(shape.bending)}};
+            rec.bending_form = bending_form<D>();
         }
     } else {
         rec.cell = s.boundary().cell();
@@ -149,12 +154,25 @@ Walls walls_of(const packing_record<Walls::dim, double>& rec, const std::string&
 template <class Walls>
 wall_shape<Walls::dim, double> rest_shape_of(const packing_record<Walls::dim, double>& rec,
                                              const Walls& w, const std::string& file) {
+    constexpr int D = Walls::dim;
+    wall_shape<D, double> shape;
     try {
-        return wall_shape<Walls::dim, double>::flex(w.mesh(),
-                                                    voxel_plane_names.parse(rec.flex_plane));
+        shape = wall_shape<D, double>::flex(w.mesh(), voxel_plane_names.parse(rec.flex_plane));
     } catch (const std::invalid_argument&) {
         throw input_error(file, "unknown flex_plane '" + rec.flex_plane + "'");
     }
+    if (!rec.bending_form.empty() && rec.bending_form != bending_form<D>())
+        throw input_error(file, "mesh/bending_form '" + rec.bending_form + "' is not granvox's (" +
+                                    bending_form<D>() + ")");
+    // The strengths the record's energy had (absent in older files: the defaults).
+    for (const auto& [k, v] : rec.shape_strengths) {
+        double& target = k == "eps_v"   ? shape.volume
+                         : k == "eps_a" ? shape.area
+                         : k == "eps_l" ? shape.length
+                                        : shape.bending;
+        target = v;
+    }
+    return shape;
 }
 
 } // namespace granvox::io

@@ -106,7 +106,7 @@ void check_target(const moduli_target& t) {
 }
 
 /// The score of C under goal g (larger is better): A_G, or A_C, of its symmetric part (-infinity
-/// where the measure is undefined: G_DC = 0, or G_DC B_DC <= 0 for A_C); for a target, minus
+/// where the measure is undefined: G_DC <= 0, or B_DC <= 0 too for A_C); for a target, minus
 /// the relative distance sqrt(sum (C_mn - t_mn)^2 / sum t_mn^2) over its entries. With
 /// g.positive_definite, -infinity unless the symmetric part of C is positive definite.
 template <int D, class T>

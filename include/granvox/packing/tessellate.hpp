@@ -324,10 +324,21 @@ std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
     return std::nullopt;
 }
 
-/// How a tessellation is simulated (simulate_tessellation): the exterior vertices freed besides
-/// the interior ones, the relaxation, the measurement and the walls.
+/// Which vertices of a tessellation stay held: the exterior ones (the paper's: the interior
+/// vertices relax with the grains, and free_exterior exterior ones drawn at random too), or all
+/// of them (every voxel keeps its walls: C^S is then exactly the mean of its voxels',
+/// tessellation_reference).
+enum class tessellation_hold { exterior, all };
+
+inline constexpr enum_names<tessellation_hold, 2> tessellation_hold_names{
+    "held vertices",
+    {{{tessellation_hold::exterior, "exterior"}, {tessellation_hold::all, "all"}}}};
+
+/// How a tessellation is simulated (simulate_tessellation): the vertices held, the exterior
+/// vertices freed besides the interior ones, the relaxation, the measurement and the walls.
 template <class T = double>
 struct tessellation_settings {
+    tessellation_hold hold = tessellation_hold::exterior;
     int free_exterior = 0;  ///< exterior vertices freed at random (tessellation_free_mask)
     std::uint64_t seed = 0; ///< of the freed exterior vertices
     /// Damped Newton to a max force of 1e-14: FIRE crawls along a tessellation's soft modes.
@@ -348,15 +359,23 @@ struct simulated_tessellation {
 };
 
 /// The n^D tessellation of library packings by assign (tessellate) with FLEX walls: interior
-/// vertices and `set.free_exterior` exterior ones (drawn with `set.seed`) free, everything relaxed
-/// by set.relax, then C measured over the tessellation's volume and tested for unjamming.
+/// vertices and `set.free_exterior` exterior ones (drawn with `set.seed`) free, or every vertex
+/// held (set.hold), everything relaxed by set.relax, then C measured over the tessellation's
+/// volume and tested for unjamming. Throws std::invalid_argument for free exterior vertices with
+/// every vertex held.
 template <int D, class T>
 simulated_tessellation<D, T> simulate_tessellation(const std::vector<voxel_packing<D, T>>& library,
                                                    const std::vector<int>& assign, int n,
                                                    const tessellation_settings<T>& set = {}) {
     auto [s, x] =
         tessellate<flexible_scene<D, harmonic, T>>(library, assign, n, {}, set.form, set.plane);
-    x = s.set_free(x, tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
+    if (set.hold == tessellation_hold::all && set.free_exterior > 0)
+        throw std::invalid_argument("free_exterior frees exterior vertices: it goes with hold "
+                                    "exterior, not all");
+    x = s.set_free(x,
+                   set.hold == tessellation_hold::all
+                       ? std::vector<bool>(std::size_t(s.vertices()), false)
+                       : tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
     auto rel = minimize::run(s, x, set.relax);
     elastic::measure_params<T> prm = set.measure;
     prm.finite.relax = set.relax;

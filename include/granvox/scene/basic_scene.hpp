@@ -58,12 +58,12 @@ concept boundary_policy = requires(const B& b, B& m, const mat<B::dim, typename 
 /// Points inside a boundary with the energy U = sum of Terms (energy/term.hpp). Satisfies
 /// minimize::objective: dof(), energy_gradient(x, g).
 ///
-/// A term is `material` when it belongs to the packing (pair, grain-wall, bonds): stress, dU/dF
-/// and the strain derivatives used by the elastic tensor sum the material terms only; the shape
-/// energy of flexible walls holds the walls and is not part of the grains' stress (the paper's
-/// virial, Eq. (7), sums the forces of grains on grains and walls). Energy, gradient and Hessian,
-/// which the minimisers and the relaxation see, sum every term; structure_mixed_hessian gives the
-/// non-material terms' d2U/dx dF, which the relaxation of free vertices feels.
+/// A term is `material` when it belongs to the packing (pair, grain-wall, bonds): the stress sums
+/// the material terms only; the shape energy of flexible walls holds the walls and is not part of
+/// the grains' stress (the paper's virial, Eq. (7), sums the forces of grains on grains and
+/// walls). Energy, gradient and Hessian, which the minimisers and the relaxation see, sum every
+/// term. The strain derivatives dU/dF, d2U/dF dF and d2U/dx dF sum the terms of a term_set:
+/// material (default; the grains' stress and its slope) or every term (the relaxed total energy).
 ///
 /// Null space: the D uniform translations of the points are zero modes of H when the boundary's
 /// space and every term are translation invariant (`translation_invariant`), and the
@@ -110,7 +110,8 @@ class basic_scene {
     static constexpr int rigid_modes =
         (translation_invariant ? dim : 0) + (rotation_invariant ? dim * (dim - 1) / 2 : 0);
     static constexpr bool has_vertices = Boundary::has_vertices;
-    /// Whether some term is not material (then structure_mixed_hessian may be non-zero).
+    /// Whether some term is not material (then the term_set::structure derivatives may be
+    /// non-zero).
     static constexpr bool has_structure_terms = (!Terms::material || ...);
     /// Whether some term's contacts come and go with the state (then rattlers may exist).
     static constexpr bool has_contact_terms = (Terms::contact_term || ...);
@@ -247,12 +248,13 @@ class basic_scene {
     scalar energy_gradient(const dof_vector& x, dof_vector& g) {
         g.setZero(dof());
         scalar u = 0;
-        for_each_term<false>(x, [&](auto& t, const auto& v) { u += t.energy_gradient(v, g); });
+        for_each_term<term_set::every>(
+            x, [&](auto& t, const auto& v) { u += t.energy_gradient(v, g); });
         return u;
     }
     scalar energy(const dof_vector& x) {
         scalar u = 0;
-        for_each_term<false>(x, [&](auto& t, const auto& v) { u += t.energy(v); });
+        for_each_term<term_set::every>(x, [&](auto& t, const auto& v) { u += t.energy(v); });
         return u;
     }
 
@@ -261,7 +263,7 @@ class basic_scene {
     /// -dU/dF itself (the pair term's virial sum); the others through add_strain_gradient.
     mat<dim, scalar> stress(const dof_vector& x) {
         mat<dim, scalar> w = mat<dim, scalar>::Zero();
-        for_each_term<true>(x, [&](auto& t, const auto& v) {
+        for_each_term<term_set::material>(x, [&](auto& t, const auto& v) {
             if constexpr (requires { t.add_virial(v.grains, w); })
                 t.add_virial(v.grains, w);
             else {
@@ -279,48 +281,39 @@ class basic_scene {
     /// Sparse Hessian d2U/dx dx (dof x dof), every term.
     Eigen::SparseMatrix<scalar> hessian(const dof_vector& x) {
         std::vector<Eigen::Triplet<scalar>> t;
-        for_each_term<false>(x, [&](auto& term, const auto& v) { term.add_hessian(v, t); });
+        for_each_term<term_set::every>(x,
+                                       [&](auto& term, const auto& v) { term.add_hessian(v, t); });
         Eigen::SparseMatrix<scalar> h(dof(), dof());
         h.setFromTriplets(t.begin(), t.end());
         return h;
     }
 
-    /// dU/dF_ab of the material terms at F = I for x -> F x of every point (grains, vertices held
-    /// or free; cell H -> F H). Equals -V Sigma.
-    mat<dim, scalar> strain_gradient(const dof_vector& x) {
+    /// dU/dF_ab of the terms of `which` at F = I for x -> F x of every point (grains, vertices held
+    /// or free; cell H -> F H). Of the material terms it equals -V Sigma.
+    mat<dim, scalar> strain_gradient(const dof_vector& x, term_set which = term_set::material) {
         mat<dim, scalar> g = mat<dim, scalar>::Zero();
-        for_each_term<true>(x, [&](auto& t, const auto& v) { t.add_strain_gradient(v, g); });
+        for_each_term_of(which, x, [&](auto& t, const auto& v) { t.add_strain_gradient(v, g); });
         return g;
     }
 
-    /// d2U/dF_ab dF_cd of the material terms at F = I (affine, no relaxation).
-    strain_matrix strain_hessian(const dof_vector& x) {
+    /// d2U/dF_ab dF_cd of the terms of `which` at F = I (affine, no relaxation).
+    strain_matrix strain_hessian(const dof_vector& x, term_set which = term_set::material) {
         strain_matrix h = strain_matrix::Zero();
-        for_each_term<true>(x, [&](auto& t, const auto& v) { t.add_strain_hessian(v, h); });
+        for_each_term_of(which, x, [&](auto& t, const auto& v) { t.add_strain_hessian(v, h); });
         return h;
     }
 
-    /// Xi = d2U/dx dF_ab of the material terms at F = I (dof x D^2).
-    mixed_matrix mixed_hessian(const dof_vector& x) {
+    /// Xi = d2U/dx dF_ab of the terms of `which` at F = I (dof x D^2).
+    mixed_matrix mixed_hessian(const dof_vector& x, term_set which = term_set::material) {
         mixed_matrix xi = mixed_matrix::Zero(dof(), dim * dim);
-        for_each_term<true>(x, [&](auto& t, const auto& v) { t.add_mixed_hessian(v, xi); });
-        return xi;
-    }
-
-    /// d2U/dx dF_ab of the other terms (the shape energy of flexible walls); zero without them.
-    mixed_matrix structure_mixed_hessian(const dof_vector& x) {
-        mixed_matrix xi = mixed_matrix::Zero(dof(), dim * dim);
-        for_each_term<false>(x, [&](auto& t, const auto& v) {
-            if constexpr (!std::decay_t<decltype(t)>::material)
-                t.add_mixed_hessian(v, xi);
-        });
+        for_each_term_of(which, x, [&](auto& t, const auto& v) { t.add_mixed_hessian(v, xi); });
         return xi;
     }
 
     /// Overlapping pairs and grain-wall contacts of configuration x.
     std::vector<contact<dim, scalar>> contacts(const dof_vector& x) {
         std::vector<contact<dim, scalar>> c;
-        for_each_term<false>(x, [&](auto& t, const auto& v) { t.add_contacts(v, c); });
+        for_each_term<term_set::every>(x, [&](auto& t, const auto& v) { t.add_contacts(v, c); });
         return c;
     }
 
@@ -417,20 +410,34 @@ class basic_scene {
         }
     }
 
-    /// Calls f(term, view) for every term (material ones only if MaterialOnly).
-    template <bool MaterialOnly, class F>
+    /// Calls f(term, view) for every term of the set S.
+    template <term_set S, class F>
     void for_each_term(const dof_vector& x, F&& f) {
         const view_type sv = state_view(x);
         std::apply(
             [&](auto&... term) {
                 (
                     [&](auto& t) {
-                        if constexpr (!MaterialOnly || std::decay_t<decltype(t)>::material)
+                        constexpr bool material = std::decay_t<decltype(t)>::material;
+                        if constexpr (S == term_set::every || material == (S == term_set::material))
                             f(t, sv);
                     }(term),
                     ...);
             },
             terms_);
+    }
+
+    /// for_each_term of the set chosen at run time.
+    template <class F>
+    void for_each_term_of(term_set which, const dof_vector& x, F&& f) {
+        switch (which) {
+        case term_set::material:
+            return for_each_term<term_set::material>(x, f);
+        case term_set::structure:
+            return for_each_term<term_set::structure>(x, f);
+        case term_set::every:
+            return for_each_term<term_set::every>(x, f);
+        }
     }
 
     Boundary boundary_;

@@ -62,9 +62,13 @@ struct anisotropy_measures {
     T B_DC; ///< response to isotropic compression Gamma_C = (Gamma_1 + ... + Gamma_D)/D
     T U_DC; ///< mean response to uniaxial compression Gamma_1
     T U_AC; ///< standard deviation of the uniaxial response
-    T A_G;  ///< G_AC / G_DC (NaN when G_DC = 0)
-    T A_C;  ///< U_AC / sqrt(G_DC B_DC) (NaN when G_DC B_DC <= 0)
-    /// A_C is defined (G_DC B_DC > 0). Boundary-stabilised tensors may violate this.
+    T A_G;  ///< G_AC / G_DC (NaN when G_DC <= 0)
+    T A_C;  ///< U_AC / sqrt(G_DC B_DC) (NaN when G_DC <= 0 or B_DC <= 0)
+    /// A_G is defined (G_DC > 0: a mean shear response that resists; a ratio to a mean that
+    /// is zero or of the wrong sign is no measure of anisotropy). Near jamming a packing may have
+    /// G_DC <= 0.
+    bool A_G_defined;
+    /// A_C is defined (G_DC > 0 and B_DC > 0). Boundary-stabilised tensors may violate this.
     bool A_C_defined;
 };
 
@@ -78,7 +82,8 @@ struct voigt_reuss {
     /// K_V/K_R - 3, the same construction on the 3-dimensional space of 2D strains.
     /// A^U = 0 exactly for isotropy and A^U >= 0 for every positive-definite C.
     T A_U;
-    /// C is invertible and G_R, K_R > 0; otherwise A_U is +inf (singular) or not meaningful.
+    /// C is invertible and G_R, K_R > 0; otherwise A_U is NaN (G_R, K_R are 0 when C is
+    /// singular).
     bool defined;
 };
 
@@ -320,6 +325,18 @@ T isotropic_compression_response(const voigt_matrix<D, T>& C) {
     return C.template topLeftCorner<D, D>().sum() / T(D * D);
 }
 
+/// A_G, A_C and their flags from the responses G_DC, G_AC, B_DC, U_AC of r: the one rule of
+/// when they are defined (A_G: G_DC > 0; A_C: G_DC > 0 and B_DC > 0), NaN where they are not.
+template <class T>
+void set_ratios(anisotropy_measures<T>& r) {
+    using std::sqrt;
+    constexpr T nan = std::numeric_limits<T>::quiet_NaN();
+    r.A_G_defined = r.G_DC > T(0);
+    r.A_G = r.A_G_defined ? r.G_AC / r.G_DC : nan;
+    r.A_C_defined = r.G_DC > T(0) && r.B_DC > T(0);
+    r.A_C = r.A_C_defined ? r.U_AC / sqrt(r.G_DC * r.B_DC) : nan;
+}
+
 /// G_DC, G_AC, B_DC, U_DC, U_AC, A_G and A_C of one elastic tensor in the given convention.
 template <int D, class T>
 anisotropy_measures<T> anisotropy(const voigt_matrix<D, T>& C,
@@ -335,10 +352,7 @@ anisotropy_measures<T> anisotropy(const voigt_matrix<D, T>& C,
     r.U_DC = u.mean;
     r.U_AC = u.stdev;
     r.B_DC = isotropic_compression_response<D, T>(C);
-    r.A_G = r.G_DC != T(0) ? r.G_AC / r.G_DC : std::numeric_limits<T>::quiet_NaN();
-    const T gb = r.G_DC * r.B_DC;
-    r.A_C_defined = gb > T(0);
-    r.A_C = r.A_C_defined ? r.U_AC / sqrt(gb) : std::numeric_limits<T>::quiet_NaN();
+    set_ratios(r);
     return r;
 }
 
@@ -347,14 +361,14 @@ anisotropy_measures<T> anisotropy(const voigt_matrix<D, T>& C,
 template <int D, class T>
 voigt_reuss<T> voigt_reuss_averages(const voigt_matrix<D, T>& C) {
     constexpr int n = voigt_size<D>;
-    constexpr T inf = std::numeric_limits<T>::infinity();
+    constexpr T nan = std::numeric_limits<T>::quiet_NaN();
     voigt_reuss<T> r{};
     r.G_V = orientation_average<D, T>(C, detail::shear_probe<D, T>(T(0.5))).mean;
     r.K_V = isotropic_compression_response<D, T>(C);
     voigt_matrix<D, T> S;
     if (!compliance<D, T>(C, S)) {
         r.G_R = r.K_R = T(0);
-        r.A_U = inf;
+        r.A_U = nan;
         r.defined = false;
         return r;
     }
@@ -367,13 +381,14 @@ voigt_reuss<T> voigt_reuss_averages(const voigt_matrix<D, T>& C) {
     const T s_bulk = S.template topLeftCorner<D, D>().sum();
     r.G_R = T(1) / s_shear;
     r.K_R = T(1) / s_bulk;
-    r.A_U = T(n - 1) * r.G_V * s_shear + r.K_V * s_bulk - T(n);
     r.defined = r.G_R > T(0) && r.K_R > T(0);
+    r.A_U = r.defined ? T(n - 1) * r.G_V * s_shear + r.K_V * s_bulk - T(n) : nan;
     return r;
 }
 
 /// Ensemble averages as the paper defines them: A_G = <G_AC>/<G_DC>,
-/// A_C = <U_AC>/<sqrt(B_DC G_DC)> (tensors with G_DC B_DC <= 0 are left out of A_C).
+/// A_C = <U_AC>/<sqrt(B_DC G_DC)> (tensors without A_C_defined are left out of A_C; every tensor
+/// enters A_G, as in the paper, whatever the sign of its own G_DC).
 template <class T>
 struct ensemble_anisotropy {
     T sum_G_AC = 0, sum_G_DC = 0, sum_U_AC = 0, sum_sqrt_BG = 0;

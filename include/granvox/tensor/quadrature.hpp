@@ -93,9 +93,7 @@ anisotropy_measures<T> anisotropy_by_quadrature(const voigt_matrix<D, T>& C, con
     r.U_DC = u.mean;
     r.U_AC = u.stdev;
     r.B_DC = b.mean;
-    r.A_G = r.G_AC / r.G_DC;
-    r.A_C_defined = r.G_DC * r.B_DC > T(0);
-    r.A_C = r.A_C_defined ? r.U_AC / sqrt(r.G_DC * r.B_DC) : std::numeric_limits<T>::quiet_NaN();
+    set_ratios(r);
     return r;
 }
 

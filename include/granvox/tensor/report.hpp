@@ -40,8 +40,8 @@ inline const char* universal_index_definition(int dim) {
 }
 
 /// The report's fields, each given to `w` by name, in this order: G_DC, G_AC, B_DC, U_DC, U_AC,
-/// A_G, A_C, A_C_defined, A_U, A_U_defined, G_V, G_R, K_V, K_R, min_eigenvalue. `w` is a
-/// field_writer (append_fields) or any writer with its number(name, v) and flag(name, b), such as
+/// A_G, A_G_defined, A_C, A_C_defined, A_U, A_U_defined, G_V, G_R, K_V, K_R, min_eigenvalue. `w` is
+/// a field_writer (append_fields) or any writer with its number(name, v) and flag(name, b), such as
 /// the Python module's, which fills one column per field for a stack of tensors.
 template <class T, class Writer>
 void visit_fields(const tensor_report<T>& r, Writer& w) {
@@ -51,6 +51,7 @@ void visit_fields(const tensor_report<T>& r, Writer& w) {
     w.number("U_DC", r.a.U_DC);
     w.number("U_AC", r.a.U_AC);
     w.number("A_G", r.a.A_G);
+    w.flag("A_G_defined", r.a.A_G_defined);
     w.number("A_C", r.a.A_C);
     w.flag("A_C_defined", r.a.A_C_defined);
     w.number("A_U", r.vr.A_U);

@@ -104,8 +104,7 @@ template <int D>
 void candidate_fields(field_writer& w, const std::string& prefix,
                       const design_candidate<D, double>& c, convention conv) {
     const auto tess = analyse<D, double>(c.C_tess, conv);
-    w.vector((prefix + "_assignment").c_str(),
-             Eigen::Map<const Eigen::VectorXi>(c.assign.data(), Eigen::Index(c.assign.size())));
+    w.counts((prefix + "_assignment").c_str(), c.assign);
     w.number((prefix + "_score").c_str(), c.truth);
     w.number((prefix + "_surrogate_score").c_str(), c.surrogate);
     w.number((prefix + "_A_G").c_str(), tess.a.A_G);
@@ -219,8 +218,7 @@ void write_design(const std::string& out, const design_result<D>& r, const desig
                   io::writer who = io::writer::child) {
     const auto sim =
         simulate_tessellation(scaled_library(r.library), r.search.best.assign, r.prm.n, r.prm.sim);
-    write_tessellation(out, "design", sim, r.shape, o.plane_name, r.prm.sim.seed,
-                       r.prm.sim.free_exterior, r.table, who);
+    write_tessellation(out, "design", sim, r.shape, o.plane_name, r.prm.sim.seed, r.table, who);
 }
 
 /// The JSON report of `granvox design --json`: the field table and the file written (null when

@@ -345,7 +345,8 @@ nlohmann::json run_ensemble(const run_config& c, const ensemble_options& o,
                 {"computed", count},
                 {"remaining", plan->left - count},
                 {"seconds", seconds_since(t0)}};
-    const long failed = assemble_store<D>(c, plan->members, o.out, io::writer::this_one);
+    // (the store may not fit in memory twice: written through HDF5 on disk)
+    const long failed = assemble_store<D>(c, plan->members, o.out, io::writer::this_one_on_disk);
     return {{"command", "run"},
             {"out", o.out},
             {"complete", true},

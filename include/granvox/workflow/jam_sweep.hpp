@@ -106,15 +106,7 @@ record_of(Scene& s, const Eigen::VectorXd& x, const jam_setup& o, const jamming_
             prm.protocol == jamming_protocol::paper ? prm.growth : prm.fast_growth;
         rec.protocol["phi_start"] = prm.start_fraction(D);
     }
-    rec.results = {{"phi", r.phi},
-                   {"pressure", r.pressure},
-                   {"energy", r.energy},
-                   {"max_force", r.max_force},
-                   {"force_floor", r.force_floor},
-                   {"contacts", double(r.contacts)},
-                   {"rattlers", double(r.rattlers)},
-                   {"isostatic_contacts", double(r.isostatic)},
-                   {"iterations", double(r.iterations)}};
+    rec.results = results_of(r);
     return rec;
 }
 
@@ -144,6 +136,21 @@ struct jamming_failure : computation_failed {
     minimize::status status;
 };
 
+/// Throws computation_failed when a relaxed state's overlaps exceed the grains' size
+/// (packing_report::overlap_depth > max_overlap_depth): such a state is outside the model, not a
+/// packing to measure.
+inline void refuse_deep_overlaps(const packing_report& r, const std::string& which) {
+    if (!(r.overlap_depth <= max_overlap_depth)) {
+        char text[320];
+        std::snprintf(text, sizeof text,
+                      "%s at p = %.3g has overlaps deeper than the grains' size (overlap depth "
+                      "%.3g of the smaller radius, phi = %.3g): outside the soft-sphere model; "
+                      "choose a lower pressure",
+                      which.c_str(), r.pressure, r.overlap_depth, r.phi);
+        throw computation_failed(text);
+    }
+}
+
 /// Jams the packing (s, x) with prm, then (count >= 2) compresses it with the cell (voxel) shape
 /// fixed to the log-spaced targets sweep_pressure(o.pressure, p_max, k, count), k = 1 ...
 /// count - 1, each reached from the state before by the jamming protocol's own steps (paper Sec.
@@ -165,6 +172,7 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
             x = s.hold_vertices(x);
     packing_report rep = report_of(s, x, jr.max_force, jr.minimizer_iterations, seconds_since(t0));
     rep.force_floor = jr.force_floor;
+    refuse_deep_overlaps(rep, "the jammed state");
     visit(s, x, record_of(s, x, o, prm, rep, o.pressure), rep);
     // A floor met instead of the force criterion (jamming_result::force_floor) stays the
     // criterion of the sweep steps, which would otherwise each stall there again.
@@ -189,6 +197,7 @@ jamming_result<double> jam_and_sweep_scene(Scene& s, Eigen::VectorXd& x, const j
         force_floor = std::max(force_floor, r.force_floor);
         packing_report rk = report_of(s, x, r.max_force, r.minimizer_iterations, seconds_since(t1));
         rk.force_floor = force_floor;
+        refuse_deep_overlaps(rk, "sweep step " + std::to_string(k));
         visit(s, x, record_of(s, x, o, sp, rk, sp.target_pressure), rk);
     }
     return jr;

@@ -3,12 +3,23 @@
 /// jam` prints it, its JSON and records store it and `granvox.jam` returns it.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "granvox/analysis/contacts.hpp"
 #include "granvox/io/fields.hpp"
+#include "granvox/io/packing.hpp"
 
 namespace granvox::workflow {
+
+/// The largest overlap_depth a relaxed state may have: 1, a grain's centre at its partner's
+/// surface. Harmonic grains reach it between p = 0.1 and 1 in units eps / sigma_s^D (2D N = 16,
+/// `granvox jam --protocol fast`: depth 0.41 at p = 0.1, phi = 1.09; 1.33 at p = 1, phi = 2.71).
+inline constexpr double max_overlap_depth = 1.0;
 
 /// Measured state of a packing, as printed and stored.
 struct packing_report {
@@ -18,6 +29,11 @@ struct packing_report {
     /// double coordinates (jamming_result::force_floor).
     double force_floor = 0;
     long contacts = 0, rattlers = 0, isostatic = 0, excess = 0;
+    /// The deepest overlap, sigma_ij - |r_ij| (a wall: R_i - distance to the wall), in units of
+    /// the smaller radius of the pair: at 1 a grain's centre reaches its partner's surface or
+    /// the wall. Beyond, the grains overlap by more than their size, outside the soft-sphere
+    /// model (contact forces of overlaps small against the grains): see max_overlap_depth.
+    double overlap_depth = 0;
     long iterations = 0;
     double seconds = 0;
 };
@@ -36,9 +52,32 @@ packing_report report_of(Scene& s, const typename Scene::dof_vector& x, double m
     r.rattlers = net.n_rattlers;
     r.isostatic = net.isostatic_count();
     r.excess = net.excess();
+    const auto& radius = s.radius();
+    for (const auto& c : s.contacts(x)) {
+        const double ri = double(radius[c.i]), d = double(c.r.norm());
+        const double depth =
+            c.wall() ? (ri - d) / ri
+                     : (ri + double(radius[c.j]) - d) / std::min(ri, double(radius[c.j]));
+        r.overlap_depth = std::max(r.overlap_depth, depth);
+    }
     r.iterations = iterations;
     r.seconds = seconds;
     return r;
+}
+
+/// The record's results of report r: what was measured, counts as integers.
+inline std::map<std::string, io::record_scalar> results_of(const packing_report& r) {
+    return {{"phi", r.phi},
+            {"pressure", r.pressure},
+            {"energy", r.energy},
+            {"max_force", r.max_force},
+            {"force_floor", r.force_floor},
+            {"contacts", std::int64_t(r.contacts)},
+            {"rattlers", std::int64_t(r.rattlers)},
+            {"isostatic_contacts", std::int64_t(r.isostatic)},
+            {"excess_contacts", std::int64_t(r.excess)},
+            {"overlap_depth", r.overlap_depth},
+            {"iterations", std::int64_t(r.iterations)}};
 }
 
 inline nlohmann::json to_json(const packing_report& r) {
@@ -52,6 +91,7 @@ inline nlohmann::json to_json(const packing_report& r) {
             {"rattlers", r.rattlers},
             {"isostatic_contacts", r.isostatic},
             {"excess_contacts", r.excess},
+            {"overlap_depth", io::json_number(r.overlap_depth)},
             {"iterations", r.iterations},
             {"seconds", r.seconds}};
 }

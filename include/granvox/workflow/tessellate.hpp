@@ -26,6 +26,7 @@
 #include "granvox/tensor/report.hpp"
 #include "granvox/workflow/measure_setup.hpp"
 #include "granvox/workflow/minimizer_setup.hpp"
+#include "granvox/workflow/packing_report.hpp"
 #include "granvox/workflow/voxel_library.hpp"
 
 namespace granvox::workflow {
@@ -33,13 +34,13 @@ namespace granvox::workflow {
 /// A tessellation as a user names it: the library files (packings numbered from 0 across them),
 /// n voxels per side, the expected dimension (0: the library's), the assignment ("homogeneous",
 /// "layers" or a map of one library index per voxel, comma-separated) with its picks, the
-/// exterior vertices freed at random and their seed, the FLEX plane, the measurement and the
-/// relaxation (damped Newton by default).
+/// vertices held ("exterior", the paper's, or "all"), the exterior vertices freed at random and
+/// their seed, the FLEX plane, the measurement and the relaxation (damped Newton by default).
 struct tessellate_setup {
     std::vector<std::string> library;
     int n = 2, dim = 0, free_exterior = 0;
     std::uint64_t seed = 0;
-    std::string assign = "homogeneous", pick, plane_name = "xy";
+    std::string assign = "homogeneous", pick, plane_name = "xy", hold = "exterior";
     elastic::measure_params<double> m;
     minimizer_options relax{.name = "newton", .choice = {}};
 };
@@ -54,6 +55,10 @@ inline void check_tessellate_setup(tessellate_setup& o) {
         throw parameter_error("{n} must lie in 1 .. 256, got " + std::to_string(o.n));
     if (o.free_exterior < 0)
         throw parameter_error("{free_exterior} must be >= 0");
+    if (tessellation_hold_names.parse_option("hold", o.hold) == tessellation_hold::all &&
+        o.free_exterior > 0)
+        throw parameter_error("{free_exterior} frees exterior vertices: it goes with {hold} "
+                              "exterior, not all");
     finish_minimizer_options(o.relax);
     o.m.finite.relax = o.relax.choice;
     voxel_plane_names.parse_option("flex_plane", o.plane_name);
@@ -119,7 +124,7 @@ std::vector<int> assignment_of(const tessellate_setup& o, std::size_t library) {
 template <int D>
 void write_tessellation(const std::string& out, const std::string& command,
                         const simulated_tessellation<D>& sim, const std::string& shape,
-                        const std::string& plane, std::uint64_t seed, int free_exterior,
+                        const std::string& plane, std::uint64_t seed,
                         const std::vector<field>& table, io::writer who = io::writer::child) {
     const auto& s = sim.scene;
     io::packing_record<D, double> rec;
@@ -132,8 +137,9 @@ void write_tessellation(const std::string& out, const std::string& command,
     rec.potential = "harmonic";
     rec.seed = seed;
     rec.protocol_name = command;
-    rec.protocol["free_exterior"] = free_exterior;
-    rec.results["max_force"] = sim.relaxation.max_force;
+    auto scene = sim.scene; // report_of builds its contact network on the scene
+    rec.results = results_of(report_of(scene, sim.x, double(sim.relaxation.max_force),
+                                       long(sim.relaxation.iterations), 0.0));
     io::write_h5_atomically(
         out, command,
         [&](io::h5_file& f) {
@@ -174,6 +180,7 @@ tessellate_result<D> tessellate_library(const tessellate_setup& o) {
 
     // Assemble, free the interior (and the drawn exterior) vertices, relax, measure.
     tessellation_settings<double> set;
+    set.hold = tessellation_hold_names.parse_option("hold", o.hold);
     set.free_exterior = o.free_exterior;
     set.seed = o.seed;
     set.relax = o.relax.choice;
@@ -194,6 +201,10 @@ tessellate_result<D> tessellate_library(const tessellate_setup& o) {
     const double difference = relative_difference(m.C(), c_ref);
     const auto ext = exterior_vertices(s.boundary().mesh());
     const int interior = int(std::count(ext.begin(), ext.end(), false));
+    std::vector<std::int64_t> freed; // the exterior vertices freed, in vertex order
+    for (std::size_t v = 0; v < ext.size(); ++v)
+        if (ext[v] && s.boundary().free()[v])
+            freed.push_back(std::int64_t(v));
     const double seconds = seconds_since(t0);
 
     // The tessellation's fields: what it is, how it relaxed, whether it unjammed, against C_ref.
@@ -204,11 +215,12 @@ tessellate_result<D> tessellate_library(const tessellate_setup& o) {
         w.count("n", o.n);
         w.count("voxels", std::int64_t(assign.size()));
         w.count("grains", s.size());
-        w.vector("assignment",
-                 Eigen::Map<const Eigen::VectorXi>(assign.data(), Eigen::Index(assign.size())));
-        w.count("free_vertices", s.free_vertices());
+        w.counts("assignment", assign);
+        w.text("hold", o.hold);
+        w.count("free_vertex_count", s.free_vertices());
         w.count("interior_vertices", interior);
         w.count("free_exterior", o.free_exterior);
+        w.counts("freed_exterior_vertices", freed);
         w.count("seed", std::int64_t(o.seed));
         w.flag("relaxed", rel.converged());
         w.number("max_force", max_force);
