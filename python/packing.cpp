@@ -155,7 +155,8 @@ workflow::packing_report report_now(St& st) {
 }
 
 /// The record of state st as it is now: positions, radii, cell, vertices, and the measured
-/// results (phi, pressure, energy, max_force, contacts, rattlers, isostatic_contacts).
+/// results (workflow::results_of: phi, pressure, energy, max_force, the contact counts and
+/// overlap_depth; no minimisation, so no force_floor or iterations).
 template <class St>
 auto current_record(St& st) {
     auto rec = st.rec;

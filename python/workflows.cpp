@@ -101,11 +101,11 @@ library_files(const std::variant<std::string, std::vector<std::string>>& v) {
 py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>& library, int n,
                        int dim, const std::variant<std::string, std::vector<long>>& assign,
                        const std::optional<std::variant<std::string, std::vector<long>>>& pick,
-                       const std::string& hold, int free_exterior, std::uint64_t seed,
-                       const std::string& flex_plane, const std::string& method,
-                       const std::string& definition, double step, const std::string& scheme,
-                       const std::string& convention, const std::string& minimizer, double tol,
-                       double dt, long max_iterations, const std::string& out) {
+                       int free_exterior, std::uint64_t seed, const std::string& flex_plane,
+                       const std::string& method, const std::string& definition, double step,
+                       const std::string& scheme, const std::string& convention,
+                       const std::string& minimizer, double tol, double dt, long max_iterations,
+                       const std::string& out, const std::string& hold) {
     workflow::tessellate_setup o;
     o.library = library_files(library);
     o.n = n;
@@ -268,13 +268,13 @@ a file that is not a relaxed packing (a spring network is refused).)doc");
     const minimize::choice<double> relax;
     m.def("tessellate", &tessellate_py, py::arg("library"), py::arg("n") = t.n,
           py::arg("dim") = t.dim, py::arg("assign") = t.assign, py::arg("pick") = py::none(),
-          py::arg("hold") = t.hold, py::arg("free_exterior") = t.free_exterior,
-          py::arg("seed") = t.seed, py::arg("flex_plane") = t.plane_name,
-          py::arg("method") = "linear", py::arg("definition") = "stress",
-          py::arg("step") = t.m.finite.gamma, py::arg("scheme") = "forward",
-          py::arg("convention") = "paper", py::arg("minimizer") = t.relax.name,
-          py::arg("tol") = relax.force_tol, py::arg("dt") = relax.dt0,
-          py::arg("max_iterations") = relax.max_iterations, py::arg("out") = "",
+          py::arg("free_exterior") = t.free_exterior, py::arg("seed") = t.seed,
+          py::arg("flex_plane") = t.plane_name, py::arg("method") = "linear",
+          py::arg("definition") = "stress", py::arg("step") = t.m.finite.gamma,
+          py::arg("scheme") = "forward", py::arg("convention") = "paper",
+          py::arg("minimizer") = t.relax.name, py::arg("tol") = relax.force_tol,
+          py::arg("dt") = relax.dt0, py::arg("max_iterations") = relax.max_iterations,
+          py::arg("out") = "", py::arg("hold") = t.hold,
           R"doc(A tessellation of voxel packings, relaxed and measured: `granvox tessellate --json`
 (paper Sec. II C; docs/PHYSICS.md, section 2).
 

@@ -42,7 +42,7 @@ def compare(rows_a, rows_b, A, B, keys):
         # are paired (Wilcoxon signed-rank), sharper than the two-sample KS test when the
         # placement explains much of the spread.
         both = np.isfinite(xa) & np.isfinite(ya)
-        x, y = xa[np.isfinite(xa)], ya[np.isfinite(ya)]  # A_C is undefined where G_DC B_DC <= 0
+        x, y = xa[np.isfinite(xa)], ya[np.isfinite(ya)]  # NaN where undefined (A_G_defined, A_C_defined)
         ks = ks_2samp(x, y)
         d = (ya - xa)[both]
         paired = wilcoxon(d).pvalue if np.count_nonzero(d) > 0 else 1.0

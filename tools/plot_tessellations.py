@@ -6,8 +6,8 @@ columns, (a) homogeneous tessellations against their voxel, (b) layered ones aga
 mean A((C1 + C2) / 2), (c) homogeneous ones with freed exterior vertices against their voxel, and
 two rows, A_G (top) and A_C (bottom), log-log, coloured by p N^2, with the line A_tess = A_ref.
 Tessellations flagged unjammed (packing/tessellate.hpp: unjammed) are left out and counted; points
-with A <= 0 (G_DC < 0: a voxel held stable by its walls) or A_C undefined (G_DC B_DC <= 0) cannot
-be drawn on log axes and are counted in each panel's title.
+with A <= 0 or NaN (A_G and A_C are undefined where G_DC <= 0, a voxel held stable by its walls,
+and A_C also where B_DC <= 0) cannot be drawn on log axes and are counted in each panel's title.
 
 It prints, per kind and p N^2: tessellations, unjammed ones, and the median and 90th percentile of
 |log10(A_tess / A_ref)| for A_G and A_C, with the median relative difference |C_tess - C_ref| /

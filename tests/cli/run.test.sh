@@ -204,6 +204,8 @@ bad_config "invalid JSON" '{"n": [8],'
 bad_config "invalid JSON: .*number overflow" '{"n": [8], "seeds": {"count": 1e8888}}'
 bad_config "must be a JSON object" '[1, 2]'
 expect 2 "cannot open" "$bin" run "$tmp/missing.json" --out "$tmp/m.h5"
+expect 2 "r.h5: cannot write: the directory '.*missing' does not exist" "$bin" run "$tmp/c.json" --out "$tmp/missing/r.h5"
+[ ! -e "$tmp/missing" ] && ok || bad "a run with a bad store path made something"
 expect 2 "threads" "$bin" run "$tmp/c.json" --out "$tmp/m.h5" --threads 0
 expect 2 "max-members" "$bin" run "$tmp/c.json" --out "$tmp/m.h5" --max-members -1
 

@@ -30,7 +30,7 @@ done
 # the text names what the JSON names (one table)
 expect 0 "interior_vertices: 1" "$bin" tessellation --describe --dim 3 --n 2
 expect 0 "edges_without_spring: 12" "$bin" tessellation --describe --dim 3 --n 2
-expect 0 "eps_theta: 0" "$bin" tessellation --describe --dim 2 --n 2
+expect 0 "eps_theta: 0$" "$bin" tessellation --describe --dim 2 --n 2
 json_check "$tmp/t2.json" "j['facet_kind']=='triangle' and j['springs']==78 and j['eps_theta']==1 and j['eps_l']==1 and 'dihedral' in j['bending_form']"
 
 # --- bad input

@@ -154,11 +154,13 @@ def check_field_group(g, table, context, extra=()):
             assert name in names, f"{g.name}: FORMAT.md lists '{name}', the file lacks it"
 
 
-def check_field_json(j, table):
-    """The JSON of the same field table: each kind as io/fields.hpp writes it."""
+def check_field_json(j, table, context):
+    """The JSON of the same field table: each kind as io/fields.hpp writes it, every field the
+    table lists for this context present."""
     rows = field_rows(table)
-    for name, (kind, _) in rows.items():
+    for name, (kind, row) in rows.items():
         if name not in j:
+            assert not required(row, context), f"FORMAT.md lists '{name}', the JSON lacks it"
             continue
         v = j[name]
         if kind == "count":
@@ -220,8 +222,8 @@ def test_a_tessellation_record_matches_the_tables(files):
         check_field_group(g["tessellate"], "tessellate", {})
         check_field_group(g["moduli/linear"], "moduli", {"method": "linear"})
         assert g["mesh"].attrs["eps_theta"] == 0  # 2D: its hinges carry no energy
-    check_field_json(files["tess.json"], "tessellate")
-    check_field_json(files["tess.json"]["moduli"], "moduli")
+    check_field_json(files["tess.json"], "tessellate", {})
+    check_field_json(files["tess.json"]["moduli"], "moduli", {"method": "linear"})
 
 
 @pytest.mark.parametrize("name", ["pbc3", "flex2"])
@@ -230,4 +232,4 @@ def test_moduli_groups_match_the_table(cli, files, name, method):
     with h5py.File(files[name]) as f:
         check_field_group(f["packing/moduli/" + method], "moduli", {"method": method})
     j = cli.json("moduli", "--in", files[name], "--method", method)
-    check_field_json(j, "moduli")
+    check_field_json(j, "moduli", {"method": method})

@@ -56,19 +56,23 @@ struct scene_traits {
     bool free_vertices = false;
     bool translations = false; ///< removed exactly (a periodic cell, a free body)
     bool rotations = false;    ///< removed exactly (a free body)
+    bool rattlers = true;      ///< contacts come and go, rattlers are taken out (not networks)
 
     template <class Scene>
-    static scene_traits of(const Scene& s) {
+    static scene_traits of(const Scene& s, bool remove_rattlers) {
         return {Scene::has_structure_terms, s.free_vertices() > 0, Scene::translation_invariant,
-                Scene::rotation_invariant};
+                Scene::rotation_invariant, Scene::has_contact_terms && remove_rattlers};
     }
 };
 
 /// One sentence on a method for this kind of scene, as outputs print it.
 inline std::string describe(method m, const scene_traits& s) {
-    const std::string removed = s.rotations      ? "rattlers and rigid motions removed"
-                                : s.translations ? "rattlers and translations removed"
-                                                 : "rattlers removed (the walls hold the rest)";
+    const std::string rattlers = s.rattlers ? "rattlers" : "";
+    const std::string removed =
+        s.rotations      ? rattlers + (s.rattlers ? " and " : "") + "rigid motions removed"
+        : s.translations ? rattlers + (s.rattlers ? " and " : "") + "translations removed"
+        : s.rattlers     ? std::string("rattlers removed (the walls hold the rest)")
+                         : std::string("nothing removed (the walls hold every point)");
     if (m == method::finite)
         return std::string("finite strain (paper protocol): affine step of grains and boundary, "
                            "relax grains") +
@@ -168,7 +172,7 @@ measure(Scene& s, const typename Scene::dof_vector& x,
     }
     measurement<D, T> r;
     r.params = prm;
-    r.scene = scene_traits::of(s);
+    r.scene = scene_traits::of(s, prm.linear.remove_rattlers);
     r.n = long(s.size());
     r.pressure = s.pressure(x);
     r.phi = s.packing_fraction(x);

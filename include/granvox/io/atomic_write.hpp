@@ -60,18 +60,21 @@ inline void write_bytes(const std::filesystem::path& path,
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (f == nullptr)
         throw output_error(path.string(), std::string("cannot write: ") + std::strerror(errno));
-    const std::size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
-    const int why = errno;
-    const bool flushed = std::fflush(f) == 0;
-    const int why_flush = errno;
-    const bool closed = std::fclose(f) == 0;
-    if (written != bytes.size() || !flushed || !closed) {
+    int why = 0; // the first failure's errno
+    errno = 0;
+    if (std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size())
+        why = errno ? errno : EIO;
+    errno = 0;
+    if (std::fflush(f) != 0 && why == 0)
+        why = errno ? errno : EIO;
+    errno = 0;
+    if (std::fclose(f) != 0 && why == 0)
+        why = errno ? errno : EIO;
+    if (why != 0) {
         std::error_code ec;
         std::filesystem::remove(path, ec);
-        throw output_error(path.string(),
-                           std::string("cannot write the file (") +
-                               std::strerror(written != bytes.size() ? why : why_flush) +
-                               "): is the disk full?");
+        throw output_error(path.string(), std::string("cannot write the file (") +
+                                              std::strerror(why) + "): is the disk full?");
     }
 }
 
@@ -95,7 +98,9 @@ inline void write_bytes(const std::filesystem::path& path,
 /// it (tests/python/test_runtime.py: refused saves, then a good one, the interpreter exits 0).
 /// writer::this_one_on_disk (a run's store, which may not fit in memory) writes through HDF5;
 /// a failure there is reported too, and the CLI then ends without HDF5's exit clean-up, which
-/// would crash on the refused file (detail::failed_close_seen, the CLI's main.cpp).
+/// would crash on the refused file (detail::failed_close_seen, the CLI's main.cpp). Python's
+/// granvox.run assembles its store that way as well and cannot skip the clean-up: after a store
+/// the disk refused, the interpreter may crash at exit (docs/FUZZING.md).
 template <class Fill>
 void write_h5_atomically(const std::string& path, std::string_view command, Fill&& fill,
                          writer who = writer::child) {

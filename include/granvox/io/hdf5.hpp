@@ -1142,6 +1142,7 @@ class h5_file : public h5_group {
             bytes[8] >= 2) {
             const std::size_t covered = 12 + 4 * std::size_t(bytes[9]);
             if (bytes.size() >= covered + 4) {
+                bytes[11] = 0; // the status flags of a closed file
                 const std::uint32_t sum = H5_checksum_metadata(bytes.data(), covered, 0);
                 for (int k = 0; k < 4; ++k) // little-endian
                     bytes[covered + std::size_t(k)] = static_cast<unsigned char>(sum >> (8 * k));

@@ -406,8 +406,10 @@ struct ensemble_anisotropy {
             ++count_C;
         }
     }
-    /// Ensemble shear anisotropy <G_AC>/<G_DC>.
-    T A_G() const { return sum_G_AC / sum_G_DC; }
+    /// Ensemble shear anisotropy <G_AC>/<G_DC>; NaN when <G_DC> <= 0 (no ensemble of solids).
+    T A_G() const {
+        return sum_G_DC > T(0) ? sum_G_AC / sum_G_DC : std::numeric_limits<T>::quiet_NaN();
+    }
     /// Ensemble compressive anisotropy <U_AC>/<sqrt(B_DC G_DC)>.
     T A_C() const { return sum_U_AC / sum_sqrt_BG; }
 };

@@ -101,6 +101,9 @@ member_result<D> compute_member(const run_config& c, const member& m) {
             throw; // the run is stopping: nothing of this member is kept
         r.failure = e.what();
         r.status = "failed";
+    } catch (const std::invalid_argument& e) { // a state the library refuses (a NaN coordinate)
+        r.failure = e.what();
+        r.status = "failed";
     }
     return r;
 }
@@ -307,7 +310,8 @@ struct ensemble_options {
     long max_members = -1;
 };
 
-/// Checks the options of a run: threads in 1 .. 1024, max_members >= -1 (-1: all), a store.
+/// Checks the options of a run: threads in 1 .. 1024, max_members >= -1 (-1: all), a store
+/// whose directory exists and is writable (io::check_output_path: before any member runs).
 inline void check_ensemble_options(const ensemble_options& o) {
     if (o.max_members < -1)
         throw parameter_error("{max_members} must be >= 0 (or -1: every member)");
@@ -315,6 +319,7 @@ inline void check_ensemble_options(const ensemble_options& o) {
         throw parameter_error("{threads} must be in 1 ... 1024, got " + std::to_string(o.threads));
     if (o.out.empty())
         throw parameter_error("no store: give {out} or the configuration's \"out\"");
+    io::check_output_path(o.out);
 }
 
 /// The whole run of configuration c in this process (the threads take members from one

@@ -52,12 +52,14 @@ packing_report report_of(Scene& s, const typename Scene::dof_vector& x, double m
     r.rattlers = net.n_rattlers;
     r.isostatic = net.isostatic_count();
     r.excess = net.excess();
+    // From the contact's own overlap delta (energy/contact.hpp): a pair's depth is delta sigma_ij,
+    // a wall's delta R_i with the signed distance (a centre past the wall has delta > 1).
     const auto& radius = s.radius();
     for (const auto& c : s.contacts(x)) {
-        const double ri = double(radius[c.i]), d = double(c.r.norm());
+        const double ri = double(radius[c.i]), delta = double(c.overlap);
         const double depth =
-            c.wall() ? (ri - d) / ri
-                     : (ri + double(radius[c.j]) - d) / std::min(ri, double(radius[c.j]));
+            c.wall() ? delta
+                     : delta * (ri + double(radius[c.j])) / std::min(ri, double(radius[c.j]));
         r.overlap_depth = std::max(r.overlap_depth, depth);
     }
     r.iterations = iterations;
