@@ -48,8 +48,7 @@ struct jam_setup {
 /// boundary, minimiser, protocol, potential); parameter_error names the parameter. Every route
 /// checks with this one function, so each gives the same message in its own spelling.
 inline void check_jam_setup(jam_setup& o) {
-    if (!(o.pressure > 0) || !std::isfinite(o.pressure))
-        throw parameter_error("{pressure} must be positive");
+    require_positive("pressure", o.pressure);
     if (o.dim != 2 && o.dim != 3)
         throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(o.dim));
     if (o.n < 2 || o.n % 2)

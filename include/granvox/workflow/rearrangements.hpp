@@ -22,6 +22,7 @@
 #include "granvox/io/stored_model.hpp"
 #include "granvox/packing/rearrangements.hpp"
 #include "granvox/tensor/voigt.hpp"
+#include "granvox/workflow/minimizer_setup.hpp"
 
 namespace granvox::workflow {
 
@@ -51,10 +52,7 @@ struct rearrangement_setup {
 /// test.
 inline void check_rearrangement_setup(const rearrangement_setup& s) {
     const auto test = rearrangement_test_names.parse_option("test", s.test);
-    auto positive = [](const char* name, double v) {
-        if (!(v > 0) || !std::isfinite(v))
-            throw parameter_error("{" + std::string(name) + "} must be positive and finite");
-    };
+    const auto positive = require_positive;
     positive("threshold", s.prm.threshold);
     positive("dp_min", s.prm.dp_min);
     positive("dp_max", s.prm.dp_max);
