@@ -160,6 +160,13 @@ def test_a_refused_write_leaves_the_interpreter_whole(tmp_path):
     assert sorted(f.name for f in tmp_path.iterdir()) == ["ok.h5"]
 
 
+def test_version_is_the_cli_version(gv, cli):
+    """granvox.__version__ names the same build as `granvox --version` ("granvox X.Y.Z")."""
+    r = cli.run("--version")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "granvox " + gv.__version__, (r.stdout, gv.__version__)
+
+
 def test_default_install_dir_is_on_the_interpreter_path():
     """`cmake --install` puts the module where this interpreter looks (GRANVOX_PYTHON_SITE:
     CMAKE_INSTALL_PREFIX / GRANVOX_PYTHON_INSTALL_DIR of this tree)."""
