@@ -129,10 +129,8 @@ double design_score(const voigt_matrix<D, T>& C, const design_goal& g) {
         return std::isfinite(d) ? -std::sqrt(d / t) : worst;
     }
     const auto a = anisotropy<D, T>(sym, g.conv);
-    const double v =
-        g.objective == design_objective::A_G
-            ? double(a.A_G)
-            : (a.A_C_defined ? double(a.A_C) : std::numeric_limits<double>::quiet_NaN());
+    // (NaN where undefined: set_ratios, tensor/anisotropy.hpp)
+    const double v = g.objective == design_objective::A_G ? double(a.A_G) : double(a.A_C);
     return std::isfinite(v) ? v : worst;
 }
 
