@@ -13,15 +13,15 @@ int run_anisotropy(std::span<char*> args) {
         po::options_description opts("options");
         std::string conv_name, file;
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
-            "convention", po::value(&conv_name)->default_value("engineering"),
-            "shear-probe normalisation: engineering | paper")("file", po::value(&file)->required(),
-                                                              "input file, or - for stdin");
+            "convention", po::value(&conv_name)->default_value("paper"),
+            "shear-probe normalisation: engineering | paper")(
+            "file", po::value(&file)->required()->value_name("FILE|-"),
+            "input file, or - for stdin");
         po::positional_options_description pos;
         pos.add("file", 1);
         po::variables_map vm;
         if (!parse_options(
-                args, opts, pos, vm,
-                "granvox anisotropy [--convention NAME] [--json] FILE|-\n\n"
+                args, opts, pos, vm, "anisotropy",
                 "Each input line holds one symmetric Voigt matrix, row-major: 9 numbers\n"
                 "(2D: xx yy xy) or 36 numbers (3D: xx yy zz yz xz xy), engineering\n"
                 "shear strains. Lines starting with # are comments."))

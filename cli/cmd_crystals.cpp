@@ -52,13 +52,12 @@ int run_crystals(std::span<char*> args) {
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "convention", po::value(&conv_name)->default_value("paper"),
             "shear-probe normalisation: engineering | paper")(
-            "file", po::value(&file)->required(),
+            "file", po::value(&file)->required()->value_name("FILE"),
             "database: gzip or plain pandas-split JSON (elastic_tensor_2015.json.gz)");
         po::positional_options_description pos;
         pos.add("file", 1);
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox crystals [--convention NAME] [--json] FILE"))
+        if (!parse_options(args, opts, pos, vm, "crystals"))
             return exit_ok;
         const convention conv = convention_names.parse_option("convention", conv_name);
         const auto records = io::read_crystal_db(file);

@@ -18,7 +18,7 @@ struct jam_options : jam_setup {
     int sweep = 0;
     double sweep_max = 1e-2;
     std::string out, xyz;
-    bool json = false;
+    bool json = false, force = false;
 };
 
 template <int D, class Potential>
@@ -79,31 +79,31 @@ int run_jam(std::span<char*> args) {
         jam_options o;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
-            "dim", po::value(&o.dim)->default_value(3), "dimension, 2 or 3")(
+            "dim", po::value(&o.dim)->default_value(o.dim), "dimension, 2 or 3")(
             "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
             "pressure", po::value(&o.pressure)->required(), "target pressure p_t")(
-            "seed", po::value(&o.seed)->default_value(1), "random seed of the placement")(
-            "protocol", po::value(&o.protocol)->default_value("paper"), "paper | fast | enthalpy")(
-            "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian")(
+            "seed", po::value(&o.seed)->default_value(o.seed), "random seed of the placement")(
+            "protocol", po::value(&o.protocol)->default_value(o.protocol),
+            jamming_protocol_names.choices().c_str())(
+            "potential", po::value(&o.potential)->default_value(o.potential),
+            "harmonic | hertzian")(
             "sweep", po::value(&o.sweep)->default_value(0),
             "also compress to K log-spaced pressures from p_t to --sweep-max (cell shape fixed)")(
             "sweep-max", po::value(&o.sweep_max)->default_value(1e-2),
             "last sweep pressure")("out", po::value(&o.out)->required(), "output HDF5 file")(
-            "xyz", po::value(&o.xyz), "also write extended XYZ (OVITO) of the jammed packing");
+            "xyz", po::value(&o.xyz), "also write extended XYZ (OVITO) of the jammed packing")(
+            "force", "overwrite existing output files");
         add_minimizer_options(opts, o.m);
         add_boundary_options(opts, o.b);
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox jam --dim D --n N --pressure P [--boundary pbc|fix|flex] "
-                           "[--shape cubic|rhombohedral|triclinic] [--angles A,B,C] "
-                           "[--flex-plane xy|xz|yz] [--seed S] [--protocol paper|fast|enthalpy] "
-                           "--out FILE.h5 [--json]"))
+        if (!parse_options(args, opts, pos, vm, "jam"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         check_jam_setup(o);
         check_jam_sweep(o, o.sweep, o.sweep_max);
-        workflow::check_jam_outputs(o.out, o.xyz);
+        o.force = vm.count("force") > 0;
+        workflow::check_jam_outputs(o.out, o.xyz, o.force);
         return with_dimension_and_potential(o, [&]<int D, class P>() { return jam_run<D, P>(o); });
     });
 }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "grain_lines.hpp"
+#include "granvox/io/scene_record.hpp"
 #include "packing_common.hpp"
 
 namespace granvox::cli {
@@ -13,7 +14,7 @@ namespace {
 
 template <int D>
 int minimize_config(const std::vector<io::number_line>& lines, const std::string& name, double L,
-                    const minimizer_options& m, bool json) {
+                    const minimizer_options& m, bool json, const std::string& out) {
     const auto [x0, r] = grains_from_lines<D>(lines, name, L);
     Eigen::VectorXd x = x0;
     periodic_scene<D, harmonic, double> s(periodic<D, double>::cube(L), r);
@@ -21,6 +22,13 @@ int minimize_config(const std::vector<io::number_line>& lines, const std::string
     const auto res = minimize::run(s, x, m.choice);
     const double secs = seconds_since(t0);
     const packing_report rep = report_of(s, x, double(res.max_force), res.iterations, secs);
+    if (!out.empty() && res.converged()) { // the minimised state as `jam --out` stores one
+        io::packing_record<D, double> rec = io::record_of(s, x);
+        rec.protocol_name = "minimize";
+        rec.results = workflow::results_of(rep);
+        write_h5_atomically(out, "minimize",
+                            [&](io::h5_file& f) { io::write_packing(f, "packing", rec); });
+    }
     if (json) {
         nlohmann::json j = to_json(rep);
         j["command"] = "minimize";
@@ -45,7 +53,7 @@ int minimize_config(const std::vector<io::number_line>& lines, const std::string
 int run_minimize(std::span<char*> args) {
     return guarded("minimize", [&] {
         po::options_description opts("options");
-        std::string init;
+        std::string init, out;
         double L = 0;
         int dim = 0;
         minimizer_options m;
@@ -54,25 +62,28 @@ int run_minimize(std::span<char*> args) {
             "configuration: one grain a line, x y [z] radius; # comments (positions are "
             "minimised as their periodic images in [-L/2, L/2))")(
             "box", po::value(&L)->required(), "side L of the square/cubic periodic box")(
-            "dim", po::value(&dim)->default_value(0), "dimension (default: from the columns)");
+            "dim", po::value(&dim)->default_value(0), "dimension (default: from the columns)")(
+            "out", po::value(&out),
+            "also store the minimised packing (HDF5, group 'packing'; not when it fails)")(
+            "force", "overwrite an existing output file");
         add_minimizer_options(opts, m, "", true);
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox minimize --init FILE.txt --box L [--dim D] [--tol F] "
-                           "[--minimizer NAME] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "minimize"))
             return exit_ok;
         if (!(L > 0) || !std::isfinite(L))
             throw usage_error("--box must be a positive side length");
         finish_minimizer_options(m);
+        if (!out.empty())
+            io::check_new_output(out, vm.count("force") > 0, {init});
         if (dim != 0 && dim != 2 && dim != 3)
             throw usage_error("--dim must be 2 or 3");
         io::input_file in(init);
         const auto lines = io::read_number_lines(in.stream(), in.name());
         dim = grain_lines_dimension(lines, in.name(), dim);
         const bool json = vm.count("json") > 0;
-        return dim == 2 ? minimize_config<2>(lines, in.name(), L, m, json)
-                        : minimize_config<3>(lines, in.name(), L, m, json);
+        return dim == 2 ? minimize_config<2>(lines, in.name(), L, m, json, out)
+                        : minimize_config<3>(lines, in.name(), L, m, json, out);
     });
 }
 

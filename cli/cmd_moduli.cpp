@@ -75,10 +75,7 @@ int run_moduli(std::span<char*> args) {
         add_minimizer_options(opts, o.relax, "finite: ");
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox moduli --in FILE.h5 [--path GROUP] [--method linear|finite] "
-                           "[--step G] [--scheme forward|central] [--definition energy|stress] "
-                           "[--tol F] [--json] [--out]"))
+        if (!parse_options(args, opts, pos, vm, "moduli"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         finish_moduli_options(names, o.m);

@@ -14,7 +14,7 @@ int run_random_tensors(std::span<char*> args) {
     return guarded("random-tensors", [&] {
         po::options_description opts("options");
         workflow::random_options o;
-        std::string out;
+        std::string& out = o.out;
         opts.add_options()("help,h", "this text")("json", "machine-readable summary on stdout")(
             "dim", po::value(&o.dim)->default_value(o.dim), "dimension, 2 or 3")(
             "per-delta", po::value(&o.per_delta)->default_value(o.per_delta),
@@ -25,15 +25,15 @@ int run_random_tensors(std::span<char*> args) {
             "largest delta")("seed", po::value(&o.seed)->default_value(o.seed), "random seed")(
             "convention", po::value(&o.conv_name)->default_value(o.conv_name),
             "shear-probe normalisation: engineering | paper")("out", po::value(&out)->required(),
-                                                              "output HDF5 file");
+                                                              "output HDF5 file")(
+            "force", "overwrite an existing output file");
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox random-tensors [--dim D] [--per-delta M] [--deltas K] "
-                           "[--seed S] --out FILE.h5 [--json]\n\n"
-                           "C = C_cubic + delta C_triclinic, entries N(0,1), unit spectral norm;\n"
-                           "delta -> 0 is cubic (2D: square), delta -> inf triclinic."))
+        if (!parse_options(args, opts, pos, vm, "random-tensors",
+                           "C = C_cubic + delta C_triclinic, entries N(0,1), unit spectral "
+                           "norm;\ndelta -> 0 is cubic (2D: square), delta -> inf triclinic."))
             return exit_ok;
+        o.force = vm.count("force") > 0;
         workflow::check_random_options(o);
         const workflow::random_sample s = workflow::draw_random_tensors(o);
         write_h5_atomically(out, "random-tensors",

@@ -74,11 +74,7 @@ int run_rearrangements(std::span<char*> args) {
         add_minimizer_options(opts, o.relax, "relaxation of every state: ");
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox rearrangements --in FILE.h5 [--path GROUP] "
-                           "[--test compress|shear] [--threshold T] [--increments K "
-                           "--dp-min A --dp-max B] [--shear xy|xz|yz --gamma-start G "
-                           "--gamma-max G --precision P --hold volume|pressure] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "rearrangements"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         finish_minimizer_options(o.relax);

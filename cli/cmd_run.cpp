@@ -12,6 +12,8 @@
 /// one thread and written under a lock (the HDF5 library is not thread-safe), each rank writing
 /// its own parts, so the results do not depend on the threads or ranks.
 #include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -19,6 +21,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "granvox/io/crystal_db.hpp"
 #include "granvox/workflow/ensemble.hpp"
@@ -38,6 +42,30 @@ struct run_options : workflow::ensemble_options {
     bool json = false;
 };
 
+/// What Ctrl-C (or a job's SIGTERM) prints before the run ends, written before the handler is
+/// installed, and the process that prints it (not a forked writer child, which inherits it).
+char resume_hint[1024];
+std::size_t resume_hint_size = 0;
+pid_t resume_hint_pid = 0;
+/// SIGINT, SIGTERM: the hint (write(2) is async-signal-safe), then the default action.
+void on_interrupt(int sig) {
+    if (::getpid() == resume_hint_pid) [[maybe_unused]]
+        const auto n = ::write(2, resume_hint, resume_hint_size);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+/// Installs on_interrupt for SIGINT and SIGTERM with the hint for a run of store `out`.
+void say_how_to_resume(const std::string& out, bool forced) {
+    const std::string text = "\ngranvox run: interrupted; the finished members are kept in " + out +
+                             ".parts: the same command with --resume" +
+                             (forced ? " instead of --force" : "") + " continues\n";
+    resume_hint_size = std::min(text.size(), sizeof resume_hint);
+    std::copy_n(text.data(), resume_hint_size, resume_hint);
+    resume_hint_pid = ::getpid();
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+}
+
 /// Rank 0's refusal of a run: the message on stderr (as guarded() words it), then the exit code
 /// for every rank.
 int refuse(const std::string& message, const mpi_session& mpi) {
@@ -54,7 +82,7 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
     std::optional<run_plan> planned;
     if (mpi.rank() == 0) {
         try {
-            planned = workflow::plan_run(c, out, ro.resume, ro.max_members);
+            planned = workflow::plan_run(c, out, ro.resume, ro.max_members, ro.force);
             if (!planned) {
                 if (ro.json)
                     print_json(
@@ -102,6 +130,17 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
     // 2. The members still to do, handed out one at a time to the threads of every rank.
     progress bar("granvox run", "members", members.size(), members.size() - plan.left,
                  ro.json || mpi.rank() != 0);
+    {
+        // The cost model of the time left: a member of N grains costs N^1.5 (its jamming and
+        // sweep; docs/BENCHMARKS.md, "Ensemble runs"), its scale learnt from the members done.
+        std::vector<double> costs;
+        for (const std::size_t k : todo)
+            costs.push_back(std::pow(double(members[k].n), 1.5));
+        bar.set_costs(std::move(costs));
+    }
+    // Ctrl-C: the members written so far stay; say how to continue.
+    if (mpi.rank() == 0)
+        say_how_to_resume(out, ro.force);
     // Writes in a child process only where no other thread runs (write_h5_atomically).
     const writer who = ro.threads == 1 && !mpi.parallel() ? writer::child : writer::this_one;
     std::mutex bar_lock;
@@ -147,7 +186,9 @@ int run_ensemble(const run_config& c, const run_options& ro, const std::string& 
         return exit_ok;
     }
 
-    // 3. The store, from the parts, in member order; then the parts go.
+    // 3. The store, from the parts, in member order; then the parts go (and the hint with them).
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
     const long failed_total = workflow::assemble_store<D>(
         c, members, out,
         mpi.parallel() ? writer::this_one_on_disk // Open MPI runs threads of its own; a store
@@ -176,10 +217,11 @@ int run_run(std::span<char*> args) {
         run_options ro;
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "summary as JSON on stdout, no progress")(
-            "config", po::value(&ro.config_file),
+            "config", po::value(&ro.config_file)->value_name("CONFIG.json"),
             "configuration file (JSON, docs/FORMAT.md); without it the embedded default")(
             "out", po::value(&ro.out), "the store (HDF5); default: the configuration's \"out\"")(
             "resume", "continue an interrupted run (keep its finished members)")(
+            "force", "remove an existing store (and its parts) and run again")(
             "threads", po::value(&ro.threads)->default_value(1), "threads over members")(
             "max-members", po::value(&ro.max_members),
             "compute at most K members now and stop (a time-limited job); --resume continues")(
@@ -187,15 +229,14 @@ int run_run(std::span<char*> args) {
         po::positional_options_description pos;
         pos.add("config", 1);
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox run [CONFIG.json] [--out STORE.h5] [--resume] [--threads K] "
-                           "[--json]"))
+        if (!parse_options(args, opts, pos, vm, "run"))
             return exit_ok;
         if (vm.count("print-default")) {
             std::printf("%s\n", workflow::default_config);
             return exit_ok;
         }
         ro.resume = vm.count("resume") > 0;
+        ro.force = vm.count("force") > 0;
         ro.json = vm.count("json") > 0;
         if (vm.count("max-members") && ro.max_members < 0)
             throw usage_error("--max-members must be >= 0");

@@ -136,22 +136,20 @@ int run_sweep(std::span<char*> args) {
             "pmin", po::value(&o.pressure)->default_value(1e-7),
             "first pressure (the packing is jammed there)")(
             "pmax", po::value(&o.pmax)->default_value(1e-2),
-            "last pressure")("protocol", po::value(&o.protocol)->default_value("paper"),
+            "last pressure")("protocol", po::value(&o.protocol)->default_value(o.protocol),
                              "jamming protocol: paper | fast | enthalpy")(
             "potential", po::value(&o.potential)->default_value("harmonic"), "harmonic | hertzian");
         add_moduli_options(opts, names, o.mod,
                            "linear (linear response only) | finite (also the paper's finite "
                            "strains)",
                            "definition shown: stress (the paper's) | energy (both are stored)");
-        opts.add_options()("out", po::value(&o.out)->required(), "output HDF5 file");
+        opts.add_options()("out", po::value(&o.out)->required(),
+                           "output HDF5 file")("force", "overwrite an existing output file");
         add_minimizer_options(opts, o.m);
         add_boundary_options(opts, o.b);
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox sweep --dim D --n N --seed S --out FILE.h5 [--pressures K] "
-                           "[--pmin P] [--pmax P] [--protocol paper|fast|enthalpy] [--method "
-                           "linear|finite] [--boundary pbc|fix|flex] [--shape S] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "sweep"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         finish_moduli_options(names, o.mod);
@@ -163,7 +161,7 @@ int run_sweep(std::span<char*> args) {
         if (o.pressures > 1 && (!(o.pmax > o.pressure) || !std::isfinite(o.pmax)))
             throw usage_error("--pmax must be above --pmin");
         check_jam_setup(o);
-        workflow::check_jam_outputs(o.out, "");
+        workflow::check_jam_outputs(o.out, "", vm.count("force") > 0);
         o.mod.finite.relax = o.m.choice; // finite-strain relaxations use the jamming settings
         return with_dimension_and_potential(o,
                                             [&]<int D, class P>() { return sweep_run<D, P>(o); });

@@ -183,9 +183,7 @@ int run_tessellation(std::span<char*> args) {
             "angles", po::value(&o.b.angles), "voxel angles in degrees instead of --shape");
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox tessellation --describe --dim D --n n [--shape S] "
-                           "[--angles A,B,C] [--flex-plane xy|xz|yz] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "tessellation"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         if (!vm.count("describe"))
@@ -228,20 +226,18 @@ int run_tessellate(std::span<char*> args) {
         add_moduli_options(opts, names, o.m, "C by linear | finite (the paper's strains)",
                            "stress | energy", false);
         opts.add_options()("out", po::value(&o.out),
-                           "HDF5 file for the tessellation (group 'tessellation')");
+                           "HDF5 file for the tessellation (group 'tessellation')")(
+            "force", "overwrite an existing output file");
         add_minimizer_options(opts, o.relax, "relaxation: ", true);
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox tessellate --library FILE.h5 [--library ...] --n n "
-                           "[--assign homogeneous|layers|MAP] [--pick I[,J]] [--free-exterior k "
-                           "--seed s] [--out FILE.h5] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "tessellate"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         finish_moduli_options(names, o.m);
         workflow::check_tessellate_setup(o);
         if (!o.out.empty())
-            io::check_output_path(o.out);
+            io::check_new_output(o.out, vm.count("force") > 0, o.library);
         const int dim = workflow::library_dimension(o.library.front(), o.dim);
         return dim == 2 ? tessellate_run<2>(o) : tessellate_run<3>(o);
     });
@@ -293,14 +289,12 @@ int run_design(std::span<char*> args) {
             "top", po::value(&o.top)->default_value(o.top), "simulated designs listed, best first")(
             "progress", po::value(&o.progress)->default_value(o.progress),
             "progress line on stderr: auto (on a terminal) | always | never")(
-            "out", po::value(&o.out), "HDF5 file for the best design (group 'tessellation')");
+            "out", po::value(&o.out), "HDF5 file for the best design (group 'tessellation')")(
+            "force", "overwrite an existing output file");
         add_minimizer_options(opts, o.relax, "relaxation: ", true);
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox design --library FILE.h5 [--library ...] [--n n] "
-                           "[--objective A_G|A_C|target] [--target C11=v,...] [--free-exterior k] "
-                           "[--seed s] [--out FILE.h5] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "design"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         p.goal.positive_definite = vm.count("positive-definite") > 0;
@@ -308,7 +302,7 @@ int run_design(std::span<char*> args) {
         if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
             throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");
         if (!o.out.empty())
-            io::check_output_path(o.out);
+            io::check_new_output(o.out, vm.count("force") > 0, o.library);
         const int dim = workflow::library_dimension(o.library.front(), o.dim);
         return dim == 2 ? design_run<2>(o) : design_run<3>(o);
     });

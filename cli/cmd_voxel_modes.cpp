@@ -52,9 +52,7 @@ int run_voxel_modes(std::span<char*> args) {
                                                      "voxel angles in degrees instead of --shape");
         po::positional_options_description pos;
         po::variables_map vm;
-        if (!parse_options(args, opts, pos, vm,
-                           "granvox voxel-modes --dim D [--plane xy|xz|yz] [--shape S] "
-                           "[--angles A,B,C] [--json]"))
+        if (!parse_options(args, opts, pos, vm, "voxel-modes"))
             return exit_ok;
         o.json = vm.count("json") > 0;
         if (o.dim != 2 && o.dim != 3)

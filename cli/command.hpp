@@ -4,6 +4,8 @@
 
 #include <charconv>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -12,6 +14,7 @@
 #include <functional>
 #include <iostream>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -62,11 +65,87 @@ struct command {
     std::function<int(std::span<char*>)> run;
 };
 
-/// Parses `args` (args[0] is the subcommand name) into a variables_map. Prints the help text and
-/// returns false when --help was given.
+/// The usage line of command `name`, generated from its options so that it lists every one (one
+/// rule for every command, docs/CLI.md): required options as "--name VALUE", others in
+/// brackets, flags as "[--name]", positional arguments by their value names. VALUE is the
+/// option's value_name, else its name in capitals.
+inline std::string usage_line(std::string_view name, const po::options_description& opts,
+                              const po::positional_options_description& positional) {
+    std::vector<std::string> positional_names;
+    for (unsigned k = 0; k < positional.max_total_count() && k < 8; ++k)
+        positional_names.push_back(positional.name_for_position(k));
+    std::string required, optional, tail;
+    for (const auto& o : opts.options()) {
+        const std::string& n = o->long_name();
+        if (n == "help")
+            continue;
+        const auto* sem = o->semantic().get();
+        std::string value = sem->name();
+        value = value.substr(0, value.find(" (="));
+        if (value == "arg" || value.empty()) {
+            value = n;
+            for (char& c : value)
+                c = c == '-' ? '_' : char(std::toupper(static_cast<unsigned char>(c)));
+        }
+        const bool flag = sem->max_tokens() == 0;
+        const bool is_positional = std::find(positional_names.begin(), positional_names.end(), n) !=
+                                   positional_names.end();
+        if (is_positional) {
+            tail += sem->is_required() ? " " + value : " [" + value + "]";
+        } else if (flag) {
+            optional += " [--" + n + "]";
+        } else if (sem->is_required()) {
+            required += " --" + n + " " + value;
+            if (sem->is_composing()) // given more than once: --library A --library B
+                required += " [--" + n + " ...]";
+        } else {
+            optional += " [--" + n + " " + value + "]";
+        }
+    }
+    return "granvox " + std::string(name) + required + optional + tail;
+}
+
+/// The help text of `opts` with every default number as it would be typed: "(=0.05)", not
+/// "(=0.050000000000000003)" (Boost prints doubles to 17 digits); each shortened number is
+/// padded back to its length, so the descriptions stay in their column.
+inline std::string help_text(const po::options_description& opts) {
+    std::ostringstream raw;
+    raw << opts;
+    std::string text = raw.str(), out;
+    std::size_t k = 0;
+    while (k < text.size()) {
+        const std::size_t at = text.find("(=", k);
+        if (at == std::string::npos) {
+            out += text.substr(k);
+            break;
+        }
+        out += text.substr(k, at + 2 - k);
+        const std::size_t end = text.find(')', at);
+        const std::string number = text.substr(at + 2, end == std::string::npos ? 0 : end - at - 2);
+        double v = 0;
+        const auto r = std::from_chars(number.data(), number.data() + number.size(), v);
+        const bool real = r.ec == std::errc() && r.ptr == number.data() + number.size() &&
+                          number.find_first_of(".eE") != std::string::npos;
+        const std::string typed = real ? shortest(v) : number;
+        out += typed;
+        if (end != std::string::npos && typed.size() < number.size()) {
+            out += ')';
+            out += std::string(number.size() - typed.size(), ' ');
+            k = end + 1;
+            continue;
+        }
+        k = at + 2 + number.size();
+    }
+    return out;
+}
+
+/// Parses `args` (args[0] is the subcommand name) into a variables_map. Prints the usage line of
+/// command `name` (usage_line), `about` (a paragraph, when given) and the options, and returns
+/// false, when --help was given.
 inline bool parse_options(std::span<char*> args, const po::options_description& visible,
                           const po::positional_options_description& positional,
-                          po::variables_map& vm, std::string_view usage) {
+                          po::variables_map& vm, std::string_view name,
+                          std::string_view about = {}) {
     try {
         po::store(po::command_line_parser(static_cast<int>(args.size()), args.data())
                       .options(visible)
@@ -74,7 +153,10 @@ inline bool parse_options(std::span<char*> args, const po::options_description& 
                       .run(),
                   vm);
         if (vm.count("help")) {
-            std::cout << "usage: " << usage << "\n\n" << visible << '\n';
+            std::cout << "usage: " << usage_line(name, visible, positional) << "\n\n";
+            if (!about.empty())
+                std::cout << about << "\n\n";
+            std::cout << help_text(visible) << '\n';
             return false;
         }
         po::notify(vm);

@@ -14,6 +14,7 @@
 
 namespace granvox::cli {
 int run_anisotropy(std::span<char*> args);
+int run_convert(std::span<char*> args);
 int run_crystals(std::span<char*> args);
 int run_design(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
@@ -35,6 +36,9 @@ using granvox::cli::command;
 const std::array commands{
     command{"anisotropy", "anisotropy measures of Voigt matrices read one per line",
             granvox::cli::run_anisotropy},
+    command{"convert",
+            "a packing between HDF5 and LAMMPS (data, dump), GSD (HOOMD) and extended XYZ",
+            granvox::cli::run_convert},
     command{"crystals", "anisotropy statistics of the DFT crystal database (paper Fig. 2a)",
             granvox::cli::run_crystals},
     command{"design",

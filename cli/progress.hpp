@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -67,12 +68,21 @@ class status_line {
 /// (the minimisation under way); in a log a plain line "who: k/total unit, rate, time left" at
 /// every tenth of the items (or after a minute), and the detail at most once a minute; nothing
 /// when quiet. With total 0 there is no bar: the detail alone, with the time so far.
+///
+/// The time left: until the first item is done there is no estimate ("time left after the
+/// first"); then the time so far scaled by the cost still to come over the cost done, each
+/// item's cost from a model (set_costs: a member of N grains costs N^1.5) whose scale the items
+/// done so far measure, or one per item without a model.
 class progress {
   public:
     progress(std::string who, std::string unit, std::size_t total, std::size_t done, bool quiet)
         : who_(std::move(who)), unit_(std::move(unit)), total_(total), done_(done), first_(done),
           quiet_(quiet), line_(!quiet && isatty(2) == 1), t0_(std::chrono::steady_clock::now()),
           last_(t0_), shown_(t0_ - std::chrono::seconds(1)) {}
+
+    /// The model cost of each item this process will do, in the order they finish (roughly: the
+    /// order they are taken).
+    void set_costs(std::vector<double> costs) { costs_ = std::move(costs); }
 
     /// One item done.
     void step() {
@@ -113,12 +123,24 @@ class progress {
     void clear() { line_.clear(); }
 
   private:
-    /// "k/total unit, r unit/s, t s left".
+    /// "k/total unit, r unit/s, t s left" ("time left after the first" before one is done).
     std::string counts() const {
         const double secs = seconds_since(t0_);
-        const double rate = double(done_ - first_) / std::max(secs, 1e-9);
-        const double left = rate > 0 ? double(total_ - done_) / rate : 0;
+        const std::size_t now = done_ - first_;
         char text[160];
+        if (now == 0) {
+            std::snprintf(text, sizeof text, "%zu/%zu %s, time left after the first", done_, total_,
+                          unit_.c_str());
+            return text;
+        }
+        const double rate = double(now) / std::max(secs, 1e-9);
+        double done_cost = double(now), left_cost = double(total_ - done_);
+        if (!costs_.empty()) {
+            done_cost = left_cost = 0;
+            for (std::size_t k = 0; k < costs_.size(); ++k)
+                (k < now ? done_cost : left_cost) += costs_[k];
+        }
+        const double left = secs * left_cost / std::max(done_cost, 1e-300);
         std::snprintf(text, sizeof text, "%zu/%zu %s, %.3g %s/s, %.0f s left", done_, total_,
                       unit_.c_str(), rate, unit_.c_str(), left);
         return text;
@@ -148,6 +170,7 @@ class progress {
     status_line line_;
     std::chrono::steady_clock::time_point t0_, last_, shown_;
     std::string detail_;
+    std::vector<double> costs_;
 };
 
 } // namespace granvox::cli

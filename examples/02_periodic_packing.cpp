@@ -35,6 +35,7 @@
 #include <string>
 
 #include <granvox/analysis/contacts.hpp>
+#include <granvox/io/extxyz.hpp>
 #include <granvox/io/packing.hpp>
 #include <granvox/io/scene_record.hpp>
 #include <granvox/packing/jamming.hpp>

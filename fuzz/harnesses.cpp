@@ -1,8 +1,10 @@
 /// @file harnesses.cpp  Fuzz harnesses (libFuzzer, from Clang) for every reader of user input:
-/// the run configuration (JSON), the Voigt-matrix lines, the grain lines of `granvox minimize`
-/// and stored packings (HDF5). One program for all four, the target chosen by the environment
-/// variable GRANVOX_FUZZ_TARGET (config, matrix_lines, grain_lines, hdf5), so that the heavy
-/// headers are compiled once. tools/fuzz.sh builds and runs it; docs/FUZZING.md has the results.
+/// the run configuration (JSON), the Voigt-matrix lines, the grain lines of `granvox minimize`,
+/// stored packings (HDF5) and the other codes' files `granvox convert` reads (LAMMPS data and
+/// dump, GSD, extended XYZ). One program for all five, the target chosen by the environment
+/// variable GRANVOX_FUZZ_TARGET (config, matrix_lines, grain_lines, hdf5, formats), so that the
+/// heavy headers are compiled once. tools/fuzz.sh builds and runs it; docs/FUZZING.md has the
+/// results.
 ///
 /// The contract each harness checks: on any input the reader returns or throws io::input_error
 /// (or, for the configuration, the library's parameter_error): both are exit 2 with a message in
@@ -24,12 +26,14 @@
 #include "granvox/io/hdf5.hpp"
 #include "granvox/io/matrix_lines.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/io/packing_formats.hpp"
 #include "granvox/io/scene_record.hpp"
 #include "granvox/scene/walled_scene.hpp"
 #include "granvox/workflow/run_config.hpp"
 
 /// The target names, for messages (fuzz/replay.cpp checks its argument with the same parser).
-extern const char* const granvox_fuzz_targets = "config, matrix_lines, grain_lines or hdf5";
+extern const char* const granvox_fuzz_targets =
+    "config, matrix_lines, grain_lines, hdf5 or formats";
 
 /// Whether `name` is a target of LLVMFuzzerTestOneInput (GRANVOX_FUZZ_TARGET).
 bool granvox_fuzz_target_known(std::string_view name);
@@ -38,7 +42,7 @@ namespace {
 
 using namespace granvox;
 
-enum class target { config, matrix_lines, grain_lines, hdf5 };
+enum class target { config, matrix_lines, grain_lines, hdf5, formats };
 
 /// The target of a name; false if there is none.
 bool parse_target(std::string_view s, target& t) {
@@ -50,6 +54,8 @@ bool parse_target(std::string_view s, target& t) {
         t = target::grain_lines;
     else if (s == "hdf5")
         t = target::hdf5;
+    else if (s == "formats")
+        t = target::formats;
     else
         return false;
     return true;
@@ -147,6 +153,30 @@ void fuzz_hdf5(const std::string& bytes) {
     }
 }
 
+/// The same bytes as each of the other codes' formats, every frame choice: a record or
+/// input_error, never another exception, a crash or a read out of bounds.
+void fuzz_formats(const std::string& bytes) {
+    static const std::string path = [] {
+        const auto dir = std::filesystem::temp_directory_path();
+        return (dir / ("granvox_fuzz_" + std::to_string(::getpid()) + ".txt")).string();
+    }();
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    using F = io::packing_format;
+    for (const F f : {F::extxyz, F::lammps_data, F::lammps_dump, F::gsd})
+        for (const long frame : {-1L, 0L, 1L}) {
+            try {
+                io::packing_source src;
+                src.frame = frame;
+                (void)io::read_packing_file(path, f, src);
+            } catch (const io::input_error& e) {
+                require_message(e);
+            }
+        }
+}
+
 } // namespace
 
 bool granvox_fuzz_target_known(std::string_view name) {
@@ -169,6 +199,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
     case target::hdf5:
         fuzz_hdf5(input);
+        break;
+    case target::formats:
+        fuzz_formats(input);
         break;
     }
     return 0;

@@ -147,7 +147,7 @@ py::dict read_crystals(const std::string& path) {
 
 py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, double delta_max,
                         std::uint64_t seed, const std::string& convention_name,
-                        const std::string& out) {
+                        const std::string& out, bool force) {
     workflow::random_options o;
     o.dim = dim;
     o.per_delta = per_delta;
@@ -156,6 +156,8 @@ py::dict random_tensors(int dim, long per_delta, int deltas, double delta_min, d
     o.dmax = delta_max;
     o.seed = seed;
     o.conv_name = convention_name;
+    o.out = out;
+    o.force = force;
     workflow::check_random_options(o);
     auto s = released([&] {
         auto sample = workflow::draw_random_tensors(o);
@@ -215,13 +217,13 @@ py::tuple random_elastic_tensors(int dim, double delta, long count, std::uint64_
 } // namespace
 
 void bind_tensors(py::module_& m) {
-    m.def("anisotropy", &anisotropy_of, py::arg("C"), py::arg("convention") = "engineering",
+    m.def("anisotropy", &anisotropy_of, py::arg("C"), py::arg("convention") = "paper",
           R"doc(Anisotropy measures of one elastic tensor or a stack of them.
 
 C: array of shape (..., 3, 3) (2D; Voigt order xx, yy, xy) or (..., 6, 6) (3D; xx, yy, zz,
    yz, xz, xy), engineering shear strains; each matrix is symmetrised first.
-convention: "engineering" (the default of `granvox anisotropy`) or "paper" (the paper's
-   shear-probe normalisation, the default of `granvox crystals` and `granvox moduli`).
+convention: "paper" (the paper's shear-probe normalisation, the default of every command:
+   docs/CLI.md) or "engineering".
 
 Returns a dict of arrays of shape C.shape[:-2], one per field of `granvox anisotropy --json`:
 G_DC, G_AC, B_DC, U_DC, U_AC, A_G, A_G_defined (bool), A_C, A_C_defined (bool), A_U, A_U_defined (bool), G_V, G_R,
@@ -246,13 +248,15 @@ Raises granvox.InputError naming the file and record for a bad or missing file.)
     m.def("random_tensors", &random_tensors, py::arg("dim") = 3, py::arg("per_delta") = 10000,
           py::arg("deltas") = 41, py::arg("delta_min") = 1e-5, py::arg("delta_max") = 1e5,
           py::arg("seed") = 1, py::arg("convention") = "paper", py::arg("out") = "",
+          py::arg("force") = false,
           R"doc(The random-tensor ensemble of `granvox random-tensors` (paper Appendix E, Fig. 2a):
 per_delta tensors C = C_cubic + delta C_triclinic for each of `deltas` log-spaced deltas from
 delta_min to delta_max, their A_G, A_C, smallest eigenvalue and stability.
 
 Returns a dict: delta (K,), A_G, A_C, min_eigenvalue (K, M) and stable (K, M, bool), and the
 seconds spent generating and analysing. With out="FILE.h5" also writes the file the CLI writes
-(identical datasets). Same options, checks and messages as the CLI.)doc");
+(identical datasets); an existing file is refused unless force=True. Same options, checks and
+messages as the CLI.)doc");
     m.def("random_elastic_tensors", &random_elastic_tensors, py::arg("dim"), py::arg("delta"),
           py::arg("count") = 1, py::arg("seed") = 1,
           R"doc(`count` random tensors C = C_cubic + delta C_triclinic (N(0,1) entries, unit

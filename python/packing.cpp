@@ -173,7 +173,7 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
                const std::string& angles, const std::string& flex_plane,
                const std::string& wall_form, int sweep, double sweep_max,
                const std::string& minimizer, double tol, double dt, const std::string& out,
-               const std::string& xyz, std::vector<packing>* sweep_out) {
+               const std::string& xyz, bool force, std::vector<packing>* sweep_out) {
     workflow::jam_setup o;
     o.dim = dim;
     o.n = n;
@@ -192,7 +192,7 @@ packing jam_py(int dim, int n, double pressure, std::uint64_t seed, const std::s
     // The checks of `granvox jam`, in its order.
     workflow::check_jam_setup(o);
     workflow::check_jam_sweep(o, sweep, sweep_max);
-    workflow::check_jam_outputs(out, xyz);
+    workflow::check_jam_outputs(out, xyz, force);
 
     std::vector<any_state> states = released([&] {
         return workflow::with_dimension_and_potential(o, [&]<int D, class P>() {
@@ -685,7 +685,8 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             "Frees the vertices marked True and holds the others (flexible walls).")
         .def(
             "save",
-            [](packing& p, const std::string& path, const std::string& group) {
+            [](packing& p, const std::string& path, const std::string& group, bool force) {
+                io::check_new_output(path, force); // docs/CLI.md: no silent overwrite
                 p.run([&](auto& st) {
                     const auto rec = current_record(st);
                     io::write_h5_atomically(
@@ -693,10 +694,11 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
                         io::writer::this_one); // an interpreter may run other threads
                 });
             },
-            py::arg("path"), py::arg("group") = "packing",
-            "Writes the packing as it is now into a new HDF5 file (replaced atomically): the "
+            py::arg("path"), py::arg("group") = "packing", py::arg("force") = false,
+            "Writes the packing as it is now into a new HDF5 file (written atomically): the "
             "format of `granvox jam`, readable by the CLI and read_packing; the results (phi, "
-            "pressure, energy, max_force, contacts, rattlers) are measured at the current state.")
+            "pressure, energy, max_force, contacts, rattlers) are measured at the current state. "
+            "An existing file is refused (OutputError) unless force=True.")
         .def(
             "_time_gradient",
             [](packing& p, long repeats) {
@@ -722,17 +724,18 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
             });
         });
 
+    const workflow::jam_setup jam_defaults;
     m.def(
         "jam",
         [](int dim, int n, double pressure, std::uint64_t seed, const std::string& protocol,
            const std::string& potential, const std::string& boundary, const std::string& shape,
            const std::string& angles, const std::string& flex_plane, const std::string& wall_form,
            int sweep, double sweep_max, const std::string& minimizer, double tol, double dt,
-           const std::string& out, const std::string& xyz) -> py::object {
+           const std::string& out, const std::string& xyz, bool force) -> py::object {
             std::vector<packing> rest;
             packing first = jam_py(dim, n, pressure, seed, protocol, potential, boundary, shape,
                                    angles, flex_plane, wall_form, sweep, sweep_max, minimizer, tol,
-                                   dt, out, xyz, &rest);
+                                   dt, out, xyz, force, &rest);
             if (sweep <= 1)
                 return py::cast(std::move(first));
             py::list all;
@@ -741,22 +744,29 @@ eigenvalues, G_DC ... A_G, A_C, A_U, flags, ok, seconds, ...)doc")
                 all.append(py::cast(std::move(p)));
             return all;
         },
-        py::arg("dim") = 3, py::arg("n"), py::arg("pressure"), py::arg("seed") = 1,
-        py::arg("protocol") = "paper", py::arg("potential") = "harmonic",
-        py::arg("boundary") = "pbc", py::arg("shape") = "cubic", py::arg("angles") = "",
-        py::arg("flex_plane") = "xy", py::arg("wall_form") = "per_triangle", py::arg("sweep") = 0,
-        py::arg("sweep_max") = 1e-2, py::arg("minimizer") = "fire2", py::arg("tol") = 1e-14,
-        py::arg("dt") = 0.05, py::arg("out") = "", py::arg("xyz") = "",
+        // The defaults of the one setup every route starts from (workflow::jam_setup); n and
+        // pressure have none, and are keywords: jam(n=64, pressure=1e-4) reads as it is meant.
+        py::arg("dim") = jam_defaults.dim, py::kw_only(), py::arg("n"), py::arg("pressure"),
+        py::arg("seed") = jam_defaults.seed, py::arg("protocol") = jam_defaults.protocol,
+        py::arg("potential") = jam_defaults.potential,
+        py::arg("boundary") = jam_defaults.b.kind_name,
+        py::arg("shape") = jam_defaults.b.shape_name, py::arg("angles") = "",
+        py::arg("flex_plane") = jam_defaults.b.plane_name,
+        py::arg("wall_form") = jam_defaults.b.form_name, py::arg("sweep") = 0,
+        py::arg("sweep_max") = 1e-2, py::arg("minimizer") = jam_defaults.m.name,
+        py::arg("tol") = jam_defaults.m.choice.force_tol, py::arg("dt") = jam_defaults.m.choice.dt0,
+        py::arg("out") = "", py::arg("xyz") = "", py::arg("force") = false,
         R"doc(`granvox jam`: a bidisperse packing of n grains (n/2 of diameter 1, n/2 of 1.4)
 jammed to the target pressure, in a periodic cell (boundary="pbc") or a voxel with fixed
 ("fix") or flexible ("flex") walls of the given shape ("cubic", "rhombohedral", "triclinic",
 or angles="A,B,C" in degrees) .
 
-protocol: "paper" (slow growth from phi = 0.005, the paper's) or "fast"; potential: "harmonic"
-or "hertzian" (periodic only); minimizer, tol, dt: every relaxation's; sweep=K >= 2 then
+protocol: "fast" (the default: the paper's ensemble at a fraction of its cost), "paper" (slow
+growth from phi = 0.005, the paper's) or "enthalpy" (periodic only: the enthalpy minimised over
+the positions and the cell's scale); potential: "harmonic" or "hertzian" (periodic only); minimizer, tol, dt: every relaxation's; sweep=K >= 2 then
 compresses, the cell fixed, through K log-spaced pressures up to sweep_max and returns the K
 packings as a list. out="FILE.h5" (and xyz="FILE.xyz") write the files the CLI writes, bit for
-bit. Same options, defaults, checks and messages as the CLI; RuntimeError when jamming fails.)doc");
+bit; existing files are refused unless force=True. Same options, defaults, checks and messages as the CLI; RuntimeError when jamming fails.)doc");
     m.def("read_packing", &read_packing_py, py::arg("path"), py::arg("group") = "",
           py::arg("dim") = 0,
           R"doc(The packing stored in group `group` of an HDF5 file written by `granvox jam`,

@@ -11,6 +11,7 @@
 
 #include "granvox/io/crystal_db.hpp"
 #include "granvox/workflow/boundary_setup.hpp"
+#include "granvox/workflow/convert.hpp"
 #include "granvox/workflow/design.hpp"
 #include "granvox/workflow/ensemble.hpp"
 #include "granvox/workflow/minimizer_setup.hpp"
@@ -105,7 +106,7 @@ py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>
                        const std::string& method, const std::string& definition, double step,
                        const std::string& scheme, const std::string& convention,
                        const std::string& minimizer, double tol, double dt, long max_iterations,
-                       const std::string& out, const std::string& hold) {
+                       const std::string& out, const std::string& hold, bool force) {
     workflow::tessellate_setup o;
     o.library = library_files(library);
     o.n = n;
@@ -126,7 +127,7 @@ py::dict tessellate_py(const std::variant<std::string, std::vector<std::string>>
     o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_tessellate_setup(o);
     if (!out.empty())
-        io::check_output_path(out);
+        io::check_new_output(out, force, o.library);
     // The report of tessellate_report, with its matrices as arrays: the field tables.
     const auto [table, moduli] = released([&] {
         const int d = workflow::library_dimension(o.library.front(), o.dim);
@@ -153,7 +154,7 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
                    int sample, std::uint64_t seed, int free_exterior, std::uint64_t free_seed,
                    const std::string& flex_plane, const std::string& convention,
                    bool positive_definite, int top, const std::string& minimizer, double tol,
-                   double dt, long max_iterations, const std::string& out) {
+                   double dt, long max_iterations, const std::string& out, bool force) {
     workflow::design_setup o;
     o.library = library_files(library);
     o.dim = dim;
@@ -177,7 +178,7 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
     o.relax = minimizer_fields(minimizer, tol, dt, max_iterations);
     workflow::check_design_setup(o);
     if (!out.empty())
-        io::check_output_path(out);
+        io::check_new_output(out, force, o.library);
     // The report of design_json, with its matrices as arrays: the field table.
     const std::vector<field> table = released([&] {
         const int d = workflow::library_dimension(o.library.front(), o.dim);
@@ -198,7 +199,7 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
 /// `granvox run --json`: config None (the embedded default), a dict (the configuration itself) or
 /// a str (the path of a JSON file, as the CLI's CONFIG).
 py::dict run_py(const py::object& config, const std::optional<std::string>& out, bool resume,
-                int threads, const std::optional<long>& max_members) {
+                int threads, const std::optional<long>& max_members, bool force) {
     std::string text = workflow::default_config, source = "the default configuration";
     if (py::isinstance<py::dict>(config)) {
         text = py::cast<std::string>(py::module_::import("json").attr("dumps")(config));
@@ -213,6 +214,7 @@ py::dict run_py(const py::object& config, const std::optional<std::string>& out,
     workflow::ensemble_options o;
     o.out = out.value_or(c.out);
     o.resume = resume;
+    o.force = force;
     o.threads = threads;
     if (max_members && *max_members < 0)
         throw parameter_error("{max_members} must be >= 0");
@@ -225,9 +227,43 @@ py::dict run_py(const py::object& config, const std::optional<std::string>& out,
     return to_python(j);
 }
 
+py::dict convert_py(const std::string& path, const std::string& out, const std::string& in_format,
+                    const std::string& out_format, const std::string& group, long frame, int dim,
+                    const std::string& potential, int table_points, bool force) {
+    workflow::convert_options o;
+    o.in = path;
+    o.out = out;
+    o.in_format = in_format;
+    o.out_format = out_format;
+    o.source = {group, frame, dim, potential};
+    o.table_points = table_points;
+    o.force = force;
+    // this process writes (no fork under an interpreter): the HDF5 file built in memory
+    return to_python(released([&] { return workflow::convert(o, io::writer::this_one); }));
+}
+
 } // namespace
 
 void bind_workflows(py::module_& m) {
+    const workflow::convert_options c;
+    m.def("convert", &convert_py, py::arg("path"), py::arg("out"), py::arg("in_format") = "",
+          py::arg("out_format") = "", py::arg("group") = "", py::arg("frame") = c.source.frame,
+          py::arg("dim") = c.source.dim, py::arg("potential") = "",
+          py::arg("table_points") = c.table_points, py::arg("force") = c.force,
+          R"doc(A packing from one file format to another: `granvox convert --json`
+(docs/FORMAT.md, "Other codes' formats").
+
+path, out: the file read and the file written (the CLI's --in, --out); in_format, out_format:
+their formats, "hdf5", "extxyz", "lammps-data", "lammps-dump" or "gsd" ("": by extension, .h5
+.xyz .data .dump .gsd). group: an HDF5 input's packing (default the file's, e.g. "sweep/03");
+frame: a dump's, GSD or extended XYZ file's (-1 the last); dim: the dimension expected (0 the
+file's); potential: the contact law of a file that names none ("": harmonic; one that
+contradicts the file's is refused). A LAMMPS data file X.data gets the input script X.in and the
+pair table X.table (table_points rows a pair of grain sizes) beside it: `lmp -in X.in`, run in
+that directory, prints granvox's energy and pressure. force=True overwrites existing outputs.
+Walls go to HDF5 and extended XYZ only. Returns the CLI's report as a dict (formats, dimension,
+n_grains, rotated, written, keeps). Raises ValueError for a bad option, granvox.InputError for a
+file it cannot read, granvox.OutputError for one it may not write.)doc");
     m.def("voxel_modes", &voxel_modes_py, py::arg("dim") = 3, py::arg("plane") = "xy",
           py::arg("shape") = "cubic", py::arg("angles") = "",
           R"doc(The zero modes of an empty flexible (FLEX) voxel: `granvox voxel-modes --json`.
@@ -274,7 +310,7 @@ a file that is not a relaxed packing (a spring network is refused).)doc");
           py::arg("scheme") = "forward", py::arg("convention") = "paper",
           py::arg("minimizer") = t.relax.name, py::arg("tol") = relax.force_tol,
           py::arg("dt") = relax.dt0, py::arg("max_iterations") = relax.max_iterations,
-          py::arg("out") = "", py::arg("hold") = t.hold,
+          py::arg("out") = "", py::arg("hold") = t.hold, py::arg("force") = false,
           R"doc(A tessellation of voxel packings, relaxed and measured: `granvox tessellate --json`
 (paper Sec. II C; docs/PHYSICS.md, section 2).
 
@@ -310,6 +346,7 @@ is not one.)doc");
           py::arg("top") = g.top, py::arg("minimizer") = g.relax.name,
           py::arg("tol") = relax.force_tol, py::arg("dt") = relax.dt0,
           py::arg("max_iterations") = relax.max_iterations, py::arg("out") = "",
+          py::arg("force") = false,
           R"doc(The search of a voxel library's assignments for a designed tessellation:
 `granvox design --json` (docs/PHYSICS.md, section 2, designed tessellations).
 
@@ -327,6 +364,7 @@ accuracy (sample_*, refined_*), the top designs, counts and timings. The same nu
 CLI, bit for bit (the timings aside).)doc");
     m.def("run", &run_py, py::arg("config") = py::none(), py::arg("out") = py::none(),
           py::arg("resume") = false, py::arg("threads") = 1, py::arg("max_members") = py::none(),
+          py::arg("force") = false,
           R"doc(An ensemble run: `granvox run [CONFIG] --json` (docs/RUNS.md; the configuration's
 fields in docs/FORMAT.md, "Run configuration").
 
@@ -336,7 +374,8 @@ pressure, carried through the log-spaced pressures, C and its anisotropy at each
 (default: the configuration's "out"). Members are written one file each into `<out>.parts/` as
 they finish, and the store assembled when all are there; resume=True keeps the members already
 written (a killed run resumed stores the same numbers, bit for bit); max_members computes at
-most that many now. threads: members computed at once.
+most that many now. threads: members computed at once. force=True removes an existing store
+and its parts and runs again.
 
 Returns the dict of the CLI's summary: complete, members, computed, remaining (when
 max_members stopped early), failed, threads, ranks (1), seconds. Ctrl-C stops the run: the

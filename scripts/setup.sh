@@ -5,6 +5,8 @@ set -euo pipefail
 # libclang-rt-14-dev holds Clang's sanitizer runtimes (scripts/test.sh builds with Clang, ASan and
 # UBSan); clang only recommends it, and apt-get below installs no recommendations. Open MPI is for
 # `mpirun -np K granvox run` (the CLI links it when found; tests/cli/run runs two ranks).
+# LAMMPS, python3-gsd and python3-ase are the other codes `granvox convert` is tested against
+# (tests/cli/convert.test.sh, tests/python/test_convert.py).
 packages=(
     cmake ninja-build g++ clang libclang-rt-14-dev clang-format
     libeigen3-dev libspectra-dev
@@ -14,7 +16,9 @@ packages=(
     doctest-dev nlohmann-json3-dev
     python3-numpy python3-scipy python3-matplotlib python3-h5py
     pybind11-dev python3-dev python3-pytest
+    python3-venv python3-pip python3-setuptools python3-wheel
     libopenmpi-dev openmpi-bin
+    lammps python3-gsd python3-ase
 )
 
 missing=()

@@ -127,7 +127,7 @@ if(GRANVOX_BUILD_CLI)
     target_include_directories(fuzz_replay PRIVATE "${PROJECT_SOURCE_DIR}/cli")
     target_link_libraries(fuzz_replay PRIVATE granvox::io Boost::program_options)
     granvox_target_setup(fuzz_replay NO_INSTANCES QUICK)
-    foreach(_target config matrix_lines grain_lines hdf5)
+    foreach(_target config matrix_lines grain_lines hdf5 formats)
         add_test(NAME "fuzz/${_target}"
                  COMMAND fuzz_replay "${_target}" "${PROJECT_SOURCE_DIR}/fuzz/corpus/${_target}")
         set_tests_properties("fuzz/${_target}" PROPERTIES LABELS unit)

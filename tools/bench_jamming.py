@@ -41,7 +41,7 @@ def main():
                         for proto in a.protocols.split(","):
                             out = os.path.join(tmp, "j.h5")
                             cmd = [a.bin, "jam", "--dim", d, "--n", n, "--pressure", p, "--seed", seed,
-                                   "--protocol", proto.split(":")[0], "--out", out, "--json"]
+                                   "--protocol", proto.split(":")[0], "--out", out, "--force", "--json"]
                             if ":" in proto:
                                 cmd += ["--minimizer", proto.split(":")[1]]
                             r = subprocess.run(cmd, capture_output=True, text=True)

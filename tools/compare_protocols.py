@@ -88,7 +88,7 @@ def main():
         for seed in range(1, a.seeds + 1):
             for proto in names:
                 common = ["--dim", a.dim, "--n", a.n, "--seed", str(seed), "--protocol",
-                          proto.split(":")[0], "--out", out, "--json"]
+                          proto.split(":")[0], "--out", out, "--force", "--json"]
                 if ":" in proto:
                     common += ["--minimizer", proto.split(":")[1]]
                 if a.sweep:

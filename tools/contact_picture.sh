@@ -22,7 +22,7 @@ if (( n % (2 * voxels) != 0 )); then
     exit 2
 fi
 mkdir -p "$out"
-jam=(--dim "$dim" --pressure 1e-7 --protocol fast --minimizer newton)
+jam=(--dim "$dim" --pressure 1e-7 --protocol fast --minimizer newton --force)  # OUT may hold an earlier picture's files
 "$bin" jam "${jam[@]}" --n "$n" --seed "$seed" --out "$out/pbc.h5" > /dev/null
 library=()
 assign=()
@@ -35,7 +35,7 @@ done
 # The tessellation to a max force of 1e-13: its interior vertex's force cannot be resolved below
 # ~2e-14 (docs/PHYSICS.md section 4.5).
 "$bin" tessellate "${library[@]}" --n 2 --assign "$(IFS=,; echo "${assign[*]}")" --tol 1e-13 \
-    --out "$out/tess.h5" > /dev/null
+    --out "$out/tess.h5" --force > /dev/null
 "$bin" rearrangements --in "$out/pbc.h5" --test "$test" --json > "$out/pbc_$test.json"
 "$bin" rearrangements --in "$out/tess.h5" --path tessellation --test "$test" --tol 1e-13 --json \
     > "$out/tess_$test.json"

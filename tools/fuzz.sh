@@ -4,8 +4,8 @@
 # then runs each target for RUNS inputs, starting from its seed corpus fuzz/corpus/<target>/
 # (kept in the repository; the inputs libFuzzer adds go to build-fuzz/corpus/<target>/).
 #
-#   bash tools/fuzz.sh [RUNS [TARGET ...]]     RUNS default 100000; targets default all four:
-#                                              config matrix_lines grain_lines hdf5
+#   bash tools/fuzz.sh [RUNS [TARGET ...]]     RUNS default 100000; targets default all five:
+#                                              config matrix_lines grain_lines hdf5 formats
 #
 # Prints one line per target: inputs tried, seconds, corpus size, and whether it crashed; a
 # crashing input is saved as build-fuzz/crash-<target>-* (replay: GRANVOX_FUZZ_TARGET=<target>
@@ -17,7 +17,7 @@ cd "$repo"
 runs=${1:-100000}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(config matrix_lines grain_lines hdf5)
+[ ${#targets[@]} -gt 0 ] || targets=(config matrix_lines grain_lines hdf5 formats)
 
 gen=()
 [[ -f build-fuzz/CMakeCache.txt ]] || gen=(-G Ninja)
@@ -39,6 +39,7 @@ for t in "${targets[@]}"; do
     # the hdf5 target (granvox's own leaks are checked by the other targets and the tests).
     max_len=4096 leaks=1
     [ "$t" = hdf5 ] && max_len=65536 leaks=0
+    [ "$t" = formats ] && max_len=16384
     log=build-fuzz/fuzz-$t.log
     start=$(date +%s)
     set +e

@@ -65,7 +65,7 @@ def main():
                 h5 = os.path.join(out, "p_%dd_%s_%d.h5" % (dim, boundary, seed))
                 jam = subprocess.run([exe, "jam", "--dim", str(dim), "--n", str(n), "--pressure",
                                       "1e-7", "--boundary", boundary, "--protocol", "fast",
-                                      "--minimizer", "newton", "--seed", str(seed), "--out", h5],
+                                      "--minimizer", "newton", "--seed", str(seed), "--out", h5, "--force"],
                                      capture_output=True, text=True)
                 if jam.returncode != 0:
                     print("  %dD %s seed %d did not jam: %s" % (dim, boundary, seed,

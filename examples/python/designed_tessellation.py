@@ -36,7 +36,7 @@ def main():
     for seed in range(1, args.voxels + 1):
         path = os.path.join(args.out_dir, f"voxel{args.dim}d_{seed}.h5")
         granvox.jam(dim=args.dim, n=grains, pressure=pressure, protocol="fast",
-                    boundary="fix", minimizer="newton", seed=seed, out=path)
+                    boundary="fix", minimizer="newton", seed=seed, out=path, force=True)
         library.append(path)
 
     # 2. and 3. Tessellations: homogeneous ones (one per packing) and layers of neighbours.
@@ -55,7 +55,7 @@ def main():
     best = os.path.join(args.out_dir, f"design{args.dim}d.h5")
     d = granvox.design(library, n=2, objective="A_G", population=16, generations=20,
                        refine_population=4, refine_generations=2, candidates=2, sample=4,
-                       out=best)
+                       out=best, force=True)
     print(f"# design: best A_G {d['best_score']:.4f} with assignment "
           f"{list(d['best_assignment'])}; best homogeneous {d['homogeneous_score']:.4f}; "
           f"{d['simulations']} simulations")

@@ -13,12 +13,12 @@ expect 2 "" "$bin"
 # --- anisotropy: an isotropic 3D tensor (lambda 1, mu 2) and a 2D cubic one, via a file and stdin
 iso3="5 1 1 0 0 0  1 5 1 0 0 0  1 1 5 0 0 0  0 0 0 2 0 0  0 0 0 0 2 0  0 0 0 0 0 2"
 printf '# comment\n%s\n\n' "$iso3" > "$tmp/iso3.txt"
-"$bin" anisotropy --json "$tmp/iso3.txt" > "$tmp/a.json" && ok || bad "anisotropy iso3"
+"$bin" anisotropy --convention engineering --json "$tmp/iso3.txt" > "$tmp/a.json" && ok || bad "anisotropy iso3"
 json_check "$tmp/a.json" "j['dimension']==3 and j['tensors'][0]['A_G']==0 and j['tensors'][0]['A_C']==0 and abs(j['tensors'][0]['G_DC']-2)<1e-14 and j['tensors'][0]['line']==2 and abs(j['tensors'][0]['A_U'])<1e-12 and abs(j['tensors'][0]['min_eigenvalue']-2)<1e-12"
-"$bin" anisotropy --convention paper --json "$tmp/iso3.txt" > "$tmp/b.json" && ok || bad "paper"
+"$bin" anisotropy --json "$tmp/iso3.txt" > "$tmp/b.json" && ok || bad "paper (the default)"
 json_check "$tmp/b.json" "abs(j['tensors'][0]['G_DC']-8)<1e-13 and j['convention']=='paper'"
 # 2D square tensor C11=3, C12=1, C33=2: Delta=-2, G_DC = C33 + Delta/4 = 1.5, G_AC = 2/sqrt(32)
-echo "3 1 0 1 3 0 0 0 2" | "$bin" anisotropy --json - > "$tmp/c.json" && ok || bad "stdin 2D"
+echo "3 1 0 1 3 0 0 0 2" | "$bin" anisotropy --convention engineering --json - > "$tmp/c.json" && ok || bad "stdin 2D"
 json_check "$tmp/c.json" "j['dimension']==2 and abs(j['tensors'][0]['G_DC']-1.5)<1e-14 and abs(j['tensors'][0]['G_AC']-2/math.sqrt(32))<1e-14"
 "$bin" anisotropy "$tmp/iso3.txt" | grep -q "min_eig" && ok || bad "text output"
 # a tensor with a negative eigenvalue is reported, not rejected
@@ -82,6 +82,49 @@ echo keep > "$tmp/keep.h5"
 expect 2 "" "$bin" random-tensors --per-delta 10 --deltas 0 --out "$tmp/keep.h5"
 grep -q keep "$tmp/keep.h5" && ok || bad "existing output was clobbered by a failed run"
 expect 2 "" "$bin" random-tensors --per-delta 10 --deltas 2 --out "$tmp/no/such/dir/x.h5"
+
+# --- one policy for every command (docs/CLI.md)
+# Every command's usage line lists every option its --help lists, and shows defaults as typed.
+for c in $("$bin" --help | sed -n 's/^  \([a-z][a-z-]*\)  .*/\1/p'); do
+    "$bin" "$c" --help > "$tmp/help_$c.txt" 2>&1 && ok || bad "$c --help"
+    $py - "$tmp/help_$c.txt" "$c" <<'PY' && ok || bad "usage line of $c"
+import re, sys
+text = open(sys.argv[1]).read()
+usage = text.splitlines()[0]
+assert usage.startswith("usage: granvox " + sys.argv[2]), usage
+options = re.findall(r"^  (?:-\w \[ )?--([a-z][a-z0-9-]*)", text, re.M)
+assert options, text
+positional = {"file", "config"}
+missing = [o for o in options if o != "help" and o not in positional and "--" + o not in usage.split()
+           and "[--" + o not in usage and "[--" + o + "]" not in usage]
+assert not missing, (usage, missing)
+long_defaults = re.findall(r"\(=(-?[0-9.]+e?-?[0-9]*)\)", text)
+assert all(len(d.replace("-", "").replace(".", "")) < 15 for d in long_defaults), long_defaults
+PY
+done
+# Existing outputs are refused unless --force, before any work; missing directories are refused.
+"$bin" random-tensors --per-delta 10 --deltas 2 --out "$tmp/once.h5" > /dev/null && ok || bad "random once"
+expect 2 "once.h5: exists \(give --force to overwrite it\)" "$bin" random-tensors --per-delta 10 --deltas 2 --out "$tmp/once.h5"
+expect 0 "" "$bin" random-tensors --per-delta 10 --deltas 2 --out "$tmp/once.h5" --force
+"$bin" jam --dim 2 --n 8 --pressure 1e-2 --out "$tmp/j.h5" --json > "$tmp/j.json" && ok || bad "jam"
+json_check "$tmp/j.json" "j['protocol']=='fast'"  # the one default protocol
+expect 2 "j.h5: exists \(give --force to overwrite it\)" "$bin" jam --dim 2 --n 8 --pressure 1e-2 --out "$tmp/j.h5"
+echo x > "$tmp/j.xyz"
+expect 2 "j.xyz: exists \(give --force" "$bin" jam --dim 2 --n 8 --pressure 1e-2 --out "$tmp/j3.h5" --xyz "$tmp/j.xyz"
+[ ! -e "$tmp/j3.h5" ] && ok || bad "jam refused for --xyz wrote --out"
+expect 2 "j4.h5: is also .*j4.h5, an input or another output" "$bin" jam --dim 2 --n 8 --pressure 1e-2 --out "$tmp/j4.h5" --xyz "$tmp/j4.h5"
+expect 0 "" "$bin" jam --dim 2 --n 8 --pressure 1e-2 --out "$tmp/j.h5" --force
+expect 2 "exists \(give --force" "$bin" sweep --dim 2 --n 8 --pressures 2 --pmin 1e-3 --pmax 1e-2 --out "$tmp/j.h5"
+printf '0 0 0.5\n1 1 0.5\n' > "$tmp/two.txt"
+"$bin" minimize --init "$tmp/two.txt" --box 3 --out "$tmp/m.h5" > /dev/null && ok || bad "minimize --out"
+expect 2 "m.h5: exists" "$bin" minimize --init "$tmp/two.txt" --box 3 --out "$tmp/m.h5"
+expect 2 "the directory '.*nodir' does not exist" "$bin" run --out "$tmp/nodir/s.h5"
+[ ! -e "$tmp/nodir" ] && ok || bad "run created a missing directory"
+$py -c "import h5py,sys; g=h5py.File('$tmp/m.h5')['packing']; sys.exit(0 if g.attrs['protocol'] in ('minimize', b'minimize') and g['positions'].shape==(2,2) else 1)" && ok || bad "minimize record"
+# One convention by default everywhere: the paper's.
+for c in anisotropy crystals moduli sweep random-tensors tessellate design; do
+    grep -q -- "--convention arg (=paper)" "$tmp/help_$c.txt" && ok || bad "$c: --convention default is not paper"
+done
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -52,10 +52,14 @@ out=$("$bin" jam --dim 2 --n 8 --pressure 1e-3 --protocol enthalpy --tol 1e-20 -
 # line rewritten in place on a terminal (script gives the command one)
 "$bin" sweep --dim 2 --n 16 --pmin 1e-4 --pmax 1e-2 --pressures 3 --protocol fast --out "$tmp/pg.h5" > /dev/null 2> "$tmp/pg.err" && ok || bad "sweep for progress"
 [ "$(grep -c '^granvox sweep: [123]/3 pressures, .* pressures/s, .* s left$' "$tmp/pg.err")" = 3 ] && ok || bad "sweep progress in a log: $(head -c 300 "$tmp/pg.err")"
-"$bin" sweep --dim 2 --n 16 --pmin 1e-4 --pmax 1e-2 --pressures 3 --protocol fast --out "$tmp/pg.h5" --json > /dev/null 2> "$tmp/pgj.err" && [ ! -s "$tmp/pgj.err" ] && ok || bad "progress in --json mode: $(head -c 300 "$tmp/pgj.err")"
+"$bin" sweep --dim 2 --n 16 --pmin 1e-4 --pmax 1e-2 --pressures 3 --protocol fast --out "$tmp/pg.h5" --force --json > /dev/null 2> "$tmp/pgj.err" && [ ! -s "$tmp/pgj.err" ] && ok || bad "progress in --json mode: $(head -c 300 "$tmp/pgj.err")"
 if command -v script > /dev/null; then
     script -qec "'$bin' jam --dim 3 --n 64 --pressure 1e-4 --protocol fast --out '$tmp/pt.h5'" /dev/null > "$tmp/pt.tty" 2>&1
     grep -q $'\r''granvox jam: minimisation [0-9]*: phi 0\.[0-9]*, p [0-9.e+-]*, [0-9]* iterations, [0-9]* s' "$tmp/pt.tty" && grep -q "^N 64 " <(tr '\r' '\n' < "$tmp/pt.tty") && ok || bad "jam progress on a terminal: $(head -c 300 "$tmp/pt.tty" | tr '\r' '|')"
+    # a bar: no rate and no time left before the first item (issue 33), then both
+    script -qec "'$bin' sweep --dim 2 --n 32 --pmin 1e-5 --pmax 1e-2 --pressures 3 --protocol fast --out '$tmp/pts.h5'" /dev/null > "$tmp/pts.tty" 2>&1
+    tr '\r' '\n' < "$tmp/pts.tty" > "$tmp/pts.txt"
+    grep -q "0/3 pressures, time left after the first" "$tmp/pts.txt" && ! grep -q "0/3 pressures, .*pressures/s" "$tmp/pts.txt" && grep -q "1/3 pressures, .* pressures/s, [0-9]* s left" "$tmp/pts.txt" && ok || bad "sweep bar on a terminal: $(head -c 400 "$tmp/pts.txt")"
 else
     bad "script (bsdutils) missing: progress on a terminal untested"
 fi

@@ -101,6 +101,32 @@ rc=$?
 [ "$(ls "$tmp/full.h5.parts"/*.h5 2>/dev/null | wc -l)" = 9 ] && ok || bad "a full disk: $(ls "$tmp/full.h5.parts" 2>/dev/null | wc -l) parts kept, not 9"
 "$bin" run "$tmp/c.json" --out "$tmp/full.h5" --resume --json > /dev/null && ok || bad "--resume after a full disk"
 same "$tmp/a.h5" "$tmp/full.h5" && ok || bad "the store after a full disk differs"
+# Ctrl-C (SIGINT) says how to continue, and --resume does, bit for bit; --force starts again,
+# --force with --resume is refused
+cat > "$tmp/slow.json" <<'EOF'
+{"dimension": 3, "n": [64, 96], "seeds": {"first": 1, "count": 40},
+ "pressures": {"min": 1e-5, "max": 1e-2, "count": 5}, "protocol": "fast"}
+EOF
+"$bin" run "$tmp/slow.json" --out "$tmp/int.h5" > /dev/null 2> "$tmp/int.err" &
+pid=$!
+for _ in $(seq 600); do # SIGINT once a member is written (the handler is in place by then)
+    ls "$tmp/int.h5.parts"/*.h5 > /dev/null 2>&1 && break
+    sleep 0.1
+done
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] && [ "$(grep -c "interrupted; the finished members are kept in .*int.h5.parts: the same command with --resume continues" "$tmp/int.err")" = 1 ] && ok || bad "Ctrl-C: exit $rc, $(tail -c 300 "$tmp/int.err")"
+[ ! -e "$tmp/int.h5" ] && ok || bad "an interrupted run wrote its store"
+expect 2 "holds an unfinished run; --resume to continue it, --force to start again" "$bin" run "$tmp/slow.json" --out "$tmp/int.h5"
+expect 2 "--force starts the run again and --resume continues it" "$bin" run "$tmp/slow.json" --out "$tmp/int.h5" --resume --force
+expect 0 "" "$bin" run "$tmp/c.json" --out "$tmp/int.h5" --force --json
+same "$tmp/a.h5" "$tmp/int.h5" && ok || bad "the store run again with --force differs"
+[ ! -e "$tmp/int.h5.parts" ] && ok || bad "--force left the old parts"
+expect 2 "exists \(the run is complete\); --resume to accept it, --force to run it again" "$bin" run "$tmp/c.json" --out "$tmp/int.h5"
+echo "not a store" > "$tmp/notstore.h5"
+expect 2 "notstore.h5" "$bin" run "$tmp/c.json" --out "$tmp/notstore.h5" --force
+grep -q "not a store" "$tmp/notstore.h5" && ok || bad "run --force replaced a file that is not a run store"
 # the same with 2 threads, where the members are written in this process: 4 members first, then
 # a resumed run whose member writes all fail (no file past 16 kB): exit non-zero, the 4 parts
 # intact and nothing half-written beside them; --resume without the limit finishes, bit for bit

@@ -173,5 +173,26 @@ if run 07_spring_network 3 0.5; then
         x['floppy_ok'] == 0 and x['floppy_zero_modes'] == x['floppy_expected_zero_modes'] > 0"
 fi
 
+# --- 08: every format of other codes gives the packing back (the same energy and pressure); a
+# file of LAMMPS's habits comes in where LAMMPS would have it; LAMMPS runs the example's files
+mkdir -p "$tmp/o"
+if run 08_other_codes "$tmp/o" 32 1e-2 2; then
+    check 08_other_codes "
+        all(x[f + ' identical'] == 1 and x[f + ' energy difference'] == 0 and x[f + ' pressure difference'] == 0 for f in ('lammps-data', 'lammps-dump', 'gsd', 'extxyz'));
+        abs(x['pressure'] - 1e-2) < 1e-4;
+        x['LAMMPS habits: grains'] == 2 and x['LAMMPS habits: largest offset'] < 1e-13;
+        x['LAMMPS habits: protocol is imported'] == 1"
+    if command -v lmp > /dev/null; then
+        for d in 2 3; do
+            e=$(sed -n "s/^${d}D energy  *\(.*\)$/\1/p" "$tmp/08_other_codes.out")
+            le=$(cd "$tmp/o" && lmp -in "packing_${d}d.in" -log none -nocite 2>&1 | sed -n 's/^granvox energy \(\S*\) pressure.*/\1/p')
+            $py -c "import sys; sys.exit(0 if abs($le / $e - 1) < 1e-9 else 1)" && ok || bad "LAMMPS energy $le of 08's ${d}D files, not $e (10 digits)"
+        done
+    else
+        bad "lmp (Debian's lammps) is not installed: scripts/setup.sh installs it"
+    fi
+    expect 2 "usage: 08_other_codes DIR" "$ex/08_other_codes"
+fi
+
 echo "series: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,11 +1,13 @@
 /// @file packing.test.cpp  A packing written to HDF5 reads back bit for bit (2D, 3D, double and
 /// long double), a tessellation's lattice and voxel grains too (bad ones refused); the extended
-/// XYZ export holds the wrapped positions OVITO expects; a spring network (io/network.hpp) reads
-/// back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones refused;
-/// every packing boundary of the registry (model/registry.hpp) is stored by name and read back
-/// as its own scene; the registry's lists and the compiled instances are registry scenes.
+/// XYZ, LAMMPS data and dump and GSD files give a periodic packing back bit for bit (a cell
+/// rotated upright, walls refused, bad files named by line); a spring network (io/network.hpp)
+/// reads back bit for bit and through the stored-model dispatch (io/stored_model.hpp), bad ones
+/// refused; every packing boundary of the registry (model/registry.hpp) is stored by name and read
+/// back as its own scene; the registry's lists and the compiled instances are registry scenes.
 #include <doctest/doctest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -19,6 +21,7 @@
 #include "granvox/instances.hpp"
 #include "granvox/io/network.hpp"
 #include "granvox/io/packing.hpp"
+#include "granvox/io/packing_formats.hpp"
 #include "granvox/io/scene_record.hpp"
 #include "granvox/io/stored_model.hpp"
 #include "granvox/model/registry.hpp"
@@ -175,7 +178,81 @@ TEST_CASE_TEMPLATE("a packing with a non-finite or non-positive entry is refused
     std::filesystem::remove(path);
 }
 
-TEST_CASE_TEMPLATE("extended XYZ export", C, GRANVOX_DIMS) {
+namespace {
+
+/// The packing of `path` in format f, as a record of dimension D.
+template <int D>
+io::packing_record<D, double> read_as(const std::string& path, io::packing_format f) {
+    return std::get<io::packing_record<D, double>>(io::read_packing_file(path, f));
+}
+
+/// The message of reading `path` in format f, or "no error".
+std::string format_error(const std::string& path, io::packing_format f) {
+    try {
+        (void)io::read_packing_file(path, f);
+    } catch (const io::input_error& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("a periodic packing comes back bit for bit from every format of other codes", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto p = random_record<D, double>(12);
+    p.radius[11] = 0.6; // three grain sizes: three atom types
+    p.potential = "hertzian";
+    using F = io::packing_format;
+    for (const bool tilted : {false, true})
+        for (const F f : {F::extxyz, F::lammps_data, F::lammps_dump, F::gsd}) {
+            CAPTURE(io::packing_format_names.name(f));
+            CAPTURE(tilted);
+            if (tilted) { // every tilt, negative ones too: xy < 0, xz, yz (3D)
+                p.cell(0, 1) = -0.37;
+                if constexpr (D == 3) {
+                    p.cell(0, 2) = 0.21;
+                    p.cell(1, 2) = -0.13;
+                }
+            }
+            const auto path = temp_path("granvox_format").string();
+            switch (f) {
+            case F::extxyz:
+                io::write_extxyz(path, p);
+                break;
+            case F::lammps_data:
+                io::write_lammps_data(path, p);
+                break;
+            case F::lammps_dump:
+                io::write_lammps_dump(path, p);
+                break;
+            default:
+                io::write_gsd(path, p);
+                break;
+            }
+            const auto q = read_as<D>(path, f);
+            CHECK(q.boundary == "pbc");
+            CHECK(q.positions == p.positions); // bit for bit
+            CHECK(q.radius == p.radius);
+            if (f == F::lammps_dump) // the tilted box's bounding box: lengths to an ulp
+                CHECK((q.cell - p.cell).cwiseAbs().maxCoeff() <= 4e-16 * p.cell.norm());
+            else
+                CHECK(q.cell == p.cell);
+            // the potential where the format has a place for it (extxyz, the LAMMPS data title)
+            CHECK(q.potential == (f == F::extxyz || f == F::lammps_data ? "hertzian" : "harmonic"));
+            CHECK(q.protocol_name ==
+                  "imported from " + std::string(io::packing_format_names.name(f)));
+            std::filesystem::remove(path);
+        }
+}
+
+TEST_CASE_TEMPLATE("extended XYZ: the cell, the types by size and the unwrapped positions", C,
+                   GRANVOX_DIMS) {
     constexpr int D = C::D;
     const auto path = temp_path("granvox_xyz");
     const auto p = random_record<D, double>(10);
@@ -186,29 +263,300 @@ TEST_CASE_TEMPLATE("extended XYZ export", C, GRANVOX_DIMS) {
     CHECK(line == "10");
     std::getline(in, line);
     CHECK(line.find("Lattice=\"") == 0);
-    CHECK(line.find("Properties=species:S:1:pos:R:3:radius:R:1") != std::string::npos);
+    CHECK(line.find("Properties=type:S:1:pos:R:3:radius:R:1") != std::string::npos);
     CHECK(line.find(D == 3 ? "pbc=\"T T T\"" : "pbc=\"T T F\"") != std::string::npos);
-    const mat<D, double> inv = p.cell.inverse();
+    CHECK(line.find("potential=harmonic") != std::string::npos);
     for (int k = 0; k < 10; ++k) {
         std::getline(in, line);
         std::istringstream s(line);
-        std::string species;
+        std::string type;
         Eigen::Vector3d r;
         double radius;
-        s >> species >> r[0] >> r[1] >> r[2] >> radius;
-        CHECK(species == (k % 2 ? "L" : "S"));
+        s >> type >> r[0] >> r[1] >> r[2] >> radius;
+        CHECK(type == (k % 2 ? "L" : "S"));
         CHECK(radius == p.radius[k]);
-        const vec<D, double> f = inv * r.head<D>();
-        CHECK(f.minCoeff() >= 0.0);
-        CHECK(f.maxCoeff() < 1.0);
-        // the wrapped position is an image of the stored one
-        const vec<D, double> n = inv * (p.positions.col(k) - r.head<D>());
-        CHECK((n - n.array().round().matrix()).norm() < 1e-12);
+        CHECK(r.head<D>() == p.positions.col(k));
         if constexpr (D == 2)
             CHECK(r[2] == 0.0);
     }
     std::filesystem::remove(path);
     CHECK_THROWS_AS(io::write_extxyz("/nonexistent/dir/x.xyz", p), io::output_error);
+}
+
+TEST_CASE_TEMPLATE("a cell that is not upper triangular goes to LAMMPS and HOOMD rotated", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto p = random_record<D, double>(8);
+    mat<D, double> rot = mat<D, double>::Identity();
+    rot(0, 0) = rot(1, 1) = std::cos(0.3);
+    rot(1, 0) = std::sin(0.3);
+    rot(0, 1) = -std::sin(0.3);
+    p.cell = rot * p.cell;
+    p.positions = rot * p.positions;
+    using F = io::packing_format;
+    for (const F f : {F::lammps_data, F::gsd}) {
+        const auto path = temp_path("granvox_rotated").string();
+        if (f == F::gsd)
+            io::write_gsd(path, p);
+        else
+            io::write_lammps_data(path, p);
+        const auto q = read_as<D>(path, f);
+        std::filesystem::remove(path);
+        if (f == F::gsd) { // HOOMD's frame is upright; granvox's logged state gives p back
+            CHECK(q.cell == p.cell);
+            CHECK(q.positions == p.positions);
+            continue;
+        }
+        // upright: a along x, b in the xy plane, a positive diagonal
+        for (int a = 0; a < D; ++a) {
+            CHECK(q.cell(a, a) > 0);
+            for (int b = 0; b < a; ++b)
+                CHECK(q.cell(a, b) == 0);
+        }
+        // the same lattice (its Gram matrix) and the same grains in it (fractional coordinates)
+        CHECK((q.cell.transpose() * q.cell - p.cell.transpose() * p.cell).cwiseAbs().maxCoeff() <
+              1e-13);
+        CHECK((q.cell.inverse() * q.positions - p.cell.inverse() * p.positions)
+                  .cwiseAbs()
+                  .maxCoeff() < 1e-13);
+    }
+}
+
+TEST_CASE_TEMPLATE("GSD: the HOOMD schema's float32 frame, and an edited frame read from it", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto p = random_record<D, double>(6);
+    const auto path = temp_path("granvox_gsd").string();
+    io::write_gsd(path, p);
+    auto frame = io::gsd::read_file(path);
+    CHECK(frame.schema == "hoomd");
+    CHECK(frame.frames == 1);
+    const auto pos = frame.chunks.at("particles/position").values();
+    const auto image = frame.chunks.at("particles/image").values();
+    const auto box = frame.chunks.at("configuration/box").values();
+    CHECK(box[0] == double(float(p.cell(0, 0))));
+    CHECK(box[2] == (D == 3 ? double(float(p.cell(2, 2))) : 0.0));
+    CHECK(frame.chunks.at("configuration/dimensions").values()[0] == D);
+    const mat<D, double> inv = p.cell.inverse();
+    for (int k = 0; k < 6; ++k) {
+        vec<D, double> y, n;
+        for (int a = 0; a < D; ++a) {
+            y[a] = pos[std::size_t(3 * k + a)];
+            n[a] = image[std::size_t(3 * k + a)];
+        }
+        const vec<D, double> s = inv * y; // HOOMD's centred box: s in [-1/2, 1/2]
+        CHECK(s.cwiseAbs().maxCoeff() <= 0.5 + 1e-6);
+        CHECK((y + p.cell * n - p.positions.col(k)).cwiseAbs().maxCoeff() < 1e-5);
+    }
+    // Edited in float32 (as HOOMD or gsd.hoomd would write it back): the logged state no longer
+    // matches it and is passed over.
+    auto& chunk = frame.chunks.at("particles/position");
+    float moved;
+    std::memcpy(&moved, chunk.bytes.data(), sizeof moved);
+    moved += 0.25f;
+    std::memcpy(chunk.bytes.data(), &moved, sizeof moved);
+    io::gsd::write_file(path, frame.chunks, "hoomd", (1u << 16) | 4u);
+    const auto q = read_as<D>(path, io::packing_format::gsd);
+    // HOOMD's box: a = (Lx, 0, 0), b = (xy Ly, Ly, 0), c = (xz Lz, yz Lz, Lz)
+    const double shift = box[0] * image[0] + box[3] * box[1] * image[1] +
+                         (D == 3 ? box[4] * box[2] * image[2] : 0.0);
+    CHECK(std::abs(q.positions(0, 0) - (double(moved) + shift)) < 1e-12);
+    CHECK(q.positions(1, 1) != p.positions(1, 1)); // float32 throughout
+    CHECK(std::abs(q.positions(1, 1) - p.positions(1, 1)) < 1e-5);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE(
+    "walls: extended XYZ shows them but does not read them back, LAMMPS and GSD refuse them") {
+    auto p = random_record<3, double>(4);
+    p.boundary = "fix";
+    p.vertices = Eigen::Matrix3Xd::Random(3, 8);
+    p.free_vertices.assign(8, 0);
+    const auto path = temp_path("granvox_walls").string();
+    io::write_extxyz(path, p);
+    CHECK(format_error(path, io::packing_format::extxyz).find("pbc=\"F F F\"") !=
+          std::string::npos);
+    CHECK_THROWS_WITH_AS(io::write_lammps_data(path + ".data", p),
+                         doctest::Contains("periodic packings only"), io::output_error);
+    CHECK_THROWS_AS(io::write_gsd(path + ".gsd", p), io::output_error);
+    CHECK_THROWS_AS(io::write_lammps_dump(path + ".dump", p), io::output_error);
+    CHECK(!std::filesystem::exists(path + ".data"));
+    CHECK(!std::filesystem::exists(path + ".gsd"));
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("other codes' files that cannot be read are refused, naming the file and the line") {
+    using F = io::packing_format;
+    const auto path = temp_path("granvox_bad");
+    const auto error = [&](const std::string& text, F f) {
+        write_text(path, text);
+        return format_error(path.string(), f);
+    };
+    const std::string head = "title\n\n2 atoms\n0 5 xlo xhi\n0 5 ylo yhi\n0 5 zlo zhi\n\n";
+    CHECK(error(head + "Atoms # sphere\n\n1 1 1 1 0 0 0\n2 1 1 1 abc 0 0\n", F::lammps_data)
+              .find(":11: a coordinate is not a finite number ('abc')") != std::string::npos);
+    CHECK(error(head + "Atoms # atomic\n\n1 1 0 0 0\n2 1 1 0 0\n", F::lammps_data)
+              .find("atom_style 'atomic'") != std::string::npos);
+    CHECK(error(head + "Atoms # sphere\n\n1 1 1 1 0 0 0\n1 1 1 1 1 0 0\n", F::lammps_data)
+              .find("atom id 1 is given twice") != std::string::npos);
+    CHECK(error(head + "Atoms # sphere\n\n1 1 1 1 0 0 0\n", F::lammps_data)
+              .find("ends before 2 lines of Atoms") != std::string::npos);
+    CHECK(error(head + "Atoms # sphere\n\n1 1 1 1 0 0 0\n2 1 -1 1 1 1 1\n", F::lammps_data)
+              .find("radius that is not positive and finite") != std::string::npos);
+    CHECK(error("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff pp pp\n0 1\n0 "
+                "1\n0 1\nITEM: ATOMS id radius x y z\n1 0.5 0 0 0.5\n",
+                F::lammps_dump)
+              .find("periodic boxes (pp pp pp)") != std::string::npos);
+    CHECK(error("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 "
+                "1\n0 1\nITEM: ATOMS id type x y z\n1 1 0 0 0.5\n",
+                F::lammps_dump)
+              .find("radius (or diameter)") != std::string::npos);
+    CHECK(error("2\nLattice=\"5 0 0 0 5 0 0 0 5\" Properties=species:S:1:pos:R:3\nA 0 0 0\nA 1 1 "
+                "1\n",
+                F::extxyz)
+              .find("no column radius:R:1") != std::string::npos);
+    CHECK(error("2\nProperties=species:S:1:pos:R:3:radius:R:1\nA 0 0 0 1\nA 1 1 1 1\n", F::extxyz)
+              .find(":2: no Lattice") != std::string::npos);
+    CHECK(error("not a GSD file at all, but long enough to hold a header? no", F::gsd)
+              .find("not a GSD file") != std::string::npos);
+    std::filesystem::remove(path);
+    CHECK(io::packing_format_of("a.lammpstrj", "", "in_format") == F::lammps_dump);
+    CHECK(io::packing_format_of("a.txt", "gsd", "in_format") == F::gsd);
+    CHECK_THROWS_WITH_AS((void)io::packing_format_of("a.txt", "", "out_format"),
+                         doctest::Contains("from its extension"), parameter_error);
+}
+
+TEST_CASE("LAMMPS's own files: other sections, tilts, comments, image flags, ids with gaps") {
+    using F = io::packing_format;
+    const auto path = temp_path("granvox_lammps").string();
+    write_text(path, "LAMMPS data file via write_data, version 2 Jun 2022\n\n"
+                     "3 atoms\n2 atom types\n\n"
+                     "-2 2 xlo xhi\n-2.5 2.5 ylo yhi\n-3 3 zlo zhi\n0.5 -0.25 0.125 xy xz yz\n\n"
+                     "Masses\n\n1 0.5236\n2 1.4368\n\n"
+                     "Atoms # sphere\n\n"
+                     "7 2 1.4 1 0.5 0.5 0.5 1 -1 0  # a comment\n"
+                     "2 1 1.0 1 -1 -1 -1 0 0 0\n"
+                     "5 1 1.0 1 1 0 2 0 0 -1\n\n"
+                     "Velocities\n\n7 0 0 0\n2 0 0 0\n5 0 0 0\n");
+    const auto q = read_as<3>(path, F::lammps_data);
+    Eigen::Matrix3d H;
+    H << 4, 0.5, -0.25, 0, 5, 0.125, 0, 0, 6;
+    CHECK(q.cell == H);
+    // ids 2, 5, 7 in order; unwrapped by the images; the origin (-2, -2.5, -3) taken off
+    const Eigen::Vector3d lo(-2, -2.5, -3);
+    CHECK(q.positions.col(0) == Eigen::Vector3d(-1, -1, -1) - lo);
+    CHECK((q.positions.col(1) - (Eigen::Vector3d(1, 0, 2) - H.col(2) - lo)).norm() < 1e-15);
+    CHECK(
+        (q.positions.col(2) - (Eigen::Vector3d(0.5, 0.5, 0.5) + H.col(0) - H.col(1) - lo)).norm() <
+        1e-15);
+    CHECK(q.radius == Eigen::Vector3d(0.5, 0.5, 0.7));
+    CHECK(q.potential == "harmonic");
+    // a dump of x y z with images, and of scaled xs ys zs: the same grains
+    const std::string head = "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS "
+                             "xy xz yz pp pp pp\n-2.25 2.5 0.5\n-2.5 2.625 -0.25\n-3 3 0.125\n";
+    write_text(path, head + "ITEM: ATOMS id diameter x y z ix iy iz\n4 1.4 1 0 2 0 0 -1\n");
+    const auto d = read_as<3>(path, F::lammps_dump);
+    CHECK((d.cell - H).norm() < 1e-15);
+    CHECK((d.positions.col(0) - (Eigen::Vector3d(1, 0, 2) - H.col(2) - lo)).norm() < 1e-15);
+    CHECK(d.radius[0] == 0.7);
+    const Eigen::Vector3d s = H.inverse() * (Eigen::Vector3d(1, 0, 2) - lo);
+    std::ostringstream scaled;
+    scaled.precision(17);
+    scaled << head << "ITEM: ATOMS id radius xs ys zs ix iy iz\n4 0.7 " << s[0] << ' ' << s[1]
+           << ' ' << s[2] << " 0 0 -1\n";
+    write_text(path, scaled.str());
+    CHECK((read_as<3>(path, F::lammps_dump).positions - d.positions).norm() < 1e-14);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("a potential the file names and one asked for must agree; frames are chosen") {
+    auto p = random_record<2, double>(4);
+    p.potential = "hertzian";
+    const auto path = temp_path("granvox_potential").string();
+    const auto read = [&](io::packing_format f, const io::packing_source& src) {
+        return std::get<io::packing_record<2>>(io::read_packing_file(path, f, src));
+    };
+    io::write_extxyz(path, p);
+    io::packing_source src;
+    src.potential = "harmonic";
+    CHECK_THROWS_WITH_AS((void)read(io::packing_format::extxyz, src),
+                         doctest::Contains("names the potential 'hertzian', not potential "
+                                           "'harmonic'"),
+                         io::input_error);
+    src.potential = "hertzian";
+    CHECK(read(io::packing_format::extxyz, src).potential == "hertzian");
+    // a dump names none: the one asked for, else harmonic
+    io::write_lammps_dump(path, p);
+    CHECK(read_as<2>(path, io::packing_format::lammps_dump).potential == "harmonic");
+    CHECK(read(io::packing_format::lammps_dump, src).potential == "hertzian");
+    // three frames of extended XYZ: the last by default, or the one asked for
+    {
+        std::string all;
+        for (int k = 0; k < 3; ++k) {
+            auto q = p;
+            q.positions(0, 0) = k;
+            io::write_extxyz(path, q);
+            std::ifstream in(path);
+            all += std::string(std::istreambuf_iterator<char>(in), {});
+        }
+        write_text(path, all);
+    }
+    CHECK(read_as<2>(path, io::packing_format::extxyz).positions(0, 0) == 2);
+    src = {};
+    src.frame = 1;
+    CHECK(read(io::packing_format::extxyz, src).positions(0, 0) == 1);
+    src.frame = 3;
+    CHECK_THROWS_WITH_AS((void)read(io::packing_format::extxyz, src),
+                         doctest::Contains("has 3 frames, frame 3 was asked for"), io::input_error);
+    src.frame = -2;
+    CHECK_THROWS_AS((void)read(io::packing_format::extxyz, src), parameter_error);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("malformed GSD files are refused with input_error, never read out of bounds") {
+    const auto p = random_record<3, double>(4);
+    const auto path = temp_path("granvox_gsd_bad").string();
+    io::write_gsd(path, p);
+    std::vector<char> good;
+    {
+        std::ifstream in(path, std::ios::binary);
+        good.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const auto corrupt = [&](std::size_t at, std::uint64_t value) {
+        auto bytes = good;
+        std::memcpy(bytes.data() + at, &value, sizeof value);
+        std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+        return format_error(path, io::packing_format::gsd);
+    };
+    const std::uint64_t huge = ~std::uint64_t(0) - 40;
+    CHECK(corrupt(8, huge).find("index beyond the end") != std::string::npos);  // index_at
+    CHECK(corrupt(16, huge).find("index beyond the end") != std::string::npos); // entries
+    CHECK(corrupt(24, huge).find("name list beyond") != std::string::npos);     // names_at
+    CHECK(corrupt(32, huge).find("name list beyond") != std::string::npos);     // blocks
+    // the first index entry (configuration/box): its N, its location, a box of one value, a
+    // frame number beyond any file
+    CHECK(corrupt(256 + 8, huge).find("larger than the file") != std::string::npos);
+    CHECK(corrupt(256 + 16, huge - 1000).find("beyond the end of the file") != std::string::npos);
+    CHECK(corrupt(256 + 8, 1).find("configuration/box' holds 1 values, not 6") !=
+          std::string::npos);
+    CHECK(corrupt(256, std::uint64_t(1) << 40).find("bad frame number") != std::string::npos);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("a refused LAMMPS input leaves no file; more grain sizes than it tabulates are refused") {
+    auto p = random_record<3, double>(30);
+    for (int k = 0; k < 30; ++k)
+        p.radius[k] = 0.5 + 0.01 * k; // 30 sizes
+    const auto path = temp_path("granvox_poly").string();
+    CHECK_THROWS_WITH_AS(io::write_lammps_input(path + ".in", path + ".table", path + ".data", p),
+                         doctest::Contains("30 grain sizes"), io::output_error);
+    CHECK(!std::filesystem::exists(path + ".in"));
+    CHECK(!std::filesystem::exists(path + ".table"));
+    p.potential = "lj"; // not a granvox potential: the table fails while being written
+    p.radius.setConstant(0.5);
+    CHECK_THROWS(io::write_lammps_input(path + ".in", path + ".table", path + ".data", p));
+    CHECK(!std::filesystem::exists(path + ".table")); // the half-written table removed
+    CHECK(!std::filesystem::exists(path + ".in"));
 }
 
 TEST_CASE_TEMPLATE("a tessellation's lattice and voxel grains round-trip, and bad ones are refused",

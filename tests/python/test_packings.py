@@ -427,3 +427,31 @@ def test_periodic_packing_bad_input(gv):
         a.update(bad)
         with pytest.raises(ValueError, match=match):
             gv.periodic_packing(**a)
+
+
+def test_outputs_and_defaults_follow_the_cli_policy(gv, cli, tmp_path):
+    """docs/CLI.md: an existing output is refused unless force=True, with the CLI's message; the
+    default protocol is the CLI's (fast); n and pressure are keywords."""
+    path = tmp_path / "p.h5"
+    p = gv.jam(dim=2, n=8, pressure=1e-2, out=str(path))
+    with pytest.raises(gv.OutputError) as e:
+        gv.jam(dim=2, n=8, pressure=1e-2, out=str(path))
+    same_message(e.value, cli.fails("jam", "--dim", 2, "--n", 8, "--pressure", 1e-2,
+                                    "--out", path))
+    q = gv.jam(dim=2, n=8, pressure=1e-2, out=str(path), force=True)
+    assert np.array_equal(p.positions, q.positions)
+    ref = cli.json("jam", "--dim", 2, "--n", 8, "--pressure", 1e-2, "--out", tmp_path / "c.h5")
+    assert ref["protocol"] == "fast"
+    assert np.array_equal(p.positions, gv.read_packing(str(tmp_path / "c.h5")).positions)
+    with pytest.raises(TypeError):
+        gv.jam(2, 8, 1e-2)
+
+
+def test_save_refuses_an_existing_file_unless_forced(gv, tmp_path):
+    p = gv.jam(dim=2, n=8, pressure=1e-2)
+    path = tmp_path / "s.h5"
+    p.save(str(path))
+    with pytest.raises(gv.OutputError, match="exists \\(give force to overwrite it\\)"):
+        p.save(str(path))
+    p.save(str(path), force=True)
+    assert np.array_equal(gv.read_packing(str(path)).positions, p.positions)

@@ -41,6 +41,24 @@ inline void check_output_path(const std::string& path) {
                            "cannot write: the directory '" + dir.string() + "' is not writable");
 }
 
+/// check_output_path, and a file already at `path` refused unless `force` (the CLI's --force,
+/// Python's force=True): no command overwrites what it did not write without being told to.
+/// `others`: the command's inputs and other outputs, none of which `path` may be (not even with
+/// force).
+inline void check_new_output(const std::string& path, bool force,
+                             const std::vector<std::string>& others = {}) {
+    check_output_path(path);
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (const std::string& o : others)
+        if (!o.empty() && fs::weakly_canonical(o, ec) == fs::weakly_canonical(path, ec))
+            throw output_error(path, "is also " + o +
+                                         ", an input or another output of the "
+                                         "command: give each file its own path");
+    if (!force && fs::exists(fs::path(path), ec))
+        throw output_error(path, "exists (give {force} to overwrite it)");
+}
+
 /// Which process writes a file, and how (write_h5_atomically).
 enum class writer {
     child,    ///< a child process (fork): the default, for single-threaded callers

@@ -1,5 +1,5 @@
 /// @file packing.hpp  Storage of a packing in HDF5 (schema in docs/FORMAT.md, read back bit for
-/// bit) and export to extended XYZ for OVITO.
+/// bit); other codes' formats: io/extxyz.hpp, io/lammps.hpp, io/gsd.hpp.
 #pragma once
 
 #include <cmath>
@@ -235,59 +235,6 @@ packing_record<D, T> read_packing(const h5_file& file, const std::string& path) 
         p.results[k] = res.integer_attribute(k) ? record_scalar(res.attribute_int64(k))
                                                 : record_scalar(res.attribute_double(k));
     return p;
-}
-
-/// Writes extended XYZ (OVITO reads Lattice, Properties and pbc): species S (small) / L
-/// (large: radius above the smallest), positions (wrapped into the cell for PBC), radius. 2D
-/// packings get z = 0 and a unit third lattice vector with pbc="T T F". Walled packings: the
-/// Lattice is the voxel at rest with pbc="F F F", and every wall vertex follows as a particle of
-/// species V and radius 0, so OVITO shows the voxel as it is.
-template <int D, class T>
-void write_extxyz(const std::string& path, const packing_record<D, T>& p) {
-    std::ofstream out(path);
-    if (!out)
-        throw output_error(path, "cannot open for writing");
-    out << std::setprecision(std::numeric_limits<double>::max_digits10);
-    const Eigen::Index n = p.radius.size();
-    const T rmin = n ? p.radius.minCoeff() : T(0);
-    Eigen::Matrix3d lat = Eigen::Matrix3d::Identity();
-    lat.topLeftCorner<D, D>() = p.cell.template cast<double>();
-    const bool walls = p.boundary != "pbc";
-    const Eigen::Index nv = walls ? p.vertices.cols() : 0;
-    out << n + nv << "\nLattice=\"";
-    for (int c = 0; c < 3; ++c)
-        for (int a = 0; a < 3; ++a)
-            out << lat(a, c) << (c == 2 && a == 2 ? "" : " ");
-    out << "\" Properties=species:S:1:pos:R:3:radius:R:1 pbc=\""
-        << (walls    ? "F F F"
-            : D == 3 ? "T T T"
-                     : "T T F")
-        << "\"\n";
-    const mat<D, T> inv = p.cell.inverse();
-    for (Eigen::Index k = 0; k < n; ++k) {
-        vec<D, T> s = inv * p.positions.col(k);
-        for (int a = 0; a < D && !walls; ++a) {
-            using std::floor;
-            s[a] -= floor(s[a]);
-        }
-        const vec<D, T> r = p.cell * s;
-        out << (p.radius[k] > rmin ? "L" : "S");
-        for (int a = 0; a < 3; ++a)
-            out << ' ' << (a < D ? double(r[a]) : 0.0);
-        out << ' ' << double(p.radius[k]) << '\n';
-    }
-    for (Eigen::Index k = 0; k < nv; ++k) {
-        out << 'V';
-        for (int a = 0; a < 3; ++a)
-            out << ' ' << (a < D ? double(p.vertices(a, k)) : 0.0);
-        out << " 0\n";
-    }
-    // The last block reaches the file on close: a full disk or a file size limit shows there.
-    out.close();
-    if (!out) {
-        std::remove(path.c_str()); // no truncated file left behind
-        throw output_error(path, "write failed (a full disk or a file size limit?)");
-    }
 }
 
 } // namespace granvox::io

@@ -161,18 +161,29 @@ struct run_plan {
 /// What is already there for store `out`: a finished store (returns no plan: the run is
 /// complete; with resume its leftover parts are removed) or the parts of an unfinished run,
 /// checked against the configuration. Throws parameter_error when there is something and
-/// `resume` was not asked for, io::input_error for a store or part of another configuration.
+/// neither `resume` nor `force` was asked for, io::input_error for a store or part of another
+/// configuration. `force` starts afresh: the parts are removed, and an existing store (it must be
+/// a run's store) stays until the new one replaces it, atomically, at the end.
 /// max_members >= 0 computes at most that many members now (a time-limited job).
 inline std::optional<run_plan> plan_run(const run_config& c, const std::string& out, bool resume,
-                                        long max_members) {
+                                        long max_members, bool force = false) {
     namespace fs = std::filesystem;
     const fs::path store(out), parts(out + ".parts");
     std::error_code ec;
-    if (fs::exists(store)) {
+    if (force) {
+        if (fs::exists(store) && stored_config(store).empty())
+            throw io::input_error(out, "is not the store of a run: {force} replaces run stores "
+                                       "only (left untouched)");
+        fs::remove_all(parts, ec);
+        if (fs::exists(parts))
+            throw io::output_error(parts.string(), "cannot remove the old parts ({force})");
+    }
+    if (fs::exists(store) && !force) {
         if (stored_config(store) != c.canonical)
             throw io::input_error(out, "is the store of another configuration (left untouched)");
         if (!resume)
-            throw parameter_error(out + " exists (the run is complete); {resume} to accept it");
+            throw parameter_error(out + " exists (the run is complete); {resume} to accept it, "
+                                        "{force} to run it again");
         fs::remove_all(parts, ec); // leftovers of a run killed after its store was written
         return std::nullopt;
     }
@@ -183,7 +194,8 @@ inline std::optional<run_plan> plan_run(const run_config& c, const std::string& 
     if (fs::exists(parts)) {
         if (!resume)
             throw parameter_error(parts.string() +
-                                  " holds an unfinished run; {resume} to continue it");
+                                  " holds an unfinished run; {resume} to continue it, {force} to "
+                                  "start again");
         for (std::size_t k = 0; k < members.size(); ++k) {
             const fs::path part = parts / (members[k].name() + ".h5");
             if (fs::exists(part)) {
@@ -306,6 +318,7 @@ long assemble_store(const run_config& c, const std::vector<member>& members, con
 struct ensemble_options {
     std::string out;
     bool resume = false;
+    bool force = false; ///< remove an existing store and its parts, and start afresh
     int threads = 1;
     long max_members = -1;
 };
@@ -319,6 +332,8 @@ inline void check_ensemble_options(const ensemble_options& o) {
         throw parameter_error("{threads} must be in 1 ... 1024, got " + std::to_string(o.threads));
     if (o.out.empty())
         throw parameter_error("no store: give {out} or the configuration's \"out\"");
+    if (o.force && o.resume)
+        throw parameter_error("{force} starts the run again and {resume} continues it: give one");
     io::check_output_path(o.out);
 }
 
@@ -330,7 +345,7 @@ nlohmann::json run_ensemble(const run_config& c, const ensemble_options& o,
                             const std::function<void()>& on_written = {}) {
     check_ensemble_options(o);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto plan = plan_run(c, o.out, o.resume, o.max_members);
+    const auto plan = plan_run(c, o.out, o.resume, o.max_members, o.force);
     if (!plan)
         return {{"command", "run"}, {"out", o.out}, {"complete", true}, {"computed", 0}};
     std::atomic<std::size_t> next{0};

@@ -20,6 +20,7 @@
 #include "granvox/core/failure.hpp"
 #include "granvox/core/parameter_error.hpp"
 #include "granvox/io/atomic_write.hpp"
+#include "granvox/io/extxyz.hpp"
 #include "granvox/io/moduli_store.hpp"
 #include "granvox/io/packing.hpp"
 #include "granvox/model/registry.hpp"
@@ -37,7 +38,10 @@ struct jam_setup {
     int dim = 3, n = 0;
     double pressure = 0; ///< first (jamming) target pressure
     std::uint64_t seed = 1;
-    std::string protocol = "paper", potential = "harmonic";
+    /// The protocol: "fast" by default on every route (CLI, configuration, Python), the one of
+    /// the same ensemble as the paper's at a fraction of its cost (docs/BENCHMARKS.md, "Do the
+    /// protocols give the same ensemble?").
+    std::string protocol = "fast", potential = "harmonic";
     minimizer_options m;
     boundary_options b;
     /// Called after every minimisation (jamming_params::observer): progress. Empty: none.
@@ -228,15 +232,15 @@ jamming_result<double> jam_and_sweep(const jam_setup& o, int count, double p_max
 }
 
 /// Checks the outputs of a jam before it runs: an extended XYZ file needs the HDF5 file beside it,
-/// and each path must be writable (io::check_output_path), so that a bad path fails before the
-/// jamming rather than after it.
-inline void check_jam_outputs(const std::string& out, const std::string& xyz) {
+/// and each path must be writable and new unless `force` (io::check_new_output), so that a bad
+/// path fails before the jamming rather than after it.
+inline void check_jam_outputs(const std::string& out, const std::string& xyz, bool force) {
     if (!xyz.empty() && out.empty())
         throw parameter_error("{xyz} needs {out} (the extended XYZ goes beside the HDF5 file)");
     if (!out.empty())
-        io::check_output_path(out);
+        io::check_new_output(out, force);
     if (!xyz.empty())
-        io::check_output_path(xyz);
+        io::check_new_output(xyz, force, {out});
 }
 
 /// Writes the packings of one jam as `granvox jam` does: one packing as group "packing", a

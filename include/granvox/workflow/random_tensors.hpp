@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "granvox/core/parameter_error.hpp"
+#include "granvox/io/atomic_write.hpp"
 #include "granvox/io/hdf5.hpp"
 #include "granvox/tensor/anisotropy.hpp"
 #include "granvox/tensor/random.hpp"
@@ -27,9 +28,12 @@ struct random_options {
     double dmin = 1e-5, dmax = 1e5;
     std::string conv_name = "paper";
     convention conv = convention::paper; ///< set by check_random_options
+    std::string out;                     ///< the HDF5 file to write ("": none)
+    bool force = false;                  ///< overwrite an existing `out`
 };
 
-/// Checks o and parses its convention; parameter_error names the parameter.
+/// Checks o and parses its convention; parameter_error names the parameter; the output path is
+/// checked before anything is drawn (io::check_new_output: refused if it exists, unless force).
 inline void check_random_options(random_options& o) {
     if (o.dim != 2 && o.dim != 3)
         throw parameter_error("{dim} must be 2 or 3, got " + std::to_string(o.dim));
@@ -40,6 +44,8 @@ inline void check_random_options(random_options& o) {
     if (!(o.dmin > 0) || !(o.dmax >= o.dmin) || !std::isfinite(o.dmax))
         throw parameter_error("need 0 < {delta_min} <= {delta_max} < inf");
     o.conv = convention_names.parse_option("convention", o.conv_name);
+    if (!o.out.empty())
+        io::check_new_output(o.out, o.force);
 }
 
 /// The deltas of o: n_delta log-spaced values from dmin to dmax.

@@ -178,7 +178,7 @@ inline run_config parse_config(const std::string& text, const std::string& file)
         r.fail(r.field("shape"), "describes voxels (boundary fix or flex)");
     if (o.dim == 2 && o.b.shape_name != "cubic")
         r.fail(r.field("shape"), "must be cubic in 2D");
-    o.protocol = r.choice("protocol", jamming_protocol_names, "fast");
+    o.protocol = r.choice("protocol", jamming_protocol_names, jam_setup{}.protocol);
     if (o.protocol == "enthalpy" && !model::boundary_has_cell_scale(o.b.kind_name))
         r.fail(r.field("protocol"), "must be fast or paper with walls (boundary " + o.b.kind_name +
                                         "); enthalpy needs boundary pbc");
