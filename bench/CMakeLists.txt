@@ -4,6 +4,10 @@ foreach(name anisotropy forces jam moduli voxel)
     target_link_libraries(bench_${name} PRIVATE granvox::granvox)
     granvox_target_setup(bench_${name} QUICK)
 endforeach()
+# The elastic analysis reads the crystal database (granvox::io).
+add_executable(bench_elastic_analysis elastic_analysis.bench.cpp)
+target_link_libraries(bench_elastic_analysis PRIVATE granvox::io)
+granvox_target_setup(bench_elastic_analysis QUICK)
 # Comparison of sparse factorisations (bench/factorisation.bench.cpp): the METIS ordering is used
 # only here, and only where installed.
 add_executable(bench_factorisation factorisation.bench.cpp)

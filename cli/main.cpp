@@ -1,4 +1,5 @@
 /// @file main.cpp  The granvox command line: `granvox <subcommand> [options]`, like git.
+#include <algorithm>
 #include <array>
 #include <csignal>
 #include <cstdio>
@@ -17,6 +18,7 @@ int run_anisotropy(std::span<char*> args);
 int run_convert(std::span<char*> args);
 int run_crystals(std::span<char*> args);
 int run_design(std::span<char*> args);
+int run_elastic_analysis(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
 int run_rearrangements(std::span<char*> args);
 int run_run(std::span<char*> args);
@@ -44,6 +46,9 @@ const std::array commands{
     command{"design",
             "search assignments of voxel packings to a tessellation for an anisotropy goal",
             granvox::cli::run_design},
+    command{"elastic-analysis",
+            "directional moduli, wave speeds and closest symmetric tensors of Voigt matrices",
+            granvox::cli::run_elastic_analysis},
     command{"jam", "jam a bidisperse packing to a target pressure (periodic cell or voxel)",
             granvox::cli::run_jam},
     command{"minimize", "minimise a given configuration in a periodic box",
@@ -73,9 +78,13 @@ const std::array commands{
 void print_usage(std::ostream& out) {
     out << "usage: granvox <command> [options]   (granvox <command> --help for details)\n\n"
            "commands:\n";
+    std::size_t width = 0; // the longest name and two spaces
     for (const auto& c : commands)
-        out << "  " << c.name << std::string(16 - c.name.size(), ' ') << c.summary << '\n';
-    out << "\noptions:\n  --help          this text\n  --version       print the version\n";
+        width = std::max(width, c.name.size() + 2);
+    for (const auto& c : commands)
+        out << "  " << c.name << std::string(width - c.name.size(), ' ') << c.summary << '\n';
+    out << "\noptions:\n  --help" << std::string(width - 6, ' ') << "this text\n  --version"
+        << std::string(width - 9, ' ') << "print the version\n";
 }
 
 } // namespace

@@ -33,6 +33,7 @@
 #include <granvox/core/clock.hpp>
 #include <granvox/io/crystal_db.hpp>
 #include <granvox/tensor/anisotropy.hpp>
+#include <granvox/tensor/plane_strain.hpp>
 #include <granvox/tensor/quadrature.hpp>
 #include <granvox/tensor/random.hpp>
 #include <granvox/tensor/report.hpp>
@@ -55,17 +56,6 @@ double worst(const anisotropy_measures<T>& a, const anisotropy_measures<T>& b) {
     for (int k = 0; k < 7; ++k)
         w = std::max(w, std::abs(x[k] - y[k]) / std::max(std::abs(y[k]), 1e-300));
     return w;
-}
-
-// The in-plane (plane-strain) part of a 3D tensor: the rows and columns xx, yy, xy of its Voigt
-// matrix. A 2D elastic tensor of the crystal's xy plane.
-voigt_matrix<2> plane_strain(const Eigen::Matrix<double, 6, 6>& C) {
-    const int k[3] = {0, 1, 5}; // xx, yy, xy in the 3D Voigt order
-    voigt_matrix<2> c;
-    for (int m = 0; m < 3; ++m)
-        for (int n = 0; n < 3; ++n)
-            c(m, n) = C(k[m], k[n]);
-    return c;
 }
 
 template <int D>
@@ -156,7 +146,7 @@ void run(const std::vector<io::crystal_record>& crystals, int tensors) {
             put<D>((name + " A^U database").c_str(), c.elastic_anisotropy);
         } else {
             const voigt_matrix<2> Cp =
-                plane_strain((c.elastic_tensor + c.elastic_tensor.transpose()) / 2);
+                plane_strain_section<double>((c.elastic_tensor + c.elastic_tensor.transpose()) / 2);
             const auto m = anisotropy<2>(Cp, convention::paper);
             put<D>((name + " xy plane A_G").c_str(), m.A_G);
             put<D>((name + " xy plane A_C").c_str(), m.A_C);

@@ -11,6 +11,7 @@
 #include "granvox/io/crystal_db.hpp"
 #include "granvox/tensor/report.hpp"
 #include "granvox/version.hpp"
+#include "granvox/workflow/elastic_analysis.hpp"
 #include "granvox/workflow/random_tensors.hpp"
 
 namespace granvox::python {
@@ -214,9 +215,227 @@ py::tuple random_elastic_tensors(int dim, double delta, long count, std::uint64_
     return dim == 2 ? draw_tensors<2>(delta, count, seed) : draw_tensors<3>(delta, count, seed);
 }
 
+/// The leading shape of a stack of Voigt matrices (..., V, V) and V; ValueError otherwise.
+std::pair<std::vector<py::ssize_t>, py::ssize_t> stack_shape(const py::array& C) {
+    const py::ssize_t nd = C.ndim();
+    const py::ssize_t V = nd >= 2 ? C.shape(nd - 1) : 0;
+    if (nd < 2 || C.shape(nd - 2) != V || (V != 3 && V != 6))
+        throw py::value_error("C must have shape (..., 3, 3) (2D) or (..., 6, 6) (3D), got " +
+                              shape_text(C));
+    return {std::vector<py::ssize_t>(C.shape(), C.shape() + nd - 2), V};
+}
+
+using c_array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+py::object elastic_analysis_py(const c_array& C, double density, double symmetry_tolerance) {
+    const auto [lead, V] = stack_shape(C);
+    elastic_analysis_options o;
+    o.density = density;
+    o.symmetry_tolerance = symmetry_tolerance;
+    o.check();
+    std::size_t count = 1;
+    for (const auto s : lead)
+        count *= std::size_t(s);
+    const double* data = C.data();
+    const py::ssize_t size = V; // a structured binding is not captured by lambdas in C++20
+    const auto tables = released([&] {
+        std::vector<std::vector<field>> out;
+        for (std::size_t k = 0; k < count; ++k)
+            out.push_back(workflow::elastic_analysis_fields(
+                Eigen::Map<
+                    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+                    data + k * std::size_t(size * size), size, size),
+                o));
+        return out;
+    });
+    if (lead.empty())
+        return to_python(tables.front());
+    if (lead.size() > 1)
+        throw py::value_error("elastic_analysis takes one tensor (V, V) or a list (k, V, V), got " +
+                              shape_text(C));
+    py::list out;
+    for (const auto& t : tables)
+        out.append(to_python(t));
+    return out;
+}
+
+/// Unit directions of shape (k, D) (or one (D,)) for tensors of dimension D; ValueError otherwise.
+std::vector<Eigen::VectorXd> directions_of(const c_array& n, int D, const char* name) {
+    const bool one = n.ndim() == 1;
+    if (!((one && n.shape(0) == D) || (n.ndim() == 2 && n.shape(1) == D)))
+        throw py::value_error(std::string(name) + " must have shape (k, " + std::to_string(D) +
+                              ") or (" + std::to_string(D) + ",) for a " + std::to_string(D) +
+                              "D tensor, got " + shape_text(n));
+    const py::ssize_t k = one ? 1 : n.shape(0);
+    std::vector<Eigen::VectorXd> out;
+    for (py::ssize_t i = 0; i < k; ++i) {
+        Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(n.data() + i * D, D);
+        if (!(v.norm() > 0) || !v.allFinite())
+            throw py::value_error(std::string(name) + " holds a zero or non-finite direction");
+        out.push_back(v.normalized());
+    }
+    return out;
+}
+
+/// d[name] = a, or its first entry where the caller gave one direction rather than a list.
+void put_first_or_all(py::dict& d, const char* name, const py::array_t<double>& a, bool one) {
+    d[name] = one ? py::object(a[py::int_(0)]) : py::object(a);
+}
+
+template <int D>
+py::dict directional_py(const voigt_matrix<D, double>& C, const std::vector<Eigen::VectorXd>& n,
+                        const std::vector<Eigen::VectorXd>* m, bool one) {
+    voigt_matrix<D, double> S;
+    if (!C.allFinite() || !compliance<D, double>(C, S))
+        throw py::value_error("the elastic tensor is singular or not finite: directional moduli "
+                              "need its compliance");
+    S = (S + S.transpose()) / 2;
+    const py::ssize_t k = py::ssize_t(n.size());
+    py::array_t<double> E(k), beta(k), M(k), G(k), nu(k);
+    for (py::ssize_t i = 0; i < k; ++i) {
+        const vec<D, double> ni = n[std::size_t(i)];
+        E.mutable_at(i) = young_modulus<D>(S, ni);
+        beta.mutable_at(i) = linear_compressibility<D>(S, ni);
+        M.mutable_at(i) = longitudinal_modulus<D>(C, ni);
+        if (D == 2 || m) {
+            vec<D, double> mi = perpendicular<D>(ni);
+            if (m) {
+                mi = (*m)[std::size_t(i)];
+                if (std::abs(mi.dot(ni)) > 1e-8)
+                    throw py::value_error("m[" + std::to_string(i) +
+                                          "] is not perpendicular to n (|n.m| > 1e-8)");
+            }
+            G.mutable_at(i) = shear_modulus<D>(S, ni, mi);
+            nu.mutable_at(i) = poisson_ratio<D>(S, ni, mi);
+        }
+    }
+    py::dict d;
+    auto put = [&](const char* name, py::array_t<double>& a) { put_first_or_all(d, name, a, one); };
+    put("E", E);
+    put("beta", beta);
+    put("M", M);
+    if (D == 2 || m) {
+        put("G", G);
+        put("nu", nu);
+    }
+    return d;
+}
+
+py::dict directional_moduli_py(const c_array& C, const c_array& n, const py::object& m_in) {
+    const auto [lead, V] = stack_shape(C);
+    if (!lead.empty())
+        throw py::value_error("directional_moduli takes one tensor, shape (3, 3) or (6, 6), got " +
+                              shape_text(C));
+    const int D = V == 3 ? 2 : 3;
+    const auto dirs = directions_of(n, D, "n");
+    std::vector<Eigen::VectorXd> ms;
+    if (!m_in.is_none()) {
+        ms = directions_of(m_in.cast<c_array>(), D, "m");
+        if (ms.size() != dirs.size())
+            throw py::value_error("m must have as many directions as n");
+    }
+    const auto* m = m_in.is_none() ? nullptr : &ms;
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        c(C.data(), V, V);
+    const Eigen::MatrixXd sym = (c + c.transpose()) / 2;
+    if (D == 2)
+        return directional_py<2>(voigt_matrix<2, double>(sym), dirs, m, n.ndim() == 1);
+    return directional_py<3>(voigt_matrix<3, double>(sym), dirs, m, n.ndim() == 1);
+}
+
+template <int D>
+py::dict wave_modes_of(const voigt_matrix<D, double>& C, const std::vector<Eigen::VectorXd>& n,
+                       double density, bool one) {
+    const py::ssize_t k = py::ssize_t(n.size());
+    py::array_t<double> speed({k, py::ssize_t(D)}), modulus({k, py::ssize_t(D)}),
+        pol({k, py::ssize_t(D), py::ssize_t(D)}), group({k, py::ssize_t(D), py::ssize_t(D)});
+    auto s = speed.mutable_unchecked<2>();
+    auto mo = modulus.mutable_unchecked<2>();
+    auto p = pol.mutable_unchecked<3>();
+    auto g = group.mutable_unchecked<3>();
+    for (py::ssize_t i = 0; i < k; ++i) {
+        const auto modes = wave_modes<D>(C, vec<D, double>(n[std::size_t(i)]), density);
+        for (int j = 0; j < D; ++j) {
+            const auto& w = modes[std::size_t(j)];
+            s(i, j) = w.speed;
+            mo(i, j) = w.modulus;
+            for (int c = 0; c < D; ++c) {
+                p(i, j, c) = w.polarisation[c];
+                g(i, j, c) = w.group_velocity[c];
+            }
+        }
+    }
+    py::dict d;
+    auto put = [&](const char* name, py::array_t<double>& a) { put_first_or_all(d, name, a, one); };
+    put("speed", speed);
+    put("modulus", modulus);
+    put("polarisation", pol);
+    put("group_velocity", group);
+    return d;
+}
+
+py::dict wave_modes_py(const c_array& C, const c_array& n, double density) {
+    const auto [lead, V] = stack_shape(C);
+    if (!lead.empty())
+        throw py::value_error("wave_modes takes one tensor, shape (3, 3) or (6, 6), got " +
+                              shape_text(C));
+    require_positive("density", density);
+    const int D = V == 3 ? 2 : 3;
+    const auto dirs = directions_of(n, D, "n");
+    if (!Eigen::Map<const Eigen::VectorXd>(C.data(), V * V).allFinite())
+        throw py::value_error("the elastic tensor has a non-finite entry");
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        c(C.data(), V, V);
+    if (D == 2)
+        return wave_modes_of<2>(voigt_matrix<2, double>(c), dirs, density, n.ndim() == 1);
+    return wave_modes_of<3>(voigt_matrix<3, double>(c), dirs, density, n.ndim() == 1);
+}
+
+py::dict crystal_symmetry_py(const std::string& path, double symmetry_tolerance) {
+    elastic_analysis_options o;
+    o.symmetry_tolerance = symmetry_tolerance;
+    o.check();
+    return to_python(
+        released([&] { return workflow::crystal_symmetry_fields(io::read_crystal_db(path), o); }));
+}
+
 } // namespace
 
 void bind_tensors(py::module_& m) {
+    const elastic_analysis_options defaults;
+    m.def("elastic_analysis", &elastic_analysis_py, py::arg("C"),
+          py::arg("density") = defaults.density,
+          py::arg("symmetry_tolerance") = defaults.symmetry_tolerance,
+          R"doc(What an elastic tensor means in the lab: `granvox elastic-analysis` on one tensor
+(V, V) or a list of them (k, V, V); V = 3 (2D) or 6 (3D), Voigt order, engineering shear strains;
+the symmetric part is analysed.
+
+Returns a dict (a list of dicts for a list) with the fields of the CLI's JSON, in its order:
+positive_definite; E, beta, G, nu as _min, _max (E and G also _ratio) with their directions
+_min_n, _max_n (G, nu also _min_m, _max_m); K_Hill, G_Hill, E_Hill, nu_Hill; density,
+waves_propagate and per wave mode X (P, S1, S2; 2D P, S) v_X_min, v_X_max, their directions
+and the wave moduli M_X_min, M_X_max (rho v^2); symmetry_class, symmetry_tolerance and per
+class c distance_c, axes_c, closest_c. docs/ANISOTROPY.md defines each. A singular tensor
+raises ValueError.)doc");
+    m.def("directional_moduli", &directional_moduli_py, py::arg("C"), py::arg("n"),
+          py::arg("m") = py::none(),
+          R"doc(Directional moduli of one tensor C (V, V) along unit directions n, shape (k, D) or
+(D,) (normalised here): E (Young's modulus), beta (linear compressibility), M (longitudinal
+modulus C_ijkl n_i n_j n_k n_l) and, in 2D or with m given (perpendicular to n, same shape), G
+(shear modulus in the plane of n and m) and nu (Poisson's ratio, lateral strain along m).
+Arrays of shape (k,), or floats for one direction.)doc");
+    m.def("wave_modes", &wave_modes_py, py::arg("C"), py::arg("n"),
+          py::arg("density") = defaults.density,
+          R"doc(Plane waves along unit directions n (k, D) or (D,) in a medium of moduli C and
+mass density `density`: the D modes, fastest first (P, S1, S2; 2D P, S), as speed (k, D; NaN
+where the wave modulus is <= 0), modulus (k, D; rho v^2, the eigenvalues of the Christoffel
+matrix), polarisation (k, D, D; [direction, mode, component]) and group_velocity (k, D, D).)doc");
+    m.def("crystal_symmetry", &crystal_symmetry_py, py::arg("path"),
+          py::arg("symmetry_tolerance") = defaults.symmetry_tolerance,
+          R"doc(`granvox elastic-analysis --crystals PATH`: the symmetry class found for each
+crystal of the database (the most symmetric class within symmetry_tolerance) against its
+declared crystal system. Returns a dict: tensors, recovered, more_symmetric, less_symmetric,
+other, declared, found, confusion (declared x found counts), misses, seconds_per_tensor.)doc");
     m.def("anisotropy", &anisotropy_of, py::arg("C"), py::arg("convention") = "paper",
           R"doc(Anisotropy measures of one elastic tensor or a stack of them.
 
@@ -276,6 +495,10 @@ The same code as the granvox command line (one C++ library), in 2D and 3D:
 
 Elastic tensors
     anisotropy(C)            A_G, A_C, A^U and the rest, for one tensor or a stack
+    elastic_analysis(C)      directional moduli, wave speeds, closest symmetric tensors
+    directional_moduli(C, n) E, beta, M (and G, nu) along directions
+    wave_modes(C, n)         phase and group velocities and polarisations (Christoffel)
+    crystal_symmetry(path)   the symmetry classes found for the crystal database
     read_crystals(path)      the DFT crystal database (data/crystals_2015.json.gz)
     random_tensors(...)      the random cubic + triclinic ensemble of the paper
     random_elastic_tensors   the tensors themselves

@@ -26,6 +26,9 @@ fi
 
 # --- main-job steps -----------------------------------------------------------------------
 "$granvox" crystals --convention paper data/crystals_2015.json.gz
+# What the crystals' tensors mean in the lab (issue 34): the symmetry class found for each (its
+# closest symmetric tensors) against its declared crystal system.
+"$granvox" elastic-analysis --crystals data/crystals_2015.json.gz
 
 # >>> ADD FURTHER MAIN-JOB STEPS HERE (one command per step; outputs go under out/, rewritten
 # at every run: --force, docs/CLI.md) <<<

@@ -6,7 +6,8 @@ set -euo pipefail
 # UBSan); clang only recommends it, and apt-get below installs no recommendations. Open MPI is for
 # `mpirun -np K granvox run` (the CLI links it when found; tests/cli/run runs two ranks).
 # LAMMPS, python3-gsd and python3-ase are the other codes `granvox convert` is tested against
-# (tests/cli/convert.test.sh, tests/python/test_convert.py).
+# (tests/cli/convert.test.sh, tests/python/test_convert.py); pymatgen the crystal code the
+# elastic analysis is checked against (tests/python/test_elastic_analysis.py).
 packages=(
     cmake ninja-build g++ clang libclang-rt-14-dev clang-format
     libeigen3-dev libspectra-dev
@@ -18,7 +19,7 @@ packages=(
     pybind11-dev python3-dev python3-pytest
     python3-venv python3-pip python3-setuptools python3-wheel
     libopenmpi-dev openmpi-bin
-    lammps python3-gsd python3-ase
+    lammps python3-gsd python3-ase python3-pymatgen
 )
 
 missing=()

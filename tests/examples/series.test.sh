@@ -194,5 +194,21 @@ if run 08_other_codes "$tmp/o" 32 1e-2 2; then
     expect 2 "usage: 08_other_codes DIR" "$ex/08_other_codes"
 fi
 
+# --- 09: directional moduli, wave speeds and symmetry classes of a packing and of iron, each
+# against its independent route (a dense sample, a rotated compliance, a closed form)
+if run 09_lab_moduli "$src/data/crystals_2015.json.gz" 32; then
+    check 09_lab_moduli "
+        abs(x['isotropic v_P / closed form'] - 1) < 1e-12;
+        x['packing jammed'] == 1 and 0.5 < x['packing p N^2'] < 2;
+        all(-1e-12 <= x[c + ' q_min sample - found (>= 0)'] < 1e-3 and -1e-12 <= x[c + ' found - q_max sample (>= 0)'] < 1e-3 and x[c + ' q vs rotated compliance'] < 1e-12 for c in ('packing', 'Fe' if D == 3 else 'Fe xy plane'));
+        x['packing distance isotropic'] > 1e-3;
+        x['packing positive definite'] == 1 or (x['packing E_min'] == -math.inf and x['packing E_max'] == math.inf and x['packing waves propagate'] == 0) or x['packing E_max'] > x['packing E_min'];
+        x['Fe waves propagate' if D == 3 else 'Fe xy plane waves propagate'] == 1;
+        (x['Fe distance cubic'] if D == 3 else x['Fe xy plane distance square']) < 1e-2;
+        (x['Fe distance isotropic'] if D == 3 else x['Fe xy plane distance isotropic']) > 1e-2;
+        x['Fe positive definite' if D == 3 else 'Fe xy plane positive definite'] == 1"
+    expect 2 "N must be" "$ex/09_lab_moduli" "$src/data/crystals_2015.json.gz" 3
+fi
+
 echo "series: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -11,6 +11,8 @@
 /// lower-case identifier, parameter_name): braces in quoted values, JSON or paths stay as they are.
 #pragma once
 
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -95,5 +97,16 @@ class parameter_error : public std::invalid_argument {
   private:
     std::string text_;
 };
+
+/// Throws parameter_error "{name} must be positive and finite, got X" unless v is: the one
+/// message of every positive real parameter (an infinity or NaN is named as what it is).
+inline void require_positive(const char* name, double v) {
+    if (!(v > 0) || !std::isfinite(v)) {
+        char got[64];
+        std::snprintf(got, sizeof got, "%g", v);
+        throw parameter_error("{" + std::string(name) + "} must be positive and finite, got " +
+                              got);
+    }
+}
 
 } // namespace granvox

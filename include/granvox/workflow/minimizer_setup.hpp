@@ -19,17 +19,6 @@ struct minimizer_options {
     minimize::choice<double> choice; ///< set from name by finish_minimizer_options
 };
 
-/// Throws parameter_error "{name} must be positive and finite, got X" unless v is: the one
-/// message of every positive real parameter (an infinity or NaN is named as what it is).
-inline void require_positive(const char* name, double v) {
-    if (!(v > 0) || !std::isfinite(v)) {
-        char got[64];
-        std::snprintf(got, sizeof got, "%g", v);
-        throw parameter_error("{" + std::string(name) + "} must be positive and finite, got " +
-                              got);
-    }
-}
-
 /// Checks the parsed minimiser options and sets m.choice.which; parameter_error otherwise.
 inline void finish_minimizer_options(minimizer_options& m) {
     m.choice.which = minimize::method_names.parse_option("minimizer", m.name);
