@@ -90,9 +90,9 @@ int run_elastic_analysis(std::span<char*> args) {
         po::variables_map vm;
         if (!parse_options(
                 args, opts, pos, vm, "elastic-analysis",
-                "Each input line holds one Voigt matrix, row-major: 9 numbers (2D: xx yy xy)\n"
-                "or 36 numbers (3D: xx yy zz yz xz xy), engineering shear strains; its\n"
-                "symmetric part is analysed. Lines starting with # are comments. Reports the\n"
+                "Each input line holds one symmetric Voigt matrix, row-major: 9 numbers (2D:\n"
+                "xx yy xy) or 36 numbers (3D: xx yy zz yz xz xy), engineering shear strains.\n"
+                "Lines starting with # are comments. Reports the\n"
                 "extremes over directions of Young's modulus E, the linear compressibility\n"
                 "beta, the shear modulus G and Poisson's ratio nu, the Hill estimates, the\n"
                 "extreme wave speeds and the distance to each symmetry class\n"
@@ -114,23 +114,26 @@ int run_elastic_analysis(std::span<char*> args) {
         }
         io::input_file input(file);
         const auto in = io::read_voigt_matrices(input.stream(), input.name(), 0);
-        nlohmann::json out = nlohmann::json::array();
+        // Every tensor first, so that a bad line prints nothing, in text as in JSON.
+        std::vector<std::vector<field>> tables;
         for (std::size_t k = 0; k < in.matrices.size(); ++k) {
-            std::vector<field> table;
             try {
-                table = workflow::elastic_analysis_fields(in.matrices[k], o);
+                tables.push_back(workflow::elastic_analysis_fields(in.matrices[k], o));
             } catch (const parameter_error&) {
                 throw;
             } catch (const std::invalid_argument& e) {
                 throw std::invalid_argument(std::string(input.name()) + " line " +
                                             std::to_string(in.line_numbers[k]) + ": " + e.what());
             }
+        }
+        nlohmann::json out = nlohmann::json::array();
+        for (std::size_t k = 0; k < tables.size(); ++k) {
             if (json) {
-                nlohmann::json j = io::to_json(table);
+                nlohmann::json j = io::to_json(tables[k]);
                 j["line"] = in.line_numbers[k];
                 out.push_back(j);
             } else {
-                print_summary(in.dim, in.line_numbers[k], table);
+                print_summary(in.dim, in.line_numbers[k], tables[k]);
             }
         }
         if (json)

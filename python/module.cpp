@@ -233,26 +233,33 @@ py::object elastic_analysis_py(const c_array& C, double density, double symmetry
     o.density = density;
     o.symmetry_tolerance = symmetry_tolerance;
     o.check();
-    std::size_t count = 1;
-    for (const auto s : lead)
-        count *= std::size_t(s);
-    const double* data = C.data();
-    const py::ssize_t size = V; // a structured binding is not captured by lambdas in C++20
-    const auto tables = released([&] {
-        std::vector<std::vector<field>> out;
-        for (std::size_t k = 0; k < count; ++k)
-            out.push_back(workflow::elastic_analysis_fields(
-                Eigen::Map<
-                    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-                    data + k * std::size_t(size * size), size, size),
-                o));
-        return out;
-    });
-    if (lead.empty())
-        return to_python(tables.front());
     if (lead.size() > 1)
         throw py::value_error("elastic_analysis takes one tensor (V, V) or a list (k, V, V), got " +
                               shape_text(C));
+    const std::size_t count = lead.empty() ? 1 : std::size_t(lead.front());
+    const double* data = C.data();
+    const py::ssize_t size = V; // a structured binding is not captured by lambdas in C++20
+    const bool one = lead.empty();
+    const auto tables = released([&] {
+        std::vector<std::vector<field>> out;
+        for (std::size_t k = 0; k < count; ++k) {
+            const Eigen::Map<
+                const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+                c(data + k * std::size_t(size * size), size, size);
+            try {
+                out.push_back(workflow::elastic_analysis_fields(c, o));
+            } catch (const parameter_error&) {
+                throw;
+            } catch (const std::invalid_argument& e) { // which tensor, as the CLI names the line
+                if (one)
+                    throw;
+                throw std::invalid_argument("C[" + std::to_string(k) + "]: " + e.what());
+            }
+        }
+        return out;
+    });
+    if (one)
+        return to_python(tables.front());
     py::list out;
     for (const auto& t : tables)
         out.append(to_python(t));
@@ -286,9 +293,11 @@ template <int D>
 py::dict directional_py(const voigt_matrix<D, double>& C, const std::vector<Eigen::VectorXd>& n,
                         const std::vector<Eigen::VectorXd>* m, bool one) {
     voigt_matrix<D, double> S;
-    if (!C.allFinite() || !compliance<D, double>(C, S))
-        throw py::value_error("the elastic tensor is singular or not finite: directional moduli "
-                              "need its compliance");
+    if (!C.allFinite())
+        throw py::value_error("the elastic tensor has a non-finite entry");
+    if (!compliance<D, double>(C, S))
+        throw py::value_error("the elastic tensor is singular: it has no compliance, and "
+                              "directional moduli are unbounded");
     S = (S + S.transpose()) / 2;
     const py::ssize_t k = py::ssize_t(n.size());
     py::array_t<double> E(k), beta(k), M(k), G(k), nu(k);
@@ -379,11 +388,9 @@ py::dict wave_modes_py(const c_array& C, const c_array& n, double density) {
     if (!lead.empty())
         throw py::value_error("wave_modes takes one tensor, shape (3, 3) or (6, 6), got " +
                               shape_text(C));
-    require_positive("density", density);
+    require_positive("density", density); // before any direction (wave_modes checks it too)
     const int D = V == 3 ? 2 : 3;
     const auto dirs = directions_of(n, D, "n");
-    if (!Eigen::Map<const Eigen::VectorXd>(C.data(), V * V).allFinite())
-        throw py::value_error("the elastic tensor has a non-finite entry");
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
         c(C.data(), V, V);
     if (D == 2)

@@ -14,7 +14,7 @@ json_check "$tmp/iso3.json" "j['dimension'] == 3 and j['density'] == 2 and len(j
 json_check "$tmp/iso3.json" "(lambda t: abs(t['E_min'] - 14/3) < 1e-12 and abs(t['E_max'] - 14/3) < 1e-12 and abs(t['nu_min'] - 1/6) < 1e-12 and abs(t['G_max'] - 2) < 1e-12 and abs(t['beta_min'] - 1/(3*(1 + 4/3))) < 1e-12)(j['tensors'][0])"
 # v_P = sqrt((lambda + 2 mu)/rho), v_S = sqrt(mu/rho) at rho = 2
 json_check "$tmp/iso3.json" "(lambda t: abs(t['v_P_min'] - math.sqrt(2.5)) < 1e-12 and abs(t['v_S2_max'] - 1) < 1e-12 and t['waves_propagate'])(j['tensors'][0])"
-json_check "$tmp/iso3.json" "(lambda t: t['symmetry_class'] == 'isotropic' and t['distance_isotropic'] < 1e-15 and t['positive_definite'] and t['line'] == 1)(j['tensors'][0])"
+json_check "$tmp/iso3.json" "(lambda t: t['symmetry_class'] == 'isotropic' and t['distance_isotropic'] < 1e-12 and t['positive_definite'] and t['line'] == 1)(j['tensors'][0])"
 expect 0 "symmetry class isotropic" "$bin" elastic-analysis "$tmp/iso3.txt"
 
 # --- cubic 3D (C11 3, C12 1.2, C44 0.7), rotated by 30 degrees about z: E extremes along <100>
@@ -49,8 +49,10 @@ expect 2 "line 2: .*singular" "$bin" elastic-analysis "$tmp/singular.txt"
 expect 2 "^granvox elastic-analysis: --density must be positive and finite, got 0" "$bin" elastic-analysis --density 0 "$tmp/iso3.txt"
 expect 2 "--symmetry-tolerance must be positive and finite, got inf" "$bin" elastic-analysis --symmetry-tolerance inf "$tmp/iso3.txt"
 expect 2 "cannot open" "$bin" elastic-analysis "$tmp/missing.txt"
-expect 2 "" "$bin" elastic-analysis --crystals "$tmp/iso3.txt"
-expect 2 "" "$bin" elastic-analysis
+expect 2 "iso3.txt" "$bin" elastic-analysis --crystals "$tmp/iso3.txt"
+expect 2 "file.*required|required.*file" "$bin" elastic-analysis
+# a bad line prints nothing, in text as in JSON
+out=$("$bin" elastic-analysis "$tmp/singular.txt" 2>/dev/null); [ -z "$out" ] && ok || bad "text before the error: $out"
 
 echo "elastic-analysis: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -169,9 +169,22 @@ def test_bad_input_same_messages(gv, cli, tmp_path):
                                         "--%s=%r" % (option.replace("_", "-"), value), path))
     singular = np.diag([1.0, 1, 1, 1, 1, 0])
     write_lines(path, [singular])
-    with pytest.raises(ValueError, match="singular"):
+    with pytest.raises(ValueError) as e:
         gv.elastic_analysis(singular)
-    assert "line 1" in cli.fails("elastic-analysis", path)
+    assert cli.fails("elastic-analysis", path) == f"{path} line 1: {e.value}"
+    with pytest.raises(ValueError) as e2:
+        gv.elastic_analysis(np.stack([C[0], singular]))
+    assert str(e2.value) == f"C[1]: {e.value}"
+    with pytest.raises(ValueError, match="singular"):
+        gv.directional_moduli(singular, np.array([1.0, 0, 0]))
+    bad = C[0].copy()
+    bad[2, 2] = math.nan
+    for f in (gv.elastic_analysis, lambda c: gv.directional_moduli(c, np.ones(3)),
+              lambda c: gv.wave_modes(c, np.ones(3))):
+        with pytest.raises(ValueError, match="non-finite"):
+            f(bad)
+    with pytest.raises(ValueError, match="one tensor .* or a list"):
+        gv.elastic_analysis(np.stack([C, C]))  # (2, 1, 6, 6): refused before any work
     with pytest.raises(ValueError, match="shape"):
         gv.directional_moduli(np.eye(6), np.ones(2))
     with pytest.raises(ValueError, match="perpendicular"):
@@ -189,3 +202,20 @@ def test_plot_tool_draws(tmp_path, dim):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert out.stat().st_size > 10000
+
+
+def test_inverse_tool_recovers_exact_data(gv, crystals_path):
+    """tools/inverse_wave_speeds.py: exact wave moduli along 15 directions give C back (a crystal
+    and a packing), so that A_G and A_C come back to 1e-6."""
+    from conftest import SOURCE
+    sys.path.insert(0, os.path.join(SOURCE, "tools"))
+    import inverse_wave_speeds as inv
+    db = gv.read_crystals(crystals_path)
+    rng = np.random.default_rng(3)
+    n = inv.directions(3, 15)
+    p = gv.jam(dim=3, n=16, pressure=1 / 16 ** 2, seed=2)
+    for C in (db["elastic_tensor"][7], p.moduli()["C_stress"]):
+        C = (C + C.T) / 2
+        fitted = inv.fit(gv.wave_modes(C, n)["modulus"], n, 3, 6, rng)
+        a, b = gv.anisotropy(C), gv.anisotropy(fitted)
+        assert abs(b["A_G"] / a["A_G"] - 1) < 1e-6 and abs(b["A_C"] / a["A_C"] - 1) < 1e-6

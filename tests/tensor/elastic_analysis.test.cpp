@@ -39,6 +39,28 @@ voigt_matrix<D, double> compliance_in_frame(const voigt_matrix<D, double>& C,
 
 constexpr double pi = std::numbers::pi;
 
+/// Whether every tensor of class b is one of class a (the inclusions of the classes; a test
+/// table, not the library's).
+bool holds(symmetry_class a, symmetry_class b) {
+    using S = symmetry_class;
+    if (a == b || a == S::triclinic || a == S::oblique || b == S::isotropic)
+        return true;
+    switch (b) {
+    case S::cubic:
+    case S::hexagonal:
+        return a == S::tetragonal || a == S::trigonal || a == S::orthorhombic || a == S::monoclinic;
+    case S::tetragonal:
+        return a == S::orthorhombic || a == S::monoclinic;
+    case S::trigonal:
+    case S::orthorhombic:
+        return a == S::monoclinic;
+    case S::square:
+        return a == S::rectangular;
+    default:
+        return false;
+    }
+}
+
 } // namespace
 
 TEST_CASE_TEMPLATE("the Kelvin form is isometric and rotations act on it orthogonally", Cfg,
@@ -200,6 +222,8 @@ TEST_CASE_TEMPLATE("the extremes of random tensors bound a dense sample and are 
         CHECK(close(young_modulus<D>(S, x.E.min.n), x.E.min.value, 1e-12));
         CHECK(close(young_modulus<D>(S, x.E.max.n), x.E.max.value, 1e-12));
         CHECK(close(shear_modulus<D>(S, x.G.min.n, x.G.min.m), x.G.min.value, 1e-12));
+        CHECK(close(shear_modulus<D>(S, x.G.max.n, x.G.max.m), x.G.max.value, 1e-12));
+        CHECK(close(poisson_ratio<D>(S, x.nu.min.n, x.nu.min.m), x.nu.min.value, 1e-12, 1.0));
         CHECK(close(poisson_ratio<D>(S, x.nu.max.n, x.nu.max.m), x.nu.max.value, 1e-12, 1.0));
         CHECK(std::abs(x.G.max.n.dot(x.G.max.m)) <= 1e-12);
         double e_lo = 1e300, e_hi = -1e300, g_lo = 1e300, g_hi = -1e300, nu_lo = 1e300,
@@ -288,6 +312,24 @@ TEST_CASE_TEMPLATE("singular tensors are refused, indefinite ones flagged", Cfg,
     voigt_matrix<D, double> I = random_positive<D>(rng, -0.2); // one eigenvalue -0.2
     const directional_extremes<D> x = directional_extremes_of<D>(I);
     CHECK_FALSE(x.positive_definite);
+    // A cubic tensor with C44 < 0: 1/E = S11 > 0 along <100> and < 0 along <111> (2D: along the
+    // diagonal), so E, and nu with it, take every value; the directions are those of 1/E's
+    // extremes.
+    const voigt_matrix<D, double> soft = cubic_tensor<D, double>(3.0, 1.2, -0.2);
+    voigt_matrix<D, double> S;
+    REQUIRE(compliance<D, double>(soft, S));
+    const directional_extremes<D> u = directional_extremes_of<D>(soft);
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    CHECK(u.E.min.value == -inf);
+    CHECK(u.E.max.value == inf);
+    CHECK(u.nu.min.value == -inf);
+    CHECK(u.nu.max.value == inf);
+    CHECK(std::isnan(u.E.ratio()));
+    CHECK(1 / young_modulus<D>(S, u.E.min.n) < 0); // q's minimum, where E is about to be -inf
+    CHECK(1 / young_modulus<D>(S, u.E.max.n) > 0);
+    const wave_extremes<D> w = wave_extremes_of<D>(soft, 1.0);
+    CHECK(w.modulus[D - 1].min.value < 0); // a shear wave that does not propagate
+    CHECK(std::isnan(w.speed[D - 1][0]));
     CHECK_THROWS_WITH_AS(wave_extremes_of<D>(I, 0.0), doctest::Contains("density"),
                          std::invalid_argument);
     elastic_analysis_options o;
@@ -378,12 +420,11 @@ TEST_CASE_TEMPLATE("tensors of a known class, rotated at random, give back their
             CHECK(most_symmetric_class<D>(closest, 1e-8) == classes[k].id);
             for (std::size_t j = 0; j < classes.size(); ++j) {
                 CAPTURE(to_string(classes[j].id));
-                // Every class with as many or more constants that holds this one (it is in all
-                // the less symmetric classes down the chain) is at distance 0; the more
+                // The class itself and every class that holds it are at distance 0; the more
                 // symmetric classes are not.
                 if (classes[j].constants < classes[k].constants)
                     CHECK(closest[j].distance > 1e-4);
-                if (j == k)
+                if (j == k || holds(classes[j].id, classes[k].id))
                     CHECK(closest[j].distance <= 1e-8);
             }
             // The axes found are symmetry axes of C: each generator of the class, placed on
@@ -395,6 +436,18 @@ TEST_CASE_TEMPLATE("tensors of a known class, rotated at random, give back their
             }
             CHECK(relative_difference(closest[k].tensor, C) <= 1e-8);
         }
+    }
+}
+
+TEST_CASE("the distances respect the inclusions of the 2D classes") {
+    std::mt19937_64 rng(47);
+    for (int trial = 0; trial < 20; ++trial) {
+        const auto d = closest_symmetric_tensors<2>(
+            random_elastic_tensor<2, double>(trial % 2 ? 0.05 : 5.0, rng).C);
+        REQUIRE(d.size() == 4); // isotropic, square, rectangular, oblique
+        CHECK(d[0].distance >= d[1].distance - 1e-10);
+        CHECK(d[1].distance >= d[2].distance - 1e-10);
+        CHECK(d[3].distance <= 1e-15);
     }
 }
 

@@ -153,13 +153,14 @@ mat<D, double> uniaxial_strain(const voigt_matrix<D, double>& S, const vec<D, do
 template <int D, int Free = rotation_parameters<D>, class F>
 rotation_minimum<D> search_from(F&& f, const std::vector<mat<D, double>>& starts,
                                 const std::vector<double>& values, int refine) {
-    std::vector<std::pair<double, int>> order;
+    std::vector<std::pair<double, int>> order; // the finite samples (nu is not at a pole of E)
     for (int k = 0; k < int(starts.size()); ++k)
-        order.push_back({values[std::size_t(k)], k});
+        if (std::isfinite(values[std::size_t(k)]))
+            order.push_back({values[std::size_t(k)], k});
     std::sort(order.begin(), order.end());
     std::vector<int> chosen;
     for (const auto& [v, k] : order) {
-        if (int(chosen.size()) >= refine || !std::isfinite(v))
+        if (int(chosen.size()) >= refine)
             break;
         bool distinct = true;
         for (const int c : chosen)
@@ -221,17 +222,18 @@ directional_extreme<D> extreme_at(double value, const mat<D, double>& Q) {
 }
 
 /// The range of a modulus X = 1 / q from the range [q_lo, q_hi] of its inverse q: bounded when q
-/// keeps one sign, otherwise X takes every value beyond 1/q_lo and 1/q_hi (min -inf, max +inf).
+/// keeps one sign (unbounded on one side where q reaches 0), otherwise X takes every value beyond
+/// 1/q_lo and 1/q_hi (min -inf, max +inf, at the directions of q's extremes).
 template <int D>
 directional_range<D> inverse_range(const directional_extreme<D>& q_lo,
                                    const directional_extreme<D>& q_hi) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     directional_range<D> r;
-    if (q_lo.value > 0 || q_hi.value < 0) {
+    if (q_lo.value >= 0 || q_hi.value <= 0) { // one sign: X from 1/q_hi to 1/q_lo
         r.min = q_hi;
         r.max = q_lo;
-        r.min.value = 1 / q_hi.value;
-        r.max.value = 1 / q_lo.value;
+        r.min.value = q_hi.value == 0 ? -inf : 1 / q_hi.value;
+        r.max.value = q_lo.value == 0 ? inf : 1 / q_lo.value;
     } else {
         r.min = q_lo;
         r.max = q_hi;
@@ -321,6 +323,11 @@ directional_extremes<D> directional_extremes_of(const voigt_matrix<D, double>& C
         const auto [lo, hi] = detail::min_and_max<D>(nu, nu_lo, nu_hi, refine);
         out.nu.min = detail::extreme_at<D>(lo.value, lo.Q);
         out.nu.max = detail::extreme_at<D>(hi.value, hi.Q);
+        // Where 1/E changes sign, nu = -m.e.m / (1/E) has poles: every value is taken.
+        if (out.E.min.value == -std::numeric_limits<double>::infinity()) {
+            out.nu.min.value = -std::numeric_limits<double>::infinity();
+            out.nu.max.value = std::numeric_limits<double>::infinity();
+        }
     }
     return out;
 }

@@ -10,7 +10,8 @@
 /// the axes given by a rotation Q (columns: the class's x, y, z axes in the lab frame), the closest
 /// tensor of the class in the Frobenius norm of C_ijkl is
 ///   C_class = Q . P(Q^T . C),     distance = |C - C_class| / |C|,
-/// minimised over Q: screened on 1000 Haar-random rotations (2D: 180 angles), the identity, the
+/// minimised over Q: screened on 1000 Haar-random rotations (2D: 180 angles in [0, pi)), the
+/// identity, the
 /// eigenframes of the dilatational and Voigt tensors C_ijkk and C_ikjk (with their axes permuted)
 /// and the axes found for the more symmetric classes (class_transfers), then refined by Newton
 /// searches with the exact derivatives of class_objective (tensor/rotation_search.hpp) from up to
@@ -207,7 +208,8 @@ struct closest_tensor {
 
 namespace detail {
 
-/// The rotations every screening tries (3D: 1000 Haar-random ones, fixed; 2D: 180 angles), with
+/// The rotations every screening tries (3D: 1000 Haar-random ones, fixed; 2D: 180 angles in
+/// [0, pi)), with
 /// their Kelvin matrices, computed once.
 template <int D>
 struct screening_set {
@@ -216,7 +218,12 @@ struct screening_set {
     static const screening_set& get() {
         static const screening_set s = [] {
             screening_set t;
-            t.Q = rotation_samples<D>(D == 3 ? 1000 : 180);
+            if constexpr (D == 3) {
+                t.Q = rotation_samples<3>(1000);
+            } else { // a rotation by pi leaves a 2D tensor as it is: angles in [0, pi)
+                for (int k = 0; k < 180; ++k)
+                    t.Q.push_back(rotation_2d(std::numbers::pi * k / 180));
+            }
             for (const auto& q : t.Q)
                 t.R.push_back(kelvin_rotation<D, double>(mat<D, double>(q.transpose())));
             return t;
@@ -392,6 +399,10 @@ std::vector<closest_tensor<D>> closest_symmetric_tensors(const voigt_matrix<D, d
         seen.push_back(kelvin_to_vector<D, double>(voigt_matrix<D, double>(R * K * R.transpose())));
     const double norm2 = norm * norm;
     std::vector<closest_tensor<D>> out;
+    // The isotropic class comes first: its distance, the size of C's anisotropic part, scales
+    // the distinctness of the candidates of the others.
+    if (classes.front().id != symmetry_class::isotropic)
+        throw std::logic_error("closest_symmetric_tensors: the isotropic class must come first");
     for (std::size_t k = 0; k < classes.size(); ++k) {
         const class_projector<D>& proj = projector<D>(k);
         const Eigen::Matrix<double, n, n>& res = proj.residual;

@@ -47,13 +47,21 @@ struct wave_mode {
     double modulus;                ///< rho v^2, an eigenvalue of Gamma(n)
     double speed;                  ///< v = sqrt(modulus / rho); NaN where modulus <= 0
     vec<D, double> polarisation;   ///< unit eigenvector p of Gamma(n)
-    vec<D, double> group_velocity; ///< C_ijkl p_i p_k n_l / (rho v); NaN where speed is
+    vec<D, double> group_velocity; ///< C_ijkl p_i p_k n_l / (rho v); NaN where the speed is
 };
 
-/// The D modes along the unit direction n, fastest first (P, S1, S2), for mass density rho > 0.
+/// The D modes along the direction n (normalised here), fastest first (P, S1, S2), for mass
+/// density rho. Throws parameter_error for rho not positive and finite, std::invalid_argument for
+/// a zero or non-finite n or a non-finite C.
 template <int D>
-std::array<wave_mode<D>, D> wave_modes(const voigt_matrix<D, double>& C, const vec<D, double>& n,
+std::array<wave_mode<D>, D> wave_modes(const voigt_matrix<D, double>& C, const vec<D, double>& n_in,
                                        double rho) {
+    require_positive("density", rho);
+    if (!C.allFinite())
+        throw std::invalid_argument("the elastic tensor has a non-finite entry");
+    if (!(n_in.norm() > 0) || !n_in.allFinite())
+        throw std::invalid_argument("a wave direction is zero or not finite");
+    const vec<D, double> n = n_in.normalized();
     const voigt_matrix<D, double> Cs = (C + C.transpose()) / 2;
     const Eigen::SelfAdjointEigenSolver<mat<D, double>> eig(christoffel<D>(Cs, n));
     std::array<wave_mode<D>, D> out;

@@ -65,7 +65,12 @@ inline std::vector<field> crystal_symmetry_fields(const std::vector<io::crystal_
     const auto start = std::chrono::steady_clock::now();
     for (const auto& r : records) {
         const std::string d(io::to_string(io::crystal_system_of(r.space_group)));
-        const auto closest = closest_symmetric_tensors<3>(r.elastic_tensor);
+        std::vector<closest_tensor<3>> closest;
+        try {
+            closest = closest_symmetric_tensors<3>(r.elastic_tensor);
+        } catch (const std::invalid_argument& e) { // which crystal
+            throw std::invalid_argument("crystal " + r.material_id + ": " + e.what());
+        }
         const std::string f(to_string(most_symmetric_class<3>(closest, o.symmetry_tolerance)));
         confusion(index_of(declared, d), index_of(found, f)) += 1;
         const int cd = constants_of(d), cf = constants_of(f);
