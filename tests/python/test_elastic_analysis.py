@@ -219,3 +219,19 @@ def test_inverse_tool_recovers_exact_data(gv, crystals_path):
         fitted = inv.fit(gv.wave_modes(C, n)["modulus"], n, 3, 6, rng)
         a, b = gv.anisotropy(C), gv.anisotropy(fitted)
         assert abs(b["A_G"] / a["A_G"] - 1) < 1e-6 and abs(b["A_C"] / a["A_C"] - 1) < 1e-6
+
+
+def test_symmetry_distances_tool(tmp_path):
+    """tools/symmetry_distances.py, small: every packing of a short sweep is at least as far from
+    isotropy as from cubic symmetry (cubic holds isotropic), both in (0, 1]."""
+    from conftest import SOURCE
+    out = tmp_path / "d.json"
+    r = subprocess.run([sys.executable, os.path.join(SOURCE, "tools", "symmetry_distances.py"),
+                        "--dim", "2", "--ns", "16", "--seeds", "1", "--pressures", "3",
+                        "--boundaries", "pbc,fix", "--json", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = json.loads(out.read_text())["rows"]
+    assert {row["boundary"] for row in rows} == {"pbc", "fix"} and len(rows) == 6
+    for row in rows:
+        assert 0 < row["cubic"] <= row["isotropic"] + 1e-12 <= 1 + 1e-12, row
