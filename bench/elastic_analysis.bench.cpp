@@ -103,9 +103,7 @@ void run(int count) {
         const voigt_matrix<D, double> K = to_kelvin<D, double>(C);
         for (std::size_t k = 1; k + 1 < classes.size(); ++k) {
             const auto& res = projector<D>(k).residual;
-            auto f = [&](const mat<D, double>& Q) {
-                return (res * detail::in_axes<D>(K, Q)).squaredNorm();
-            };
+            const detail::class_objective<D> f{K, res};
             std::vector<std::pair<double, std::size_t>> order;
             for (std::size_t s = 0; s < exhaustive.size(); ++s)
                 order.push_back({f(exhaustive[s]), s});

@@ -292,13 +292,7 @@ void put_first_or_all(py::dict& d, const char* name, const py::array_t<double>& 
 template <int D>
 py::dict directional_py(const voigt_matrix<D, double>& C, const std::vector<Eigen::VectorXd>& n,
                         const std::vector<Eigen::VectorXd>* m, bool one) {
-    voigt_matrix<D, double> S;
-    if (!C.allFinite())
-        throw py::value_error("the elastic tensor has a non-finite entry");
-    if (!compliance<D, double>(C, S))
-        throw py::value_error("the elastic tensor is singular: it has no compliance, and "
-                              "directional moduli are unbounded");
-    S = (S + S.transpose()) / 2;
+    const voigt_matrix<D, double> S = directional_compliance<D>(C);
     const py::ssize_t k = py::ssize_t(n.size());
     py::array_t<double> E(k), beta(k), M(k), G(k), nu(k);
     for (py::ssize_t i = 0; i < k; ++i) {

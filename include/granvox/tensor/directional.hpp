@@ -245,19 +245,27 @@ directional_range<D> inverse_range(const directional_extreme<D>& q_lo,
 
 } // namespace detail
 
-/// The extremes of E, beta, G and nu of the tensor C over all directions (and, in 3D, all m
-/// perpendicular to n). Throws std::invalid_argument when C is singular to working precision (no
-/// compliance: the moduli are unbounded).
+/// The compliance S = C^-1 (symmetrised) that every directional modulus of the symmetric C
+/// needs. Throws std::invalid_argument for a non-finite C and for a singular one (no compliance:
+/// the moduli are unbounded); the one check of the library and Python routes.
 template <int D>
-directional_extremes<D> directional_extremes_of(const voigt_matrix<D, double>& C_in) {
-    const voigt_matrix<D, double> C = (C_in + C_in.transpose()) / 2;
+voigt_matrix<D, double> directional_compliance(const voigt_matrix<D, double>& C) {
     voigt_matrix<D, double> S;
     if (!C.allFinite())
         throw std::invalid_argument("the elastic tensor has a non-finite entry");
     if (!compliance<D, double>(C, S))
         throw std::invalid_argument("the elastic tensor is singular: it has no compliance, and "
                                     "directional moduli are unbounded");
-    S = (S + S.transpose()) / 2;
+    return (S + S.transpose()) / 2;
+}
+
+/// The extremes of E, beta, G and nu of the tensor C over all directions (and, in 3D, all m
+/// perpendicular to n). Throws std::invalid_argument when C is singular to working precision (no
+/// compliance: the moduli are unbounded).
+template <int D>
+directional_extremes<D> directional_extremes_of(const voigt_matrix<D, double>& C_in) {
+    const voigt_matrix<D, double> C = (C_in + C_in.transpose()) / 2;
+    const voigt_matrix<D, double> S = directional_compliance<D>(C);
     directional_extremes<D> out;
     out.positive_definite =
         Eigen::SelfAdjointEigenSolver<voigt_matrix<D, double>>(C, Eigen::EigenvaluesOnly)

@@ -315,11 +315,29 @@ const std::array<voigt_matrix<D, double>, rotation_parameters<D>>& kelvin_genera
     return generators;
 }
 
-/// The Kelvin vector of C seen in axes Q: Q^T . C.
+/// The Kelvin matrix of C (Kelvin matrix K) seen in axes Q: Q^T . C.
+template <int D>
+voigt_matrix<D, double> seen_in_axes(const voigt_matrix<D, double>& K, const mat<D, double>& Q) {
+    const voigt_matrix<D, double> R = kelvin_rotation<D, double>(mat<D, double>(Q.transpose()));
+    return R * K * R.transpose();
+}
+
+/// Its Kelvin vector.
 template <int D>
 kelvin_vector<D, double> in_axes(const voigt_matrix<D, double>& K, const mat<D, double>& Q) {
-    const voigt_matrix<D, double> R = kelvin_rotation<D, double>(mat<D, double>(Q.transpose()));
-    return kelvin_to_vector<D, double>(voigt_matrix<D, double>(R * K * R.transpose()));
+    return kelvin_to_vector<D, double>(seen_in_axes<D>(K, Q));
+}
+
+/// The Kelvin matrix, in the lab frame, of the projection onto the class with axes Q of the
+/// tensor whose Kelvin vector in those axes is c: Q . P(c), P = 1 - residual.
+template <int D>
+voigt_matrix<D, double> lab_projection(
+    const kelvin_vector<D, double>& c,
+    const Eigen::Matrix<double, independent_constants<D>, independent_constants<D>>& residual,
+    const mat<D, double>& Q) {
+    const voigt_matrix<D, double> R = kelvin_rotation<D, double>(Q);
+    return R * vector_to_kelvin<D, double>(kelvin_vector<D, double>(c - residual * c)) *
+           R.transpose();
 }
 
 /// The squared distance f(Q) = |(1 - P) (Q^T . C)|^2 of one class, with its exact gradient
@@ -338,16 +356,12 @@ struct class_objective {
     const voigt_matrix<D, double>& K;            ///< Kelvin matrix of C, lab frame
     const Eigen::Matrix<double, n, n>& residual; ///< 1 - P of the class
 
-    voigt_matrix<D, double> seen(const mat<D, double>& Q) const {
-        const voigt_matrix<D, double> R = kelvin_rotation<D, double>(mat<D, double>(Q.transpose()));
-        return R * K * R.transpose();
-    }
     double operator()(const mat<D, double>& Q) const {
-        return (residual * kelvin_to_vector<D, double>(seen(Q))).squaredNorm();
+        return (residual * in_axes<D>(K, Q)).squaredNorm();
     }
     rotation_derivatives<P> derivatives(const mat<D, double>& Q) const {
         const auto& L = kelvin_generators<D>();
-        const voigt_matrix<D, double> Kq = seen(Q);
+        const voigt_matrix<D, double> Kq = seen_in_axes<D>(K, Q);
         const voigt_matrix<D, double> Rm = vector_to_kelvin<D, double>(
             kelvin_vector<D, double>(residual * kelvin_to_vector<D, double>(Kq)));
         std::array<voigt_matrix<D, double>, P> KL, RL;
@@ -444,11 +458,8 @@ std::vector<closest_tensor<D>> closest_symmetric_tensors(const voigt_matrix<D, d
                     break;
                 const double apart =
                     std::max(0.5 * std::sqrt(std::max(v, 0.0)), 1e-3 * out.front().distance * norm);
-                const kelvin_vector<D, double> ck = detail::in_axes<D>(K, Q);
-                const voigt_matrix<D, double> R = kelvin_rotation<D, double>(Q);
                 const voigt_matrix<D, double> T =
-                    R * vector_to_kelvin<D, double>(kelvin_vector<D, double>(ck - res * ck)) *
-                    R.transpose();
+                    detail::lab_projection<D>(detail::in_axes<D>(K, Q), res, Q);
                 bool distinct = true;
                 for (const auto& c : chosen)
                     distinct = distinct && (c - T).norm() > apart;
@@ -469,9 +480,7 @@ std::vector<closest_tensor<D>> closest_symmetric_tensors(const voigt_matrix<D, d
         t.id = classes[k].id;
         t.distance = r.norm() / norm;
         t.axes = best.Q;
-        t.tensor = rotate<D, double>(
-            from_kelvin<D, double>(vector_to_kelvin<D, double>(kelvin_vector<D, double>(c - r))),
-            best.Q);
+        t.tensor = from_kelvin<D, double>(detail::lab_projection<D>(c, res, best.Q));
         t.evaluations = best.evaluations;
         out.push_back(t);
     }
