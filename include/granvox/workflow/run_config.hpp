@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "granvox/io/error.hpp"
+#include "granvox/io/strict_json.hpp"
 #include "granvox/potential/names.hpp"
 #include "granvox/workflow/jam_sweep.hpp"
 #include "granvox/workflow/measure_setup.hpp"
@@ -133,34 +134,7 @@ class config_reader {
 
 /// Parses and checks a configuration; io::input_error (exit 2) names the file and the field.
 inline run_config parse_config(const std::string& text, const std::string& file) {
-    nlohmann::json j;
-    // A key given twice in one object would be taken silently (the last wins): refused, with the
-    // object it is in named by its path.
-    std::vector<std::pair<std::string, std::set<std::string>>> objects; // path, keys seen
-    std::string duplicate, last_key;
-    const auto check_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-        using event_t = nlohmann::json::parse_event_t;
-        if (event == event_t::object_start) {
-            objects.emplace_back(objects.empty() ? std::string()
-                                                 : objects.back().first + last_key + ".",
-                                 std::set<std::string>{});
-        } else if (event == event_t::object_end) {
-            objects.pop_back();
-        } else if (event == event_t::key) {
-            last_key = parsed.get<std::string>();
-            if (!objects.back().second.insert(last_key).second && duplicate.empty())
-                duplicate = objects.back().first + last_key;
-        }
-        return true;
-    };
-    try {
-        j = nlohmann::json::parse(text, check_keys);
-    } catch (const nlohmann::json::exception& e) { // a syntax error, or a number out of range
-        throw io::input_error(file, std::string("invalid JSON: ") + e.what());
-    }
-    if (!duplicate.empty())
-        throw io::input_error(file, "field '" + duplicate +
-                                        "' is given twice (JSON would keep the last one silently)");
+    const nlohmann::json j = io::parse_strict_json(text, file);
     config_reader r(j, file);
     run_config c;
     jam_setup& o = c.setup;
