@@ -4,10 +4,12 @@ foreach(name anisotropy forces jam moduli voxel)
     target_link_libraries(bench_${name} PRIVATE granvox::granvox)
     granvox_target_setup(bench_${name} QUICK)
 endforeach()
-# The elastic analysis reads the crystal database (granvox::io).
-add_executable(bench_elastic_analysis elastic_analysis.bench.cpp)
-target_link_libraries(bench_elastic_analysis PRIVATE granvox::io)
-granvox_target_setup(bench_elastic_analysis QUICK)
+# The elastic analysis and the elastic fits read the crystal database (granvox::io).
+foreach(name elastic_analysis elastic_fit)
+    add_executable(bench_${name} ${name}.bench.cpp)
+    target_link_libraries(bench_${name} PRIVATE granvox::io)
+    granvox_target_setup(bench_${name} QUICK)
+endforeach()
 # Comparison of sparse factorisations (bench/factorisation.bench.cpp): the METIS ordering is used
 # only here, and only where installed.
 add_executable(bench_factorisation factorisation.bench.cpp)

@@ -19,6 +19,7 @@ int run_convert(std::span<char*> args);
 int run_crystals(std::span<char*> args);
 int run_design(std::span<char*> args);
 int run_elastic_analysis(std::span<char*> args);
+int run_elastic_fit(std::span<char*> args);
 int run_random_tensors(std::span<char*> args);
 int run_rearrangements(std::span<char*> args);
 int run_run(std::span<char*> args);
@@ -49,6 +50,9 @@ const std::array commands{
     command{"elastic-analysis",
             "directional moduli, wave speeds and closest symmetric tensors of Voigt matrices",
             granvox::cli::run_elastic_analysis},
+    command{"elastic-fit",
+            "the elastic tensor fitted to wave speeds or to Young's and shear moduli",
+            granvox::cli::run_elastic_fit},
     command{"jam", "jam a bidisperse packing to a target pressure (periodic cell or voxel)",
             granvox::cli::run_jam},
     command{"minimize", "minimise a given configuration in a periodic box",

@@ -15,7 +15,10 @@
 // beside body-centred cubic iron (mp-13 of the crystal database; in 2D its xy plane), checked
 // against the independent routes: the extremes of 1/E against a dense sample of directions, 1/E
 // along a direction against the compliance in a frame rotated onto it, the wave speed against
-// the isotropic closed form; and the time the analysis takes.
+// the isotropic closed form; and the time the analysis takes. Then back from the lab, the
+// inverse problem the paper ends on (tensor/elastic_inversion.hpp): C fitted to the wave moduli
+// measured along a few directions with 1 % noise, and to Young's and shear moduli, with how far
+// A_G of the fit is from the truth.
 //
 // Output, for D = 2 and D = 3: one line "<D>D <quantity> <value>" per result.
 #include <chrono>
@@ -23,13 +26,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <random>
 #include <string>
+#include <vector>
+
+#include <boost/random/normal_distribution.hpp>
 
 #include <granvox/core/clock.hpp>
 #include <granvox/elastic/linear_response.hpp>
 #include <granvox/io/crystal_db.hpp>
 #include <granvox/packing/jamming.hpp>
+#include <granvox/tensor/anisotropy.hpp>
 #include <granvox/tensor/elastic_analysis.hpp>
+#include <granvox/tensor/elastic_inversion.hpp>
 #include <granvox/tensor/plane_strain.hpp>
 #include <granvox/tensor/random.hpp>
 
@@ -104,6 +113,50 @@ void report(const std::string& name, const voigt_matrix<D>& C, double rho) {
     compliance<D, double>(rotate<D, double>(C, mat<D, double>(Q.transpose())), Sp);
     put<D>(name + " q vs rotated compliance", std::abs(Sp(0, 0) / q2 - 1));
     put<D>(name + " waves propagate", a.waves.modulus[D - 1].min.value > 0 ? 1 : 0);
+
+    // 4. Back from the lab. Wave moduli rho v^2 of the D modes along K directions of the half
+    //    sphere (K = 15, 2D 5), each with 1 % Gaussian noise: the fit (least squares on the
+    //    Christoffel equation from 24 starts) gives C back; the data fix it (`determined`) and
+    //    A_G comes back to about the noise.
+    const int K = D == 3 ? 15 : 5;
+    const std::vector<vec<D, double>> n = measurement_directions<D>(K); // v(n) = v(-n)
+    std::mt19937_64 rng(7);
+    boost::random::normal_distribution<double> noise(0.0, 0.01);
+    wave_measurements<D> waves;
+    waves.directions = n;
+    for (const auto& d : n) {
+        const auto modes = wave_modes<D>(C, d, 1.0);
+        std::array<double, D> m;
+        for (int k = 0; k < D; ++k)
+            m[std::size_t(k)] = modes[std::size_t(k)].modulus * (1 + noise(rng));
+        waves.moduli.push_back(m);
+    }
+    t0 = std::chrono::steady_clock::now();
+    const elastic_fit<D> w = fit_wave_moduli<D>(waves);
+    put<D>(name + " wave fit ms", 1e3 * seconds_since(t0));
+    const auto truth = anisotropy<D, double>(C, convention::paper);
+    auto error_of_A_G = [&](const voigt_matrix<D>& fit) {
+        return std::abs(anisotropy<D, double>(fit, convention::paper).A_G / truth.A_G - 1);
+    };
+    put<D>(name + " wave fit determined", w.determined ? 1 : 0);
+    put<D>(name + " wave fit rms residual", w.rms_residual);
+    put<D>(name + " wave fit |C - C_true| / |C_true|", (w.C - C).norm() / C.norm());
+    put<D>(name + " wave fit A_G relative error", error_of_A_G(w.C));
+    //    The same material measured by Young's modulus along each n and the shear moduli in the
+    //    planes of n and the D - 1 axes perpendicular to it, exactly: one linear fit of S.
+    modulus_measurements<D> moduli;
+    for (const auto& d : n) {
+        moduli.young_directions.push_back(d);
+        moduli.young.push_back(young_modulus<D>(S, d));
+        const mat<D, double> F = frame_of<D>(d, perpendicular<D>(d));
+        for (int c = 1; c < D; ++c) {
+            moduli.shear_planes.push_back({d, vec<D, double>(F.col(c))});
+            moduli.shear.push_back(shear_modulus<D>(S, d, vec<D, double>(F.col(c))));
+        }
+    }
+    const elastic_fit<D> e = fit_engineering_moduli<D>(moduli);
+    put<D>(name + " E,G fit determined", e.determined ? 1 : 0);
+    put<D>(name + " E,G fit |C - C_true| / |C_true|", (e.C - C).norm() / C.norm());
 }
 
 template <int D>

@@ -1,5 +1,6 @@
 /// @file module.cpp  `import granvox`: the module, its exceptions, and the elastic-tensor part
 /// (anisotropy of stacks of tensors, the crystal database, random tensors).
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -12,6 +13,7 @@
 #include "granvox/tensor/report.hpp"
 #include "granvox/version.hpp"
 #include "granvox/workflow/elastic_analysis.hpp"
+#include "granvox/workflow/elastic_fit.hpp"
 #include "granvox/workflow/random_tensors.hpp"
 
 namespace granvox::python {
@@ -400,6 +402,66 @@ py::dict crystal_symmetry_py(const std::string& path, double symmetry_tolerance)
         released([&] { return workflow::crystal_symmetry_fields(io::read_crystal_db(path), o); }));
 }
 
+/// A (k, cols) array as a matrix (cols = -1: any); ValueError naming it otherwise.
+Eigen::MatrixXd rows_of(const c_array& a, const char* name, py::ssize_t cols) {
+    if (a.ndim() != 2 || (cols >= 0 && a.shape(1) != cols))
+        throw py::value_error(std::string(name) + " must have shape (k, " +
+                              (cols >= 0 ? std::to_string(cols) : std::string("D")) + "), got " +
+                              shape_text(a));
+    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        a.data(), a.shape(0), a.shape(1));
+}
+
+Eigen::VectorXd values_of(const c_array& a, const char* name) {
+    if (a.ndim() != 1)
+        throw py::value_error(std::string(name) + " must have shape (k,), got " + shape_text(a));
+    return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
+}
+
+py::dict fit_wave_moduli_py(const c_array& n, const std::optional<c_array>& moduli,
+                            const std::optional<c_array>& speeds, double density, int starts,
+                            double perturbation, std::uint64_t seed, int max_evaluations) {
+    if (moduli.has_value() == speeds.has_value())
+        throw py::value_error("give one of moduli or speeds");
+    workflow::fit_input in;
+    in.directions = rows_of(n, "n", -1);
+    in.dim = int(in.directions.cols());
+    in.moduli = moduli
+                    ? rows_of(*moduli, "moduli", in.dim)
+                    : workflow::wave_moduli_of_speeds(rows_of(*speeds, "speeds", in.dim), density);
+    inversion_options o;
+    o.starts = starts;
+    o.perturbation = perturbation;
+    o.seed = seed;
+    o.max_evaluations = max_evaluations;
+    return to_python(released([&] { return workflow::elastic_fit_fields(in, o); }));
+}
+
+py::dict fit_engineering_moduli_py(const std::optional<c_array>& young_n,
+                                   const std::optional<c_array>& young,
+                                   const std::optional<c_array>& shear_n,
+                                   const std::optional<c_array>& shear_m,
+                                   const std::optional<c_array>& shear) {
+    if (young_n.has_value() != young.has_value() || shear_n.has_value() != shear.has_value() ||
+        shear_n.has_value() != shear_m.has_value())
+        throw py::value_error("give young_directions with young, and shear_normals and "
+                              "shear_directions with shear");
+    if (!young && !shear)
+        throw py::value_error("give young_directions and young, or shear_normals, "
+                              "shear_directions and shear");
+    workflow::fit_input in;
+    in.waves = false;
+    in.dim = int(young_n ? rows_of(*young_n, "young_directions", -1).cols()
+                         : rows_of(*shear_n, "shear_normals", -1).cols());
+    const Eigen::MatrixXd none(0, in.dim);
+    in.young_directions = young_n ? rows_of(*young_n, "young_directions", in.dim) : none;
+    in.young = young ? values_of(*young, "young") : Eigen::VectorXd(0);
+    in.shear_normals = shear_n ? rows_of(*shear_n, "shear_normals", in.dim) : none;
+    in.shear_directions = shear_m ? rows_of(*shear_m, "shear_directions", in.dim) : none;
+    in.shear = shear ? values_of(*shear, "shear") : Eigen::VectorXd(0);
+    return to_python(released([&] { return workflow::elastic_fit_fields(in, {}); }));
+}
+
 } // namespace
 
 void bind_tensors(py::module_& m) {
@@ -431,6 +493,33 @@ Arrays of shape (k,), or floats for one direction.)doc");
 mass density `density`: the D modes, fastest first (P, S1, S2; 2D P, S), as speed (k, D; NaN
 where the wave modulus is <= 0), modulus (k, D; rho v^2, the eigenvalues of the Christoffel
 matrix), polarisation (k, D, D; [direction, mode, component]) and group_velocity (k, D, D).)doc");
+    const inversion_options fit;
+    m.def("fit_wave_moduli", &fit_wave_moduli_py, py::arg("n"), py::arg("moduli") = py::none(),
+          py::arg("speeds") = py::none(), py::arg("density") = 1.0, py::arg("starts") = fit.starts,
+          py::arg("perturbation") = fit.perturbation, py::arg("seed") = fit.seed,
+          py::arg("max_evaluations") = fit.max_evaluations,
+          R"doc(`granvox elastic-fit` on wave data: the tensor C whose Christoffel eigenvalues
+along the directions n (k, D) best match the measured wave moduli rho v^2 (k, D; fastest first,
+NaN where not measured), or the speeds (k, D) at mass density `density`. Least squares on the
+relative residuals from a linear estimate, the isotropic tensor and starts - 2 perturbed starts
+(docs/ANISOTROPY.md, "From measurements back to C").
+
+Returns the dict of the CLI's JSON: kind, dimension, measured, unknowns, C, rms_residual, rank,
+determined (the data fix C locally), starts, best_start, evaluations, alternatives (starts that
+end at another tensor fitting as well) and alternative_difference, then the anisotropy report of
+C (A_G, A_C, ... as granvox.anisotropy). ValueError for bad data or options.)doc");
+    m.def("fit_engineering_moduli", &fit_engineering_moduli_py,
+          py::arg("young_directions") = py::none(), py::arg("young") = py::none(),
+          py::arg("shear_normals") = py::none(), py::arg("shear_directions") = py::none(),
+          py::arg("shear") = py::none(),
+          R"doc(`granvox elastic-fit` on Young's and shear moduli: the tensor C whose E(n) along
+young_directions (k, D) and G(n, m) for the planes shear_normals, shear_directions (k', D; m
+perpendicular to n) best match the values young (k,) and shear (k',): one linear least-squares
+fit of the compliance S = C^-1 (docs/ANISOTROPY.md, "From measurements back to C").
+
+Returns the dict of the CLI's JSON: kind, dimension, measured, unknowns, C (NaN if the fitted
+compliance is singular), rms_residual, rank, determined, invertible, then the anisotropy report of
+C where it is finite. ValueError for bad data.)doc");
     m.def("crystal_symmetry", &crystal_symmetry_py, py::arg("path"),
           py::arg("symmetry_tolerance") = defaults.symmetry_tolerance,
           R"doc(`granvox elastic-analysis --crystals PATH`: the symmetry class found for each

@@ -19,7 +19,7 @@ set(_granvox_quick_tests
     elastic/strain_derivatives energy/pair_term io/crystal_db io/hdf5 io/matrix_lines io/packing
     minimize/allocation minimize/contract analysis/contacts packing/design packing/rearrangements
     potential/pair_potential
-    tensor/voigt)
+    tensor/elastic_inversion tensor/voigt)
 foreach(_src IN LISTS _granvox_cpp_tests)
     if(_src MATCHES "^consumer/")
         continue()   # the downstream project is built by install/consumer, not here

@@ -195,7 +195,8 @@ if run 08_other_codes "$tmp/o" 32 1e-2 2; then
 fi
 
 # --- 09: directional moduli, wave speeds and symmetry classes of a packing and of iron, each
-# against its independent route (a dense sample, a rotated compliance, a closed form)
+# against its independent route (a dense sample, a rotated compliance, a closed form); C fitted
+# back from noisy wave moduli (to about the noise) and from exact Young's and shear moduli
 if run 09_lab_moduli "$src/data/crystals_2015.json.gz" 32; then
     check 09_lab_moduli "
         abs(x['isotropic v_P / closed form'] - 1) < 1e-12;
@@ -206,7 +207,9 @@ if run 09_lab_moduli "$src/data/crystals_2015.json.gz" 32; then
         x['Fe waves propagate' if D == 3 else 'Fe xy plane waves propagate'] == 1;
         (x['Fe distance cubic'] if D == 3 else x['Fe xy plane distance square']) < 1e-2;
         (x['Fe distance isotropic'] if D == 3 else x['Fe xy plane distance isotropic']) > 1e-2;
-        x['Fe positive definite' if D == 3 else 'Fe xy plane positive definite'] == 1"
+        x['Fe positive definite' if D == 3 else 'Fe xy plane positive definite'] == 1;
+        all(x[c + ' wave fit determined'] == 1 and 1e-3 < x[c + ' wave fit rms residual'] < 0.02 and x[c + ' wave fit |C - C_true| / |C_true|'] < 0.05 and x[c + ' E,G fit determined'] == 1 and x[c + ' E,G fit |C - C_true| / |C_true|'] < 1e-10 for c in ('packing', 'Fe' if D == 3 else 'Fe xy plane'));
+        x['Fe wave fit A_G relative error' if D == 3 else 'Fe xy plane wave fit A_G relative error'] < 0.1"
     expect 2 "N must be" "$ex/09_lab_moduli" "$src/data/crystals_2015.json.gz" 3
 fi
 

@@ -60,6 +60,16 @@ def python_words(message):
     return re.sub(r"--([a-z][a-z0-9-]*)", lambda m: m.group(1).replace("-", "_"), message)
 
 
+def equals_json(value, reference):
+    """A Python field equals the CLI's JSON value (null where Python has NaN or inf)."""
+    import numpy as np
+    if reference is None:
+        return not np.all(np.isfinite(value))
+    if isinstance(reference, list):
+        return np.array_equal(np.asarray(value), np.asarray(reference, dtype=float))
+    return value == reference
+
+
 def same_message(python_error, cli_message):
     """The Python message is the CLI's in Python's words, and names no CLI option."""
     text = str(python_error)

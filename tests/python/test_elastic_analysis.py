@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import same_message
+from conftest import equals_json, same_message
 
 pymatgen = pytest.importorskip("pymatgen.analysis.elasticity")
 from pymatgen.analysis.elasticity import ElasticTensor  # noqa: E402
@@ -106,15 +106,6 @@ def write_lines(path, stack):
             f.write(" ".join(repr(float(v)) for v in np.asarray(C).ravel()) + "\n")
 
 
-def equal(a, b):
-    """A Python field equals the CLI's JSON value (null where Python has NaN or inf)."""
-    if b is None:
-        return not np.all(np.isfinite(a))
-    if isinstance(b, list):
-        return np.array_equal(np.asarray(a), np.asarray(b, dtype=float))
-    return a == b
-
-
 @pytest.mark.parametrize("dim", [2, 3])
 def test_analysis_equals_cli(gv, cli, tmp_path, dim):
     C, _, _ = gv.random_elastic_tensors(dim, delta=0.2, count=3, seed=11)
@@ -127,7 +118,7 @@ def test_analysis_equals_cli(gv, cli, tmp_path, dim):
         assert {n for n in row if n != "line"} == set(got[k]), "the same fields"
         for name, value in row.items():
             if name != "line":
-                assert equal(got[k][name], value), (name, k)
+                assert equals_json(got[k][name], value), (name, k)
     one = gv.elastic_analysis(C[1], density=2.5)
     assert one["E_max"] == got[1]["E_max"] and one["symmetry_class"] == got[1]["symmetry_class"]
 
@@ -204,34 +195,29 @@ def test_plot_tool_draws(tmp_path, dim):
     assert out.stat().st_size > 10000
 
 
-def test_inverse_tool_recovers_exact_data(gv, crystals_path):
-    """tools/inverse_wave_speeds.py: exact wave moduli along 15 directions give C back (a crystal
-    and a packing), so that A_G and A_C come back to 1e-6."""
-    from conftest import SOURCE
-    sys.path.insert(0, os.path.join(SOURCE, "tools"))
-    import inverse_wave_speeds as inv
-    db = gv.read_crystals(crystals_path)
-    rng = np.random.default_rng(3)
-    n = inv.directions(3, 15)
-    p = gv.jam(dim=3, n=16, pressure=1 / 16 ** 2, seed=2)
-    for C in (db["elastic_tensor"][7], p.moduli()["C_stress"]):
-        C = (C + C.T) / 2
-        fitted = inv.fit(gv.wave_modes(C, n)["modulus"], n, 3, 6, rng)
-        a, b = gv.anisotropy(C), gv.anisotropy(fitted)
-        assert abs(b["A_G"] / a["A_G"] - 1) < 1e-6 and abs(b["A_C"] / a["A_C"] - 1) < 1e-6
-
-
 def test_symmetry_distances_tool(tmp_path):
-    """tools/symmetry_distances.py, small: every packing of a short sweep is at least as far from
-    isotropy as from cubic symmetry (cubic holds isotropic), both in (0, 1]."""
+    """tools/symmetry_distances.py, small: every packing of a short sweep (periodic, a FIX voxel, a
+    2x2 tessellation of four voxels, the tessellation of one, the voxels' mean) is at least as
+    far from isotropy as from square symmetry (square holds isotropic), both in (0, 1]; the
+    tessellation of one voxel everywhere has that voxel's C, so its distances are the voxel's."""
     from conftest import SOURCE
     out = tmp_path / "d.json"
     r = subprocess.run([sys.executable, os.path.join(SOURCE, "tools", "symmetry_distances.py"),
-                        "--dim", "2", "--ns", "16", "--seeds", "1", "--pressures", "3",
-                        "--boundaries", "pbc,fix", "--json", str(out)],
+                        "--dim", "2", "--ns", "16", "--seeds", "4", "--pressures", "3",
+                        "--boundaries", "pbc,fix,tessellation", "--json", str(out)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     rows = json.loads(out.read_text())["rows"]
-    assert {row["boundary"] for row in rows} == {"pbc", "fix"} and len(rows) == 6
+    kinds = {"pbc", "fix", "tess_hetero", "tess_homog", "voxel_mean"}
+    assert {row["boundary"] for row in rows} == kinds
+    assert len([row for row in rows if row["boundary"] in ("pbc", "fix")]) == 24
     for row in rows:
         assert 0 < row["cubic"] <= row["isotropic"] + 1e-12 <= 1 + 1e-12, row
+    # Seed 1's voxel against the homogeneous tessellation of it, pressure by pressure.
+    voxel = [row for row in rows if row["boundary"] == "fix" and row["seed"] == 1]
+    homog = [row for row in rows if row["boundary"] == "tess_homog"]
+    assert len(homog) == 3
+    for v, h in zip(voxel, homog):
+        assert v["pN2"] == h["pN2"]
+        assert abs(v["isotropic"] - h["isotropic"]) < 1e-8 * v["isotropic"], (v, h)
+        assert abs(v["cubic"] - h["cubic"]) < 1e-8 * v["cubic"], (v, h)

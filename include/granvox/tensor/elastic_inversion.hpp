@@ -1,0 +1,492 @@
+/// @file elastic_inversion.hpp  The elastic tensor from measurements along a few directions: the
+/// inverse problem the paper ends on (docs/ANISOTROPY.md, "From measurements back to C"), for
+/// D = 2 and 3.
+///
+/// C is a symmetric V x V Voigt matrix (engineering shear strains), P = V (V + 1) / 2 unknowns
+/// (3D 21, 2D 6), stored as its upper triangle row by row (upper_entries). Two kinds of data:
+///
+///  - Wave moduli rho v^2 of the D modes, fastest first, along K directions n_k: the eigenvalues
+///    of the Christoffel matrix Gamma(n) = C_ijkl n_j n_l (waves.hpp), nonlinear in C. The
+///    modulus of the mode with unit polarisation p is the quadratic form
+///        rho v^2 = p . Gamma(n) p = w^T C w,   w = strain_to_voigt(sym(p n^T)),
+///    so its derivative with respect to C is w w^T (a simple eigenvalue). Two relations are
+///    linear in C for every C: the sum of the D moduli is tr Gamma(n) = sum_i w_i^T C w_i with
+///    w_i = strain_to_voigt(sym(e_i n^T)), and the P modulus is the largest eigenvalue, at least
+///    the longitudinal modulus M(n) = a^T C a (a = strain_to_voigt(n n^T)) and equal to it up to
+///    terms of second order in the anisotropy. The fit starts from the least-squares solution of
+///    these relations (where they do not determine C, the one nearest the isotropic tensor of the
+///    mean P and S moduli), then minimises the relative residuals
+///        r = (rho v^2_fit - rho v^2_measured) / s,  s = max(|measured|, 1e-3 rms(measured))
+///    by Levenberg-Marquardt (Eigen's unsupported module: MINPACK's lmder) with this exact
+///    Jacobian, from the linear start, from the isotropic tensor and from `starts - 2` seeded
+///    perturbations of the linear start, and keeps the best (of equally good fits, the first
+///    start's). A modulus given as NaN is not
+///    measured (a lab that sees only the P wave). Where the data are fewer than P, rows
+///    1e-6 (x - x_start) / rms(x_start) keep the problem well posed and pick the fit nearest the
+///    start.
+///  - Young's moduli E(n_k) and shear moduli G(n_k, m_k), m_k perpendicular to n_k
+///    (directional.hpp): 1/E = a^T S a and 1/G = b^T S b are linear in the compliance S, so the
+///    fit of S is one linear least-squares problem, with no local minima, on the relative
+///    residuals E a^T S a - 1 and G b^T S b - 1 (the relative errors of E and G to first order);
+///    C = S^-1.
+///
+/// The data determine C where the Jacobian of the residuals with respect to the P unknowns has
+/// full rank at the fit (`determined`); K D >= P is necessary (3D: K >= 7 directions, 2D: 3).
+/// Full rank makes C locally unique, not globally: wave moduli along a few directions can be
+/// fitted to round-off by two different tensors, which the wave fit reports (`alternatives`).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <boost/random/normal_distribution.hpp>
+#include <unsupported/Eigen/LevenbergMarquardt>
+
+#include "granvox/core/parameter_error.hpp"
+#include "granvox/tensor/directional.hpp"
+#include "granvox/tensor/random.hpp"
+#include "granvox/tensor/voigt.hpp"
+#include "granvox/tensor/waves.hpp"
+
+namespace granvox {
+
+/// The number of independent entries of a symmetric Voigt matrix: 21 (3D), 6 (2D).
+template <int D>
+inline constexpr int voigt_entries = voigt_size<D>*(voigt_size<D> + 1) / 2;
+
+template <int D>
+using voigt_entry_vector = Eigen::Matrix<double, voigt_entries<D>, 1>;
+
+/// The upper triangle of A, row by row: A_00, A_01, ..., A_0(V-1), A_11, ...
+template <int D>
+voigt_entry_vector<D> upper_entries(const voigt_matrix<D, double>& A) {
+    voigt_entry_vector<D> x;
+    int k = 0;
+    for (int p = 0; p < voigt_size<D>; ++p)
+        for (int q = p; q < voigt_size<D>; ++q)
+            x[k++] = A(p, q);
+    return x;
+}
+
+/// The symmetric matrix whose upper triangle is x.
+template <int D>
+voigt_matrix<D, double> from_upper_entries(const voigt_entry_vector<D>& x) {
+    voigt_matrix<D, double> A;
+    int k = 0;
+    for (int p = 0; p < voigt_size<D>; ++p)
+        for (int q = p; q < voigt_size<D>; ++q)
+            A(p, q) = A(q, p) = x[k++];
+    return A;
+}
+
+/// The row r with r . upper_entries(A) = u^T A u for every symmetric A.
+template <int D>
+voigt_entry_vector<D> quadratic_form_row(const voigt_vector<D, double>& u) {
+    voigt_entry_vector<D> r;
+    int k = 0;
+    for (int p = 0; p < voigt_size<D>; ++p)
+        for (int q = p; q < voigt_size<D>; ++q)
+            r[k++] = (p == q ? 1 : 2) * u[p] * u[q];
+    return r;
+}
+
+/// The engineering Voigt strain of sym(u v^T).
+template <int D>
+voigt_vector<D, double> dyad_strain(const vec<D, double>& u, const vec<D, double>& v) {
+    const mat<D, double> uv = u * v.transpose();
+    return strain_to_voigt<D>(mat<D, double>((uv + uv.transpose()) / 2));
+}
+
+/// K directions spread over the half sphere, for measurements (a direction and its opposite give
+/// the same moduli): 3D the upper half of a Fibonacci spiral of 2K (direction_samples), 2D the
+/// angles k pi / K.
+template <int D>
+std::vector<vec<D, double>> measurement_directions(int K) {
+    auto n = direction_samples<D>(D == 3 ? 2 * K : K);
+    n.resize(std::size_t(K));
+    return n;
+}
+
+/// Wave moduli rho v^2 measured along K directions (any length, not zero), the D modes fastest
+/// first (P, S1, S2; 2D P, S); NaN marks a modulus not measured.
+template <int D>
+struct wave_measurements {
+    std::vector<vec<D, double>> directions;
+    std::vector<std::array<double, D>> moduli;
+};
+
+/// Young's moduli along directions and shear moduli in planes (n, m), m perpendicular to n.
+template <int D>
+struct modulus_measurements {
+    std::vector<vec<D, double>> young_directions;
+    std::vector<double> young;
+    std::vector<std::array<vec<D, double>, 2>> shear_planes; ///< (n, m)
+    std::vector<double> shear;
+};
+
+namespace detail {
+
+/// A number as a message shows it (%g).
+inline std::string number_text(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    return text;
+}
+
+} // namespace detail
+
+/// The settings of the wave fit.
+struct inversion_options {
+    int starts = 24;            ///< the linear start, the isotropic one, starts - 2 perturbed
+    double perturbation = 0.3;  ///< relative size of the perturbations of the linear start
+    std::uint64_t seed = 1;     ///< of the perturbations
+    int max_evaluations = 2000; ///< residual evaluations per start
+
+    void check() const {
+        if (starts < 1)
+            throw parameter_error("{starts} must be >= 1, got " + std::to_string(starts));
+        if (!(perturbation >= 0) || !std::isfinite(perturbation))
+            throw parameter_error("{perturbation} must be >= 0 and finite, got " +
+                                  detail::number_text(perturbation));
+        if (max_evaluations < 1)
+            throw parameter_error("{max_evaluations} must be >= 1, got " +
+                                  std::to_string(max_evaluations));
+    }
+};
+
+/// A fitted tensor and how well the data hold it.
+template <int D>
+struct elastic_fit {
+    voigt_matrix<D, double> C; ///< the fit (NaN if the fitted compliance is singular)
+    double rms_residual = 0;   ///< sqrt(mean r^2) over the measurements, r relative
+    int measured = 0;          ///< the measurements used
+    int rank = 0;              ///< of the Jacobian with respect to the P unknowns at the fit
+    bool determined = false;   ///< rank == P: the data fix C
+    bool invertible = true;    ///< (moduli fit) the fitted compliance has an inverse
+    int starts = 1;            ///< (wave fit) the starts tried
+    int best_start = 0;        ///< 0 linear, 1 isotropic, >= 2 perturbed
+    long evaluations = 0;      ///< (wave fit) residual evaluations over all starts
+    /// (wave fit) starts that end at another tensor (|C_s - C| > 1e-6 |C|) fitting as well
+    /// (rms residual within 1 % + 1e-12 of the best): the data do not single out C.
+    int alternatives = 0;
+    double alternative_difference = 0; ///< the largest |C_s - C| / |C| of those
+};
+
+namespace detail {
+
+/// The numerical rank of J (columns scaled to unit norm, then a column-pivoted QR at 1e-9).
+inline int scaled_rank(Eigen::MatrixXd J) {
+    for (Eigen::Index c = 0; c < J.cols(); ++c)
+        if (const double n = J.col(c).norm(); n > 0)
+            J.col(c) /= n;
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J);
+    qr.setThreshold(1e-9);
+    return int(qr.rank());
+}
+
+template <int D>
+vec<D, double> unit_direction(const vec<D, double>& n, std::size_t k, const char* what) {
+    if (!n.allFinite() || !(n.norm() > 0))
+        throw std::invalid_argument(std::string(what) + " " + std::to_string(k) +
+                                    " is zero or not finite");
+    return n.normalized();
+}
+
+/// The wave data flattened: one residual per measured modulus.
+template <int D>
+struct wave_rows {
+    std::vector<vec<D, double>> n; ///< unit directions, one per measured modulus
+    std::vector<int> mode;         ///< 0 = P, ...
+    std::vector<double> value, scale;
+    double floor = 0; ///< the smallest scale: 1e-3 rms(measured)
+    int rows = 0;
+    double mean_p = 0, mean_s = 0;
+    int count_p = 0, count_s = 0;
+};
+
+template <int D>
+wave_rows<D> flatten(const wave_measurements<D>& m) {
+    if (m.directions.size() != m.moduli.size())
+        throw std::invalid_argument("wave data: " + std::to_string(m.directions.size()) +
+                                    " directions but " + std::to_string(m.moduli.size()) +
+                                    " sets of moduli");
+    wave_rows<D> w;
+    double sum2 = 0;
+    for (std::size_t k = 0; k < m.directions.size(); ++k) {
+        const vec<D, double> n = unit_direction<D>(m.directions[k], k, "wave direction");
+        for (int a = 0; a < D; ++a) {
+            const double v = m.moduli[k][std::size_t(a)];
+            if (std::isnan(v))
+                continue;
+            if (!std::isfinite(v))
+                throw std::invalid_argument("wave modulus " + std::to_string(a) + " of direction " +
+                                            std::to_string(k) + " is not finite");
+            w.n.push_back(n);
+            w.mode.push_back(a);
+            w.value.push_back(v);
+            sum2 += v * v;
+            (a == 0 ? w.mean_p : w.mean_s) += v;
+            ++(a == 0 ? w.count_p : w.count_s);
+        }
+    }
+    w.rows = int(w.value.size());
+    if (w.rows == 0)
+        throw std::invalid_argument("wave data: no modulus measured");
+    w.floor = 1e-3 * std::sqrt(sum2 / w.rows);
+    if (!(w.floor > 0))
+        throw std::invalid_argument("wave data: every modulus measured is 0");
+    for (const double v : w.value)
+        w.scale.push_back(std::max(std::abs(v), w.floor));
+    w.mean_p = w.count_p ? w.mean_p / w.count_p : 0;
+    w.mean_s = w.count_s ? w.mean_s / w.count_s : 0;
+    return w;
+}
+
+/// The isotropic tensor of the mean P and S moduli (mu = M/3 where no S wave is measured; M =
+/// 3 mu where no P wave is).
+template <int D>
+voigt_matrix<D, double> isotropic_start(const wave_rows<D>& w) {
+    const double M = w.count_p ? w.mean_p : 3 * w.mean_s;
+    const double mu = w.count_s ? w.mean_s : M / 3;
+    return isotropic_tensor<D, double>(M - 2 * mu, mu);
+}
+
+/// The linear start: the least-squares solution, nearest x_iso, of tr Gamma(n) = sum of the
+/// measured moduli (directions with all D measured) and M(n) = P modulus.
+template <int D>
+voigt_entry_vector<D> linear_start(const wave_measurements<D>& m, const wave_rows<D>& w,
+                                   const voigt_entry_vector<D>& x_iso) {
+    constexpr int P = voigt_entries<D>;
+    std::vector<voigt_entry_vector<D>> rows;
+    std::vector<double> rhs;
+    for (std::size_t k = 0; k < m.directions.size(); ++k) {
+        const vec<D, double> n = m.directions[k].normalized();
+        const auto& v = m.moduli[k];
+        if (!std::isnan(v[0])) {
+            const double s = std::max(std::abs(v[0]), w.floor);
+            rows.push_back(quadratic_form_row<D>(dyad_strain<D>(n, n)) / s);
+            rhs.push_back(v[0] / s);
+        }
+        if (std::none_of(v.begin(), v.end(), [](double x) { return std::isnan(x); })) {
+            voigt_entry_vector<D> r = voigt_entry_vector<D>::Zero();
+            double sum = 0, s = 0;
+            for (int i = 0; i < D; ++i) {
+                r += quadratic_form_row<D>(dyad_strain<D>(vec<D, double>::Unit(i), n));
+                sum += v[std::size_t(i)];
+                s += std::max(std::abs(v[std::size_t(i)]), w.floor);
+            }
+            rows.push_back(r / s);
+            rhs.push_back(sum / s);
+        }
+    }
+    Eigen::MatrixXd A(Eigen::Index(rows.size()), P);
+    Eigen::VectorXd b(Eigen::Index(rows.size()));
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        A.row(Eigen::Index(r)) = rows[r].transpose();
+        b[Eigen::Index(r)] = rhs[r];
+    }
+    if (rows.empty())
+        return x_iso;
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
+    return x_iso + voigt_entry_vector<D>(cod.solve(b - A * x_iso));
+}
+
+/// The residuals and Jacobian of the wave fit, for Eigen's Levenberg-Marquardt.
+template <int D>
+struct wave_functor : Eigen::DenseFunctor<double> {
+    const wave_rows<D>* w;
+    voigt_entry_vector<D> anchor; ///< the start, for the rows that pick the nearest fit
+    double anchor_weight = 0;     ///< 0 where the data are at least P
+    int anchored = 0;
+    long* evaluations;
+
+    wave_functor(const wave_rows<D>& rows, const voigt_entry_vector<D>& start, long* count)
+        : Eigen::DenseFunctor<double>(
+              voigt_entries<D>, rows.rows + (rows.rows < voigt_entries<D> ? voigt_entries<D> : 0)),
+          w(&rows), anchor(start), evaluations(count) {
+        if (rows.rows < voigt_entries<D>) {
+            anchored = voigt_entries<D>;
+            const double rms = start.norm() / std::sqrt(double(voigt_entries<D>));
+            anchor_weight = rms > 0 ? 1e-6 / rms : 1e-6;
+        }
+    }
+
+    /// The eigen-decomposition of Gamma along each row's direction, and per row the modulus of
+    /// its mode and the derivative row w w^T.
+    template <class Each>
+    void modes(const InputType& x, Each&& each) const {
+        const voigt_matrix<D, double> C = from_upper_entries<D>(x);
+        for (int r = 0; r < w->rows; ++r) {
+            // Rows of one direction are adjacent: decompose once per direction.
+            Eigen::SelfAdjointEigenSolver<mat<D, double>> eig;
+            eig.computeDirect(christoffel<D>(C, w->n[std::size_t(r)]));
+            const int first = r;
+            for (; r < w->rows && w->n[std::size_t(r)] == w->n[std::size_t(first)]; ++r) {
+                const int col = D - 1 - w->mode[std::size_t(r)];
+                each(r, eig.eigenvalues()[col], vec<D, double>(eig.eigenvectors().col(col)));
+            }
+            --r;
+        }
+    }
+
+    int operator()(const InputType& x, ValueType& f) const {
+        ++*evaluations;
+        modes(x, [&](int r, double value, const vec<D, double>&) {
+            f[r] = (value - w->value[std::size_t(r)]) / w->scale[std::size_t(r)];
+        });
+        if (anchored)
+            f.tail(anchored) = anchor_weight * (x - anchor);
+        return 0;
+    }
+
+    int df(const InputType& x, JacobianType& J) const {
+        J.setZero();
+        modes(x, [&](int r, double, const vec<D, double>& p) {
+            J.row(r) = quadratic_form_row<D>(dyad_strain<D>(p, w->n[std::size_t(r)])).transpose() /
+                       w->scale[std::size_t(r)];
+        });
+        if (anchored)
+            J.bottomRows(anchored).diagonal().setConstant(anchor_weight);
+        return 0;
+    }
+};
+
+} // namespace detail
+
+/// The tensor whose wave moduli along the measured directions best match the measurements
+/// (the file's text: linear start, Levenberg-Marquardt from o.starts starts; of the fits within
+/// 1 % + 1e-12 of the smallest rms residual, the first start's is kept).
+/// Throws parameter_error for bad options, std::invalid_argument for bad data (a zero or
+/// non-finite direction, an infinite modulus, no modulus measured, lengths that differ).
+template <int D>
+elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_options& o = {}) {
+    o.check();
+    const detail::wave_rows<D> w = detail::flatten<D>(m);
+    const voigt_entry_vector<D> x_iso = upper_entries<D>(detail::isotropic_start<D>(w));
+    const voigt_entry_vector<D> x_lin = detail::linear_start<D>(m, w, x_iso);
+    std::mt19937_64 rng(o.seed);
+    boost::random::normal_distribution<double> normal(0.0, 1.0);
+    const double size = x_lin.norm() / std::sqrt(double(voigt_entries<D>));
+    elastic_fit<D> best;
+    best.rms_residual = std::numeric_limits<double>::infinity();
+    best.measured = w.rows;
+    best.starts = o.starts;
+    long evaluations = 0;
+    Eigen::VectorXd best_x;
+    std::vector<std::pair<double, voigt_entry_vector<D>>> ends;
+    for (int s = 0; s < o.starts; ++s) {
+        voigt_entry_vector<D> start = s == 1 ? x_iso : x_lin;
+        if (s >= 2)
+            for (int k = 0; k < voigt_entries<D>; ++k)
+                start[k] += o.perturbation * size * normal(rng);
+        detail::wave_functor<D> f(w, start, &evaluations);
+        Eigen::LevenbergMarquardt<detail::wave_functor<D>> lm(f);
+        lm.setMaxfev(o.max_evaluations);
+        lm.setFtol(1e-15);
+        lm.setXtol(1e-15);
+        lm.setGtol(0);
+        Eigen::VectorXd x = start;
+        lm.minimize(x);
+        Eigen::VectorXd r(f.values());
+        f(x, r);
+        const double rms = std::sqrt(r.head(w.rows).squaredNorm() / w.rows);
+        ends.emplace_back(rms, x);
+        best.rms_residual = std::min(best.rms_residual, rms);
+    }
+    best.evaluations = evaluations;
+    if (!std::isfinite(best.rms_residual))
+        throw std::runtime_error("wave fit: no start gave a finite residual");
+    // Fits within 1 % + 1e-12 of the best residual are equally good: the first start among them
+    // (the linear estimate where it is one) is taken, the others that differ are alternatives.
+    const double as_good = 1.01 * best.rms_residual + 1e-12;
+    for (std::size_t s = 0; s < ends.size(); ++s)
+        if (ends[s].first <= as_good) {
+            best.best_start = int(s);
+            best.rms_residual = ends[s].first;
+            best_x = ends[s].second;
+            break;
+        }
+    best.C = from_upper_entries<D>(voigt_entry_vector<D>(best_x));
+    for (const auto& [rms, x] : ends) {
+        const double d = (from_upper_entries<D>(x) - best.C).norm() / best.C.norm();
+        if (rms <= as_good && d > 1e-6) {
+            ++best.alternatives;
+            best.alternative_difference = std::max(best.alternative_difference, d);
+        }
+    }
+    detail::wave_functor<D> f(w, voigt_entry_vector<D>(best_x), &evaluations);
+    typename detail::wave_functor<D>::JacobianType J(f.values(), voigt_entries<D>);
+    f.df(best_x, J);
+    best.rank = detail::scaled_rank(J.topRows(w.rows));
+    best.determined = best.rank == voigt_entries<D>;
+    return best;
+}
+
+/// The tensor whose Young's and shear moduli along the measured directions best match the
+/// measurements (one linear least-squares fit of the compliance; the file's text). Throws
+/// std::invalid_argument for bad data (a zero or non-finite direction, m not perpendicular to n
+/// within 1e-6, a modulus zero or not finite, lengths that differ, nothing measured).
+template <int D>
+elastic_fit<D> fit_engineering_moduli(const modulus_measurements<D>& m) {
+    if (m.young_directions.size() != m.young.size())
+        throw std::invalid_argument("Young's moduli: " + std::to_string(m.young_directions.size()) +
+                                    " directions but " + std::to_string(m.young.size()) +
+                                    " values");
+    if (m.shear_planes.size() != m.shear.size())
+        throw std::invalid_argument("shear moduli: " + std::to_string(m.shear_planes.size()) +
+                                    " planes but " + std::to_string(m.shear.size()) + " values");
+    constexpr int P = voigt_entries<D>;
+    const Eigen::Index rows = Eigen::Index(m.young.size() + m.shear.size());
+    if (rows == 0)
+        throw std::invalid_argument("modulus data: nothing measured");
+    Eigen::MatrixXd A(rows, P);
+    Eigen::Index r = 0;
+    auto add = [&](double value, const voigt_vector<D, double>& u, const char* what,
+                   std::size_t k) {
+        if (!std::isfinite(value) || value == 0)
+            throw std::invalid_argument(std::string(what) + " " + std::to_string(k) +
+                                        " is zero or not finite");
+        A.row(r++) = value * quadratic_form_row<D>(u).transpose();
+    };
+    for (std::size_t k = 0; k < m.young.size(); ++k) {
+        const vec<D, double> n =
+            detail::unit_direction<D>(m.young_directions[k], k, "Young's modulus direction");
+        add(m.young[k], dyad_stress<D>(n, n), "Young's modulus", k);
+    }
+    for (std::size_t k = 0; k < m.shear.size(); ++k) {
+        const vec<D, double> n =
+            detail::unit_direction<D>(m.shear_planes[k][0], k, "shear plane normal");
+        const vec<D, double> t =
+            detail::unit_direction<D>(m.shear_planes[k][1], k, "shear direction");
+        if (std::abs(n.dot(t)) > 1e-6)
+            throw std::invalid_argument(
+                "shear plane " + std::to_string(k) +
+                ": m is not perpendicular to n (n.m = " + detail::number_text(n.dot(t)) + ")");
+        add(m.shear[k], voigt_vector<D, double>(2 * dyad_stress<D>(n, t)), "shear modulus", k);
+    }
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(rows);
+    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
+    const voigt_entry_vector<D> x = cod.solve(ones);
+    elastic_fit<D> fit;
+    fit.measured = int(rows);
+    fit.rms_residual = std::sqrt((A * x - ones).squaredNorm() / double(rows));
+    fit.rank = detail::scaled_rank(A);
+    fit.determined = fit.rank == P;
+    const voigt_matrix<D, double> S = from_upper_entries<D>(x);
+    fit.invertible = compliance<D, double>(S, fit.C);
+    if (!fit.invertible)
+        fit.C.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return fit;
+}
+
+} // namespace granvox

@@ -1,0 +1,236 @@
+/// @file elastic_inversion.test.cpp  The elastic tensor from directional measurements: the
+/// derivatives the wave fit uses against finite differences, the linear relations against the
+/// Christoffel matrix, exact data recovered, too few data flagged, noise propagated at its own
+/// order, and bad data refused, in 2D and 3D.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <boost/random/normal_distribution.hpp>
+
+#include "granvox/tensor/elastic_inversion.hpp"
+#include "support/configs.hpp"
+
+using namespace granvox;
+using granvox::test::close;
+
+namespace {
+
+/// A positive-definite tensor well away from any symmetry: cubic plus a triclinic part.
+template <int D>
+voigt_matrix<D, double> anisotropic_tensor(std::mt19937_64& rng) {
+    voigt_matrix<D, double> C = cubic_tensor<D, double>(3.0, 1.2, 1.0);
+    C += 0.15 * test::random_symmetric<D, double>(rng);
+    const double lo = Eigen::SelfAdjointEigenSolver<voigt_matrix<D, double>>(C).eigenvalues()[0];
+    REQUIRE(lo > 0);
+    return C;
+}
+
+template <int D>
+wave_measurements<D> waves_of(const voigt_matrix<D, double>& C,
+                              const std::vector<vec<D, double>>& n) {
+    wave_measurements<D> m;
+    m.directions = n;
+    for (const auto& d : n) {
+        const auto modes = wave_modes<D>(C, d, 1.0);
+        std::array<double, D> a;
+        for (int k = 0; k < D; ++k)
+            a[std::size_t(k)] = modes[std::size_t(k)].modulus;
+        m.moduli.push_back(a);
+    }
+    return m;
+}
+
+/// Young's moduli along n and shear moduli in the planes (n, m) for two m per n (2D: one).
+template <int D>
+modulus_measurements<D> engineering_of(const voigt_matrix<D, double>& C,
+                                       const std::vector<vec<D, double>>& n) {
+    voigt_matrix<D, double> S;
+    REQUIRE(compliance<D, double>(C, S));
+    modulus_measurements<D> m;
+    for (const auto& d : n) {
+        m.young_directions.push_back(d);
+        m.young.push_back(young_modulus<D>(S, d));
+        const mat<D, double> Q = frame_of<D>(d, perpendicular<D>(d));
+        for (int c = 1; c < D; ++c) {
+            const vec<D, double> t = Q.col(c);
+            m.shear_planes.push_back({d, t});
+            m.shear.push_back(shear_modulus<D>(S, d, t));
+        }
+    }
+    return m;
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("the fit's rows are the quadratic forms they stand for", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(3);
+    const voigt_matrix<D, double> A = test::random_symmetric<D, double>(rng);
+    CHECK(from_upper_entries<D>(upper_entries<D>(A)) == A);
+    const voigt_vector<D, double> u = voigt_vector<D, double>::Random();
+    CHECK(close(quadratic_form_row<D>(u).dot(upper_entries<D>(A)), u.dot(A * u), 1e-13));
+    // The wave modulus as w^T C w, and the two linear relations, against the Christoffel
+    // matrix itself.
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    const vec<D, double> n = test::random_rotation<D, double>(rng).col(0);
+    const mat<D, double> G = christoffel<D>(C, n);
+    const auto modes = wave_modes<D>(C, n, 1.0);
+    double trace_row = 0;
+    for (int i = 0; i < D; ++i)
+        trace_row += quadratic_form_row<D>(dyad_strain<D>(vec<D, double>::Unit(i), n))
+                         .dot(upper_entries<D>(C));
+    CHECK(close(trace_row, G.trace(), 1e-13));
+    const double M = quadratic_form_row<D>(dyad_strain<D>(n, n)).dot(upper_entries<D>(C));
+    CHECK(close(M, longitudinal_modulus<D>(C, n), 1e-13));
+    CHECK(modes[0].modulus >= M - 1e-13);
+    for (const auto& w : modes)
+        CHECK(
+            close(quadratic_form_row<D>(dyad_strain<D>(w.polarisation, n)).dot(upper_entries<D>(C)),
+                  w.modulus, 1e-12));
+}
+
+TEST_CASE_TEMPLATE("the wave-modulus derivatives equal finite differences", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(5);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    const vec<D, double> n = test::random_rotation<D, double>(rng).col(0);
+    const auto modes = wave_modes<D>(C, n, 1.0);
+    const voigt_entry_vector<D> x = upper_entries<D>(C);
+    const double h = 1e-6;
+    for (int mode = 0; mode < D; ++mode) {
+        const voigt_entry_vector<D> row =
+            quadratic_form_row<D>(dyad_strain<D>(modes[std::size_t(mode)].polarisation, n));
+        for (int k = 0; k < voigt_entries<D>; ++k) {
+            voigt_entry_vector<D> up = x, down = x;
+            up[k] += h;
+            down[k] -= h;
+            const double fd =
+                (wave_modes<D>(from_upper_entries<D>(up), n, 1.0)[std::size_t(mode)].modulus -
+                 wave_modes<D>(from_upper_entries<D>(down), n, 1.0)[std::size_t(mode)].modulus) /
+                (2 * h);
+            CHECK(std::abs(fd - row[k]) <= 1e-7);
+        }
+    }
+}
+
+TEST_CASE_TEMPLATE("exact wave data give C back; too few are flagged", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(7);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    inversion_options o;
+    o.starts = 4;
+    const int K = D == 3 ? 15 : 5;
+    const auto fit = fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(K)), o);
+    CHECK(fit.measured == K * D);
+    CHECK(fit.determined);
+    CHECK(fit.rank == voigt_entries<D>);
+    CHECK(fit.rms_residual < 1e-12);
+    CHECK((fit.C - C).norm() <= 1e-9 * C.norm());
+    CHECK(fit.alternatives == 0);
+    // Fewer moduli than unknowns: a fit that matches them, and says it is not determined.
+    const auto few =
+        fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(D == 3 ? 3 : 1)), o);
+    CHECK_FALSE(few.determined);
+    CHECK(few.rank < voigt_entries<D>);
+    CHECK(few.rms_residual < 1e-8);
+    // Only the P waves (the S moduli not measured: NaN): fitted to round-off.
+    for (const bool isotropic : {false, true}) {
+        const voigt_matrix<D, double> T = isotropic ? isotropic_tensor<D, double>(1.5, 1.0) : C;
+        auto p_only = waves_of<D>(T, measurement_directions<D>(30));
+        for (auto& m : p_only.moduli)
+            for (int k = 1; k < D; ++k)
+                m[std::size_t(k)] = std::nan("");
+        const auto p = fit_wave_moduli<D>(p_only, o);
+        CHECK(p.measured == 30);
+        CHECK(p.rms_residual < 1e-10);
+        // Isotropic: P data fix lambda + 2 mu, not mu; the fit must not claim one C (at a fit
+        // whose P and S moduli coincide, every polarisation is a P one and the rank is full,
+        // but other starts end elsewhere).
+        if (isotropic)
+            CHECK((!p.determined || p.alternatives > 0));
+    }
+}
+
+TEST_CASE_TEMPLATE("noise in the wave data moves C at its own order", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(11);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    auto m = waves_of<D>(C, measurement_directions<D>(D == 3 ? 30 : 10));
+    boost::random::normal_distribution<double> normal(0.0, 1.0);
+    const double sigma = 1e-4;
+    for (auto& a : m.moduli)
+        for (auto& v : a)
+            v *= 1 + sigma * normal(rng);
+    inversion_options o;
+    o.starts = 4;
+    const auto fit = fit_wave_moduli<D>(m, o);
+    CHECK(fit.determined);
+    const double error = (fit.C - C).norm() / C.norm();
+    CHECK(error < 10 * sigma);
+    CHECK(error > 1e-3 * sigma); // the noise is felt: the fit is not the truth by accident
+    CHECK(fit.rms_residual < 2 * sigma);
+    CHECK(fit.rms_residual > 0.1 * sigma);
+}
+
+TEST_CASE_TEMPLATE("Young's and shear moduli give C back by one linear fit", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(13);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    // 2D: G(theta) = G(theta + 90 deg) holds only the Fourier modes 0 and 4 of theta, E the modes
+    // 0, 2, 4: five angles are needed.
+    const int K = D == 3 ? 10 : 5;
+    const auto fit = fit_engineering_moduli<D>(engineering_of<D>(C, measurement_directions<D>(K)));
+    CHECK(fit.measured == K * D);
+    CHECK(fit.determined);
+    CHECK(fit.invertible);
+    CHECK(fit.rms_residual < 1e-12);
+    CHECK((fit.C - C).norm() <= 1e-10 * C.norm());
+    // Young's moduli alone see only the totally symmetric part of S: rank 15 (2D 5).
+    auto young_only = engineering_of<D>(C, measurement_directions<D>(30));
+    young_only.shear_planes.clear();
+    young_only.shear.clear();
+    const auto e = fit_engineering_moduli<D>(young_only);
+    CHECK(e.rank == (D == 3 ? 15 : 5));
+    CHECK_FALSE(e.determined);
+}
+
+TEST_CASE_TEMPLATE("bad measurements and options are refused with their names", Cfg, GRANVOX_DIMS) {
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(17);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    auto m = waves_of<D>(C, measurement_directions<D>(6));
+    inversion_options o;
+    o.starts = 0;
+    CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(m, o), "starts must be >= 1, got 0", parameter_error);
+    auto zero = m;
+    zero.directions[2].setZero();
+    CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(zero), "wave direction 2 is zero or not finite",
+                         std::invalid_argument);
+    auto short_list = m;
+    short_list.moduli.pop_back();
+    CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(short_list), doctest::Contains("6 directions but 5"),
+                         std::invalid_argument);
+    auto infinite = m;
+    infinite.moduli[1][0] = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(infinite),
+                         "wave modulus 0 of direction 1 is not finite", std::invalid_argument);
+    auto none = m;
+    for (auto& a : none.moduli)
+        a.fill(std::nan(""));
+    CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(none), "wave data: no modulus measured",
+                         std::invalid_argument);
+    auto e = engineering_of<D>(C, measurement_directions<D>(4));
+    e.shear_planes[0][1] = e.shear_planes[0][0];
+    CHECK_THROWS_WITH_AS(fit_engineering_moduli<D>(e),
+                         doctest::Contains("shear plane 0: m is not perpendicular to n"),
+                         std::invalid_argument);
+    e = engineering_of<D>(C, measurement_directions<D>(4));
+    e.young[1] = 0;
+    CHECK_THROWS_WITH_AS(fit_engineering_moduli<D>(e), "Young's modulus 1 is zero or not finite",
+                         std::invalid_argument);
+    CHECK_THROWS_WITH_AS(fit_engineering_moduli<D>(modulus_measurements<D>{}),
+                         "modulus data: nothing measured", std::invalid_argument);
+}
