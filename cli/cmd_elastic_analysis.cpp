@@ -1,6 +1,7 @@
 /// @file cmd_elastic_analysis.cpp  `granvox elastic-analysis`: directional moduli, wave speeds and
 /// closest symmetric tensors of Voigt matrices read one per line, or the symmetry classes found
 /// for the crystal database (workflow/elastic_analysis.hpp).
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -67,6 +68,39 @@ void print_summary(int dim, std::size_t line, const std::vector<field>& t) {
     std::printf("\n");
 }
 
+/// The human summary of the crystal symmetry table: the counts, the confusion matrix as a table
+/// of integers (declared systems by row, classes found by column) and the misses.
+void print_crystal_summary(const std::vector<field>& t) {
+    auto count = [&](const char* name) {
+        return static_cast<long long>(std::get<std::int64_t>(*find_field(t, name)));
+    };
+    auto texts = [&](const char* name) {
+        return std::get<std::vector<std::string>>(*find_field(t, name));
+    };
+    std::printf("%lld tensors at symmetry tolerance %g: %lld recovered, %lld more symmetric, %lld "
+                "less symmetric, %lld other (%.3f ms a tensor)\n",
+                count("tensors"), number_of(t, "symmetry_tolerance"), count("recovered"),
+                count("more_symmetric"), count("less_symmetric"), count("other"),
+                1e3 * number_of(t, "seconds_per_tensor"));
+    const auto declared = texts("declared"), found = texts("found");
+    const auto& confusion = std::get<Eigen::MatrixXd>(*find_field(t, "confusion"));
+    std::printf("%-14s", "declared\\found");
+    for (const auto& f : found)
+        std::printf(" %12s", f.c_str());
+    std::printf("\n");
+    for (std::size_t r = 0; r < declared.size(); ++r) {
+        std::printf("%-14s", declared[r].c_str());
+        for (Eigen::Index c = 0; c < confusion.cols(); ++c)
+            std::printf(" %12lld", static_cast<long long>(confusion(Eigen::Index(r), c)));
+        std::printf("\n");
+    }
+    const auto misses = texts("misses");
+    std::printf("less symmetric than declared (%zu):", misses.size());
+    for (const auto& m : misses)
+        std::printf(" %s", m.c_str());
+    std::printf("\n");
+}
+
 } // namespace
 
 int run_elastic_analysis(std::span<char*> args) {
@@ -108,7 +142,7 @@ int run_elastic_analysis(std::span<char*> args) {
                 j["file"] = file;
                 print_json(j);
             } else {
-                print_fields(table);
+                print_crystal_summary(table);
             }
             return exit_ok;
         }

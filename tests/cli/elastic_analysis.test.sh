@@ -43,6 +43,24 @@ json_check "$tmp/cubic.json" "(lambda A: all(min(abs(abs(A[0][k]*math.cos(math.p
 echo "3 1 0  1 3 0  0 0 0.4" | "$bin" elastic-analysis --json - > "$tmp/sq.json" && ok || bad "stdin 2D"
 json_check "$tmp/sq.json" "j['dimension'] == 2 and j['tensors'][0]['symmetry_class'] == 'square' and 'v_S_min' in j['tensors'][0]"
 
+# --- the crystal summary on a 12-crystal subset of the database: counts as integers, one row per
+# declared system, the counts summing to the tensors
+$py - "$src/data/crystals_2015.json.gz" "$tmp/subset.json" <<'PY'
+import gzip, json, sys
+table = json.load(gzip.open(sys.argv[1], "rt"))
+table["data"], table["index"] = table["data"][::100], table["index"][::100]
+json.dump(table, open(sys.argv[2], "w"))
+PY
+"$bin" elastic-analysis --crystals "$tmp/subset.json" > "$tmp/subset.txt" && ok || bad "crystal summary"
+grep -qE "^12 tensors at symmetry tolerance 0.01: [0-9]+ recovered" "$tmp/subset.txt" && ok || bad "summary line: $(head -1 "$tmp/subset.txt")"
+grep -qE "^declared.found +isotropic +cubic" "$tmp/subset.txt" && ok || bad "table header"
+! grep -q "e+0" "$tmp/subset.txt" && ok || bad "counts printed as floats"
+$py - "$tmp/subset.txt" <<'PY' && ok || bad "confusion rows do not sum to 12"
+import sys
+rows = [l.split() for l in open(sys.argv[1])][2:9]
+assert len(rows) == 7 and sum(int(x) for r in rows for x in r[1:]) == 12, rows
+PY
+
 # --- bad input: a singular tensor (its line named), bad options, missing files
 { cat "$tmp/iso3.txt"; echo "1 0 0 0 0 0  0 1 0 0 0 0  0 0 1 0 0 0  0 0 0 1 0 0  0 0 0 0 1 0  0 0 0 0 0 0"; } > "$tmp/singular.txt"
 expect 2 "line 2: .*singular" "$bin" elastic-analysis "$tmp/singular.txt"
