@@ -74,7 +74,7 @@ int main(int argc, char** argv) try {
                 std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
             for (std::size_t k = 0; k < fits.size(); ++k) {
                 const auto& f = fits[k];
-                if ((f.C - tensors[k]).norm() <= 1e-6 * tensors[k].norm())
+                if (relative_difference(f.C, tensors[k]) <= 1e-6)
                     ++right;
                 else if (f.rms_residual > 1e-10 || f.alternatives > 0 || !f.determined)
                     ++said;
@@ -92,7 +92,7 @@ int main(int argc, char** argv) try {
             fits.push_back(fit_engineering_moduli<3>(m));
         const double ms = std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
         for (std::size_t k = 0; k < fits.size(); ++k)
-            right += (fits[k].C - tensors[k]).norm() <= 1e-6 * tensors[k].norm();
+            right += relative_difference(fits[k].C, tensors[k]) <= 1e-6;
         std::printf("E,G   K=%2d: %.4f ms a fit; C to 1e-6 %d\n", K, ms / double(fits.size()),
                     right);
     }

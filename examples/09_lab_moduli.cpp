@@ -140,7 +140,7 @@ void report(const std::string& name, const voigt_matrix<D>& C, double rho) {
     };
     put<D>(name + " wave fit determined", w.determined ? 1 : 0);
     put<D>(name + " wave fit rms residual", w.rms_residual);
-    put<D>(name + " wave fit |C - C_true| / |C_true|", (w.C - C).norm() / C.norm());
+    put<D>(name + " wave fit |C - C_true| / |C_true|", relative_difference(w.C, C));
     put<D>(name + " wave fit A_G relative error", error_of_A_G(w.C));
     //    The same material measured by Young's modulus along each n and the shear moduli in the
     //    planes of n and the D - 1 axes perpendicular to it, exactly: one linear fit of S.
@@ -156,7 +156,7 @@ void report(const std::string& name, const voigt_matrix<D>& C, double rho) {
     }
     const elastic_fit<D> e = fit_engineering_moduli<D>(moduli);
     put<D>(name + " E,G fit determined", e.determined ? 1 : 0);
-    put<D>(name + " E,G fit |C - C_true| / |C_true|", (e.C - C).norm() / C.norm());
+    put<D>(name + " E,G fit |C - C_true| / |C_true|", relative_difference(e.C, C));
 }
 
 template <int D>

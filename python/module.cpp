@@ -426,6 +426,8 @@ py::dict fit_wave_moduli_py(const c_array& n, const std::optional<c_array>& modu
     workflow::fit_input in;
     in.directions = rows_of(n, "n", -1);
     in.dim = int(in.directions.cols());
+    if (in.dim != 2 && in.dim != 3)
+        throw py::value_error("n must have shape (k, 2) or (k, 3), got " + shape_text(n));
     in.moduli = moduli
                     ? rows_of(*moduli, "moduli", in.dim)
                     : workflow::wave_moduli_of_speeds(rows_of(*speeds, "speeds", in.dim), density);
@@ -453,6 +455,8 @@ py::dict fit_engineering_moduli_py(const std::optional<c_array>& young_n,
     in.waves = false;
     in.dim = int(young_n ? rows_of(*young_n, "young_directions", -1).cols()
                          : rows_of(*shear_n, "shear_normals", -1).cols());
+    if (in.dim != 2 && in.dim != 3)
+        throw py::value_error("directions must have 2 or 3 columns, got " + std::to_string(in.dim));
     const Eigen::MatrixXd none(0, in.dim);
     in.young_directions = young_n ? rows_of(*young_n, "young_directions", in.dim) : none;
     in.young = young ? values_of(*young, "young") : Eigen::VectorXd(0);

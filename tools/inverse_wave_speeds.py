@@ -12,9 +12,8 @@ usage: PYTHONPATH=build/python /usr/bin/python3 tools/inverse_wave_speeds.py
            [--seed 1] [--json OUT.json]
 
 The K directions are quasi-uniform on the half sphere (the upper half of a Fibonacci spiral;
-2D: angles k pi / K); for --data moduli the shear planes at each n are spanned by n and the
-D - 1 axes perpendicular to it of the frame granvox's own analysis uses (a fixed, reproducible
-choice). The noise is Gaussian and multiplicative, from a fixed seed. Tensors whose A_G or A_C is
+2D: angles k pi / K); for --data moduli the shear planes at each n are spanned by n and D - 1
+fixed axes perpendicular to it (3D: n x e_x, or n x e_y where n is near e_x, and n x that). The noise is Gaussian and multiplicative, from a fixed seed. Tensors whose A_G or A_C is
 undefined (G_DC <= 0, U_DC <= 0) or below --min-anisotropy (0.01: a relative error of a measure
 near 0 says nothing; the basal plane of a hexagonal crystal, a 2D section here, is isotropic) are
 left out. A packing near jamming can have wave moduli <= 0

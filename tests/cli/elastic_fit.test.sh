@@ -45,7 +45,7 @@ json_check "$tmp/sq_fit.json" "max(abs(a - b) for r, s in zip(j['C'], [[3,1,0],[
 # --- too few data: said, not hidden
 echo '{"young": [{"n": [1, 0], "value": 2}]}' > "$tmp/few.json"
 "$bin" elastic-fit --json "$tmp/few.json" > "$tmp/few_fit.json" && ok || bad "few"
-json_check "$tmp/few_fit.json" "not j['determined'] and j['rank'] == 1"
+json_check "$tmp/few_fit.json" "not j['determined'] and j['rank'] == 1 and not j['invertible'] and all(v is None for r in j['C'] for v in r) and 'A_G' not in j"
 
 # --- bad input
 expect 2 "cannot open" "$bin" elastic-fit "$tmp/missing.json"

@@ -33,28 +33,28 @@ def packing_tensor(gv):
 
 
 def test_wave_fit_equals_cli(gv, cli, tmp_path, packing_tensor):
-    n = half_sphere(10)
+    n = half_sphere(12)
     modes = gv.wave_modes(packing_tensor, n, density=2.0)
     moduli = modes["modulus"].copy()
     moduli[3, 2] = math.nan  # one S2 wave not measured
     nulls = lambda row: [None if math.isnan(v) else v for v in row]  # noqa: E731
     # (a speed is NaN where the wave modulus is <= 0: not measured either)
     doc = {"density": 2.0,
-           "waves": [{"n": list(n[k]), "moduli": nulls(moduli[k])} for k in range(5)]
-           + [{"n": list(n[k]), "speeds": nulls(modes["speed"][k])} for k in range(5, 10)]}
+           "waves": [{"n": list(n[k]), "moduli": nulls(moduli[k])} for k in range(6)]
+           + [{"n": list(n[k]), "speeds": nulls(modes["speed"][k])} for k in range(6, 12)]}
     path = tmp_path / "waves.json"
     path.write_text(json.dumps(doc))
     ref = cli.json("elastic-fit", "--starts", 6, path)
-    speeds_as_moduli = 2.0 * modes["speed"][5:] ** 2
-    got = gv.fit_wave_moduli(n, np.concatenate([moduli[:5], speeds_as_moduli]), starts=6)
+    speeds_as_moduli = 2.0 * modes["speed"][6:] ** 2
+    got = gv.fit_wave_moduli(n, np.concatenate([moduli[:6], speeds_as_moduli]), starts=6)
     same_fields(got, ref)
-    measured = np.concatenate([moduli[:5], speeds_as_moduli])
+    measured = np.concatenate([moduli[:6], speeds_as_moduli])
     assert ref["kind"] == "waves" and ref["determined"]
     assert ref["measured"] == np.isfinite(measured).sum() >= 21
     assert np.linalg.norm(got["C"] - packing_tensor) < 1e-8 * np.linalg.norm(packing_tensor)
-    # The speeds route of Python is the CLI's too.
-    both = gv.fit_wave_moduli(n[5:], speeds=modes["speed"][5:], density=2.0, starts=6)
-    assert np.array_equal(both["C"], gv.fit_wave_moduli(n[5:], speeds_as_moduli, starts=6)["C"])
+    # Python's speeds route turns speeds into moduli as the CLI's reader does.
+    both = gv.fit_wave_moduli(n[6:], speeds=modes["speed"][6:], density=2.0, starts=6)
+    assert np.array_equal(both["C"], gv.fit_wave_moduli(n[6:], speeds_as_moduli, starts=6)["C"])
 
 
 def test_moduli_fit_equals_cli(gv, cli, tmp_path, crystals_path):
@@ -82,11 +82,11 @@ def test_moduli_fit_equals_cli(gv, cli, tmp_path, crystals_path):
 
 
 def test_two_tensors_that_fit_are_flagged(gv, crystals_path):
-    """mp-215's wave moduli along 15 directions are fitted to round-off by its own tensor and by one
-    67 % away from it (docs/ANISOTROPY.md): the fit keeps the linear start's, mp-215's, and
+    """mp-11280's wave moduli along 15 directions are fitted to round-off by its own tensor and by
+    one 21 % away from it (docs/ANISOTROPY.md): the fit keeps the linear start's, mp-11280's, and
     reports the other."""
     db = gv.read_crystals(crystals_path)
-    C = db["elastic_tensor"][db["material_id"].index("mp-215")]
+    C = db["elastic_tensor"][db["material_id"].index("mp-11280")]
     C = (C + C.T) / 2
     n = half_sphere(15)
     f = gv.fit_wave_moduli(n, gv.wave_modes(C, n)["modulus"])
@@ -138,6 +138,8 @@ def test_bad_data_same_messages(gv, cli, tmp_path):
         gv.fit_wave_moduli(n, np.ones((7, 3)))
     with pytest.raises(ValueError, match="not perpendicular"):
         gv.fit_engineering_moduli(shear_normals=n, shear_directions=n, shear=np.ones(8))
+    with pytest.raises(ValueError, match=r"n must have shape \(k, 2\) or \(k, 3\)"):
+        gv.fit_wave_moduli(np.ones((3, 4)), np.ones((3, 4)))
     with pytest.raises(ValueError, match="give young_directions with young"):
         gv.fit_engineering_moduli(young_directions=n)
 

@@ -69,9 +69,16 @@ TEST_CASE_TEMPLATE("the fit's rows are the quadratic forms they stand for", Cfg,
     constexpr int D = Cfg::D;
     std::mt19937_64 rng(3);
     const voigt_matrix<D, double> A = test::random_symmetric<D, double>(rng);
-    CHECK(from_upper_entries<D>(upper_entries<D>(A)) == A);
+    CHECK((voigt_of<D>(fit_vector_of<D>(A)) - A).norm() <= 1e-14 * A.norm());
+    const voigt_matrix<D, double> K = to_kelvin<D, double>(A);
     const voigt_vector<D, double> u = voigt_vector<D, double>::Random();
-    CHECK(close(quadratic_form_row<D>(u).dot(upper_entries<D>(A)), u.dot(A * u), 1e-13));
+    CHECK(close(quadratic_form_row<D>(u).dot(fit_vector_of<D>(A)), u.dot(K * u), 1e-13));
+    // The Kelvin dyad is the Voigt strain with the shears scaled: sqrt 2 eps_ij = gamma / sqrt 2.
+    const vec<D, double> a = vec<D, double>::Random(), b = vec<D, double>::Random();
+    const mat<D, double> ab = a * b.transpose();
+    const voigt_vector<D, double> e = strain_to_voigt<D>(mat<D, double>((ab + ab.transpose()) / 2));
+    for (int m = 0; m < voigt_size<D>; ++m)
+        CHECK(close(kelvin_dyad<D>(a, b)[m], e[m] / kelvin_weight<D, double>(m), 1e-14));
     // The wave modulus as w^T C w, and the two linear relations, against the Christoffel
     // matrix itself.
     const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
@@ -80,15 +87,15 @@ TEST_CASE_TEMPLATE("the fit's rows are the quadratic forms they stand for", Cfg,
     const auto modes = wave_modes<D>(C, n, 1.0);
     double trace_row = 0;
     for (int i = 0; i < D; ++i)
-        trace_row += quadratic_form_row<D>(dyad_strain<D>(vec<D, double>::Unit(i), n))
-                         .dot(upper_entries<D>(C));
+        trace_row += quadratic_form_row<D>(kelvin_dyad<D>(vec<D, double>::Unit(i), n))
+                         .dot(fit_vector_of<D>(C));
     CHECK(close(trace_row, G.trace(), 1e-13));
-    const double M = quadratic_form_row<D>(dyad_strain<D>(n, n)).dot(upper_entries<D>(C));
+    const double M = quadratic_form_row<D>(kelvin_dyad<D>(n, n)).dot(fit_vector_of<D>(C));
     CHECK(close(M, longitudinal_modulus<D>(C, n), 1e-13));
     CHECK(modes[0].modulus >= M - 1e-13);
     for (const auto& w : modes)
         CHECK(
-            close(quadratic_form_row<D>(dyad_strain<D>(w.polarisation, n)).dot(upper_entries<D>(C)),
+            close(quadratic_form_row<D>(kelvin_dyad<D>(w.polarisation, n)).dot(fit_vector_of<D>(C)),
                   w.modulus, 1e-12));
 }
 
@@ -98,20 +105,53 @@ TEST_CASE_TEMPLATE("the wave-modulus derivatives equal finite differences", Cfg,
     const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
     const vec<D, double> n = test::random_rotation<D, double>(rng).col(0);
     const auto modes = wave_modes<D>(C, n, 1.0);
-    const voigt_entry_vector<D> x = upper_entries<D>(C);
+    const fit_vector<D> x = fit_vector_of<D>(C);
     const double h = 1e-6;
     for (int mode = 0; mode < D; ++mode) {
-        const voigt_entry_vector<D> row =
-            quadratic_form_row<D>(dyad_strain<D>(modes[std::size_t(mode)].polarisation, n));
-        for (int k = 0; k < voigt_entries<D>; ++k) {
-            voigt_entry_vector<D> up = x, down = x;
+        const fit_vector<D> row =
+            quadratic_form_row<D>(kelvin_dyad<D>(modes[std::size_t(mode)].polarisation, n));
+        for (int k = 0; k < independent_constants<D>; ++k) {
+            fit_vector<D> up = x, down = x;
             up[k] += h;
             down[k] -= h;
             const double fd =
-                (wave_modes<D>(from_upper_entries<D>(up), n, 1.0)[std::size_t(mode)].modulus -
-                 wave_modes<D>(from_upper_entries<D>(down), n, 1.0)[std::size_t(mode)].modulus) /
+                (wave_modes<D>(voigt_of<D>(up), n, 1.0)[std::size_t(mode)].modulus -
+                 wave_modes<D>(voigt_of<D>(down), n, 1.0)[std::size_t(mode)].modulus) /
                 (2 * h);
             CHECK(std::abs(fd - row[k]) <= 1e-7);
+        }
+    }
+}
+
+TEST_CASE_TEMPLATE("the fit's Jacobian equals finite differences of its residuals", Cfg,
+                   GRANVOX_DIMS) {
+    // With some moduli not measured (NaN rows dropped, the rows of a direction grouped) and with
+    // fewer data than unknowns (the anchor rows): df against central differences of operator().
+    constexpr int D = Cfg::D;
+    std::mt19937_64 rng(19);
+    const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
+    for (const int K : {D == 3 ? 12 : 5, D == 3 ? 4 : 1}) {
+        auto m = waves_of<D>(C, measurement_directions<D>(K));
+        m.moduli[0][std::size_t(D - 1)] = std::nan("");
+        if (K > 1)
+            m.moduli[1][0] = std::nan("");
+        const auto rows = detail::flatten<D>(m);
+        const fit_vector<D> x0 = fit_vector_of<D>(isotropic_tensor<D, double>(1.0, 0.7));
+        const detail::wave_functor<D> f(rows, x0);
+        CHECK(f.values() ==
+              rows.rows + (rows.rows < independent_constants<D> ? independent_constants<D> : 0));
+        const Eigen::VectorXd x = fit_vector_of<D>(C); // distinct eigenvalues: differentiable
+        typename detail::wave_functor<D>::JacobianType J(f.values(), independent_constants<D>);
+        f.df(x, J);
+        const double h = 1e-6;
+        for (int k = 0; k < independent_constants<D>; ++k) {
+            Eigen::VectorXd up = x, down = x;
+            up[k] += h;
+            down[k] -= h;
+            Eigen::VectorXd fu(f.values()), fd(f.values());
+            f(up, fu);
+            f(down, fd);
+            CHECK(((fu - fd) / (2 * h) - J.col(k)).norm() <= 1e-6 * (1 + J.col(k).norm()));
         }
     }
 }
@@ -126,7 +166,7 @@ TEST_CASE_TEMPLATE("exact wave data give C back; too few are flagged", Cfg, GRAN
     const auto fit = fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(K)), o);
     CHECK(fit.measured == K * D);
     CHECK(fit.determined);
-    CHECK(fit.rank == voigt_entries<D>);
+    CHECK(fit.rank == independent_constants<D>);
     CHECK(fit.rms_residual < 1e-12);
     CHECK((fit.C - C).norm() <= 1e-9 * C.norm());
     CHECK(fit.alternatives == 0);
@@ -134,7 +174,7 @@ TEST_CASE_TEMPLATE("exact wave data give C back; too few are flagged", Cfg, GRAN
     const auto few =
         fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(D == 3 ? 3 : 1)), o);
     CHECK_FALSE(few.determined);
-    CHECK(few.rank < voigt_entries<D>);
+    CHECK(few.rank < independent_constants<D>);
     CHECK(few.rms_residual < 1e-8);
     // Only the P waves (the S moduli not measured: NaN): fitted to round-off.
     for (const bool isotropic : {false, true}) {

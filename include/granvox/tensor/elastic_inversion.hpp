@@ -3,32 +3,33 @@
 /// D = 2 and 3.
 ///
 /// C is a symmetric V x V Voigt matrix (engineering shear strains), P = V (V + 1) / 2 unknowns
-/// (3D 21, 2D 6), stored as its upper triangle row by row (upper_entries). Two kinds of data:
+/// (3D 21, 2D 6), fitted as its Kelvin vector (kelvin.hpp), in which the Euclidean norm is the
+/// tensor norm. Two kinds of data:
 ///
 ///  - Wave moduli rho v^2 of the D modes, fastest first, along K directions n_k: the eigenvalues
-///    of the Christoffel matrix Gamma(n) = C_ijkl n_j n_l (waves.hpp), nonlinear in C. The
-///    modulus of the mode with unit polarisation p is the quadratic form
-///        rho v^2 = p . Gamma(n) p = w^T C w,   w = strain_to_voigt(sym(p n^T)),
-///    so its derivative with respect to C is w w^T (a simple eigenvalue). Two relations are
-///    linear in C for every C: the sum of the D moduli is tr Gamma(n) = sum_i w_i^T C w_i with
-///    w_i = strain_to_voigt(sym(e_i n^T)), and the P modulus is the largest eigenvalue, at least
-///    the longitudinal modulus M(n) = a^T C a (a = strain_to_voigt(n n^T)) and equal to it up to
-///    terms of second order in the anisotropy. The fit starts from the least-squares solution of
-///    these relations (where they do not determine C, the one nearest the isotropic tensor of the
-///    mean P and S moduli), then minimises the relative residuals
+///    of the Christoffel matrix Gamma(n) = C_ijkl n_j n_l (waves.hpp), nonlinear in C. With K the
+///    Kelvin matrix of C, the modulus of the mode with unit polarisation p is the quadratic form
+///        rho v^2 = p . Gamma(n) p = w^T K w,   w = the Kelvin strain of sym(p n^T) (kelvin_dyad),
+///    so its derivative with respect to the Kelvin vector of C is quadratic_form_row(w) (a
+///    simple eigenvalue). Two relations are linear in C for every C: the sum of the D moduli is
+///    tr Gamma(n) = sum_i w_i^T K w_i with w_i that of sym(e_i n^T), and the P modulus is the
+///    largest eigenvalue, at least the longitudinal modulus M(n) = a^T K a (a that of n n^T) and
+///    equal to it up to terms of second order in the anisotropy. The fit starts from the
+///    least-squares solution of these relations (where they do not determine C, the one nearest
+///    the isotropic tensor of the mean P and S moduli), then minimises the relative residuals
 ///        r = (rho v^2_fit - rho v^2_measured) / s,  s = max(|measured|, 1e-3 rms(measured))
 ///    by Levenberg-Marquardt (Eigen's unsupported module: MINPACK's lmder) with this exact
 ///    Jacobian, from the linear start, from the isotropic tensor and from `starts - 2` seeded
 ///    perturbations of the linear start, and keeps the best (of equally good fits, the first
-///    start's). A modulus given as NaN is not
-///    measured (a lab that sees only the P wave). Where the data are fewer than P, rows
-///    1e-6 (x - x_start) / rms(x_start) keep the problem well posed and pick the fit nearest the
-///    start.
+///    start's). A modulus given as NaN is not measured (a lab that sees only the P wave). Where
+///    the data are fewer than P, rows 1e-6 (x - x_start) / rms(x_start) keep the problem well
+///    posed and pick the fit nearest the start.
 ///  - Young's moduli E(n_k) and shear moduli G(n_k, m_k), m_k perpendicular to n_k
-///    (directional.hpp): 1/E = a^T S a and 1/G = b^T S b are linear in the compliance S, so the
-///    fit of S is one linear least-squares problem, with no local minima, on the relative
-///    residuals E a^T S a - 1 and G b^T S b - 1 (the relative errors of E and G to first order);
-///    C = S^-1.
+///    (directional.hpp): 1/E = a^T L a and 1/G = b^T L b, with L = K^-1 the Kelvin compliance and
+///    a, b the Kelvin stresses of n n^T and n m^T + m n^T, are linear in L, so the fit of L is one
+///    linear least-squares problem, with no local minima, on the relative residuals
+///    E a^T L a - 1 and G b^T L b - 1 (the relative errors of E and G to first order); C is the
+///    Voigt form of L^-1.
 ///
 /// The data determine C where the Jacobian of the residuals with respect to the P unknowns has
 /// full rank at the fit (`determined`); K D >= P is necessary (3D: K >= 7 directions, 2D: 3).
@@ -54,57 +55,51 @@
 
 #include "granvox/core/parameter_error.hpp"
 #include "granvox/tensor/directional.hpp"
+#include "granvox/tensor/kelvin.hpp"
 #include "granvox/tensor/random.hpp"
 #include "granvox/tensor/voigt.hpp"
 #include "granvox/tensor/waves.hpp"
 
 namespace granvox {
 
-/// The number of independent entries of a symmetric Voigt matrix: 21 (3D), 6 (2D).
+/// The unknowns of a fit: the Kelvin vector of C (kelvin.hpp), whose Euclidean norm is the
+/// tensor norm, so that "nearest" and "perturbation" do not depend on the frame.
 template <int D>
-inline constexpr int voigt_entries = voigt_size<D>*(voigt_size<D> + 1) / 2;
+using fit_vector = kelvin_vector<D, double>;
 
+/// The Kelvin vector of a Voigt matrix (engineering shear), and back.
 template <int D>
-using voigt_entry_vector = Eigen::Matrix<double, voigt_entries<D>, 1>;
-
-/// The upper triangle of A, row by row: A_00, A_01, ..., A_0(V-1), A_11, ...
-template <int D>
-voigt_entry_vector<D> upper_entries(const voigt_matrix<D, double>& A) {
-    voigt_entry_vector<D> x;
-    int k = 0;
-    for (int p = 0; p < voigt_size<D>; ++p)
-        for (int q = p; q < voigt_size<D>; ++q)
-            x[k++] = A(p, q);
-    return x;
+fit_vector<D> fit_vector_of(const voigt_matrix<D, double>& C) {
+    return kelvin_to_vector<D, double>(to_kelvin<D, double>(C));
 }
 
-/// The symmetric matrix whose upper triangle is x.
 template <int D>
-voigt_matrix<D, double> from_upper_entries(const voigt_entry_vector<D>& x) {
-    voigt_matrix<D, double> A;
-    int k = 0;
-    for (int p = 0; p < voigt_size<D>; ++p)
-        for (int q = p; q < voigt_size<D>; ++q)
-            A(p, q) = A(q, p) = x[k++];
-    return A;
+voigt_matrix<D, double> voigt_of(const fit_vector<D>& x) {
+    return from_kelvin<D, double>(vector_to_kelvin<D, double>(x));
 }
 
-/// The row r with r . upper_entries(A) = u^T A u for every symmetric A.
+/// The Kelvin components of sym(u v^T), (t_ii, sqrt 2 t_ij): a strain's or a stress's alike.
 template <int D>
-voigt_entry_vector<D> quadratic_form_row(const voigt_vector<D, double>& u) {
-    voigt_entry_vector<D> r;
+voigt_vector<D, double> kelvin_dyad(const vec<D, double>& u, const vec<D, double>& v) {
+    voigt_vector<D, double> k;
+    for (int m = 0; m < voigt_size<D>; ++m) {
+        const auto [i, j] = voigt<D>.pair[m];
+        k[m] = kelvin_weight<D, double>(m) * (u[i] * v[j] + u[j] * v[i]) / 2;
+    }
+    return k;
+}
+
+/// The row r with r . kelvin_to_vector(K) = v^T K v for every symmetric Kelvin matrix K. With v
+/// the Kelvin strain of sym(p n^T), v^T K v is the wave modulus p . Gamma(n) p of C (K =
+/// to_kelvin(C)); with v the Kelvin stress of n n^T, v^T K^-1 v is 1/E(n).
+template <int D>
+fit_vector<D> quadratic_form_row(const voigt_vector<D, double>& v) {
+    fit_vector<D> r;
     int k = 0;
-    for (int p = 0; p < voigt_size<D>; ++p)
-        for (int q = p; q < voigt_size<D>; ++q)
-            r[k++] = (p == q ? 1 : 2) * u[p] * u[q];
+    for (int m = 0; m < voigt_size<D>; ++m)
+        for (int n = m; n < voigt_size<D>; ++n)
+            r[k++] = m == n ? v[m] * v[m] : std::sqrt(2.0) * v[m] * v[n];
     return r;
-}
-
-/// The engineering Voigt strain of sym(u v^T).
-template <int D>
-voigt_vector<D, double> dyad_strain(const vec<D, double>& u, const vec<D, double>& v) {
-    const mat<D, double> uv = u * v.transpose();
-    return strain_to_voigt<D>(mat<D, double>((uv + uv.transpose()) / 2));
 }
 
 /// K directions spread over the half sphere, for measurements (a direction and its opposite give
@@ -176,10 +171,10 @@ struct elastic_fit {
     int starts = 1;            ///< (wave fit) the starts tried
     int best_start = 0;        ///< 0 linear, 1 isotropic, >= 2 perturbed
     long evaluations = 0;      ///< (wave fit) residual evaluations over all starts
-    /// (wave fit) starts that end at another tensor (|C_s - C| > 1e-6 |C|) fitting as well
-    /// (rms residual within 1 % + 1e-12 of the best): the data do not single out C.
+    /// (wave fit) starts that end at another tensor (|C_s - C| > 1e-6 |C|, tensor norm) fitting as
+    /// well (rms residual within 1 % + 1e-12 of the best): the data do not single out C.
     int alternatives = 0;
-    double alternative_difference = 0; ///< the largest |C_s - C| / |C| of those
+    double alternative_difference = 0; ///< the largest |C_s - C| / |C| of those (tensor norm)
 };
 
 namespace detail {
@@ -264,24 +259,24 @@ voigt_matrix<D, double> isotropic_start(const wave_rows<D>& w) {
 /// The linear start: the least-squares solution, nearest x_iso, of tr Gamma(n) = sum of the
 /// measured moduli (directions with all D measured) and M(n) = P modulus.
 template <int D>
-voigt_entry_vector<D> linear_start(const wave_measurements<D>& m, const wave_rows<D>& w,
-                                   const voigt_entry_vector<D>& x_iso) {
-    constexpr int P = voigt_entries<D>;
-    std::vector<voigt_entry_vector<D>> rows;
+fit_vector<D> linear_start(const wave_measurements<D>& m, const wave_rows<D>& w,
+                           const fit_vector<D>& x_iso) {
+    constexpr int P = independent_constants<D>;
+    std::vector<fit_vector<D>> rows;
     std::vector<double> rhs;
     for (std::size_t k = 0; k < m.directions.size(); ++k) {
         const vec<D, double> n = m.directions[k].normalized();
         const auto& v = m.moduli[k];
         if (!std::isnan(v[0])) {
             const double s = std::max(std::abs(v[0]), w.floor);
-            rows.push_back(quadratic_form_row<D>(dyad_strain<D>(n, n)) / s);
+            rows.push_back(quadratic_form_row<D>(kelvin_dyad<D>(n, n)) / s);
             rhs.push_back(v[0] / s);
         }
         if (std::none_of(v.begin(), v.end(), [](double x) { return std::isnan(x); })) {
-            voigt_entry_vector<D> r = voigt_entry_vector<D>::Zero();
+            fit_vector<D> r = fit_vector<D>::Zero();
             double sum = 0, s = 0;
             for (int i = 0; i < D; ++i) {
-                r += quadratic_form_row<D>(dyad_strain<D>(vec<D, double>::Unit(i), n));
+                r += quadratic_form_row<D>(kelvin_dyad<D>(vec<D, double>::Unit(i), n));
                 sum += v[std::size_t(i)];
                 s += std::max(std::abs(v[std::size_t(i)]), w.floor);
             }
@@ -298,25 +293,25 @@ voigt_entry_vector<D> linear_start(const wave_measurements<D>& m, const wave_row
     if (rows.empty())
         return x_iso;
     const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
-    return x_iso + voigt_entry_vector<D>(cod.solve(b - A * x_iso));
+    return x_iso + fit_vector<D>(cod.solve(b - A * x_iso));
 }
 
 /// The residuals and Jacobian of the wave fit, for Eigen's Levenberg-Marquardt.
 template <int D>
 struct wave_functor : Eigen::DenseFunctor<double> {
     const wave_rows<D>* w;
-    voigt_entry_vector<D> anchor; ///< the start, for the rows that pick the nearest fit
-    double anchor_weight = 0;     ///< 0 where the data are at least P
+    fit_vector<D> anchor;     ///< the start, for the rows that pick the nearest fit
+    double anchor_weight = 0; ///< 0 where the data are at least P
     int anchored = 0;
-    long* evaluations;
 
-    wave_functor(const wave_rows<D>& rows, const voigt_entry_vector<D>& start, long* count)
+    wave_functor(const wave_rows<D>& rows, const fit_vector<D>& start)
         : Eigen::DenseFunctor<double>(
-              voigt_entries<D>, rows.rows + (rows.rows < voigt_entries<D> ? voigt_entries<D> : 0)),
-          w(&rows), anchor(start), evaluations(count) {
-        if (rows.rows < voigt_entries<D>) {
-            anchored = voigt_entries<D>;
-            const double rms = start.norm() / std::sqrt(double(voigt_entries<D>));
+              independent_constants<D>,
+              rows.rows + (rows.rows < independent_constants<D> ? independent_constants<D> : 0)),
+          w(&rows), anchor(start) {
+        if (rows.rows < independent_constants<D>) {
+            anchored = independent_constants<D>;
+            const double rms = start.norm() / std::sqrt(double(independent_constants<D>));
             anchor_weight = rms > 0 ? 1e-6 / rms : 1e-6;
         }
     }
@@ -325,11 +320,13 @@ struct wave_functor : Eigen::DenseFunctor<double> {
     /// its mode and the derivative row w w^T.
     template <class Each>
     void modes(const InputType& x, Each&& each) const {
-        const voigt_matrix<D, double> C = from_upper_entries<D>(x);
+        const voigt_matrix<D, double> C = voigt_of<D>(x);
         for (int r = 0; r < w->rows; ++r) {
-            // Rows of one direction are adjacent: decompose once per direction.
-            Eigen::SelfAdjointEigenSolver<mat<D, double>> eig;
-            eig.computeDirect(christoffel<D>(C, w->n[std::size_t(r)]));
+            // Rows of one direction are adjacent: decompose once per direction (by the
+            // iterative solver: the closed form loses accuracy in eigenvectors of nearly equal
+            // eigenvalues, as at acoustic axes and near-isotropic fits).
+            const Eigen::SelfAdjointEigenSolver<mat<D, double>> eig(
+                christoffel<D>(C, w->n[std::size_t(r)]));
             const int first = r;
             for (; r < w->rows && w->n[std::size_t(r)] == w->n[std::size_t(first)]; ++r) {
                 const int col = D - 1 - w->mode[std::size_t(r)];
@@ -340,7 +337,6 @@ struct wave_functor : Eigen::DenseFunctor<double> {
     }
 
     int operator()(const InputType& x, ValueType& f) const {
-        ++*evaluations;
         modes(x, [&](int r, double value, const vec<D, double>&) {
             f[r] = (value - w->value[std::size_t(r)]) / w->scale[std::size_t(r)];
         });
@@ -352,7 +348,7 @@ struct wave_functor : Eigen::DenseFunctor<double> {
     int df(const InputType& x, JacobianType& J) const {
         J.setZero();
         modes(x, [&](int r, double, const vec<D, double>& p) {
-            J.row(r) = quadratic_form_row<D>(dyad_strain<D>(p, w->n[std::size_t(r)])).transpose() /
+            J.row(r) = quadratic_form_row<D>(kelvin_dyad<D>(p, w->n[std::size_t(r)])).transpose() /
                        w->scale[std::size_t(r)];
         });
         if (anchored)
@@ -367,29 +363,30 @@ struct wave_functor : Eigen::DenseFunctor<double> {
 /// (the file's text: linear start, Levenberg-Marquardt from o.starts starts; of the fits within
 /// 1 % + 1e-12 of the smallest rms residual, the first start's is kept).
 /// Throws parameter_error for bad options, std::invalid_argument for bad data (a zero or
-/// non-finite direction, an infinite modulus, no modulus measured, lengths that differ).
+/// non-finite direction, an infinite modulus, no modulus measured, lengths that differ),
+/// std::runtime_error where no start ends at a finite residual.
 template <int D>
 elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_options& o = {}) {
     o.check();
     const detail::wave_rows<D> w = detail::flatten<D>(m);
-    const voigt_entry_vector<D> x_iso = upper_entries<D>(detail::isotropic_start<D>(w));
-    const voigt_entry_vector<D> x_lin = detail::linear_start<D>(m, w, x_iso);
+    const fit_vector<D> x_iso = fit_vector_of<D>(detail::isotropic_start<D>(w));
+    const fit_vector<D> x_lin = detail::linear_start<D>(m, w, x_iso);
     std::mt19937_64 rng(o.seed);
     boost::random::normal_distribution<double> normal(0.0, 1.0);
-    const double size = x_lin.norm() / std::sqrt(double(voigt_entries<D>));
+    const double size = x_lin.norm() / std::sqrt(double(independent_constants<D>));
     elastic_fit<D> best;
     best.rms_residual = std::numeric_limits<double>::infinity();
     best.measured = w.rows;
     best.starts = o.starts;
     long evaluations = 0;
     Eigen::VectorXd best_x;
-    std::vector<std::pair<double, voigt_entry_vector<D>>> ends;
+    std::vector<std::pair<double, fit_vector<D>>> ends;
     for (int s = 0; s < o.starts; ++s) {
-        voigt_entry_vector<D> start = s == 1 ? x_iso : x_lin;
+        fit_vector<D> start = s == 1 ? x_iso : x_lin;
         if (s >= 2)
-            for (int k = 0; k < voigt_entries<D>; ++k)
+            for (int k = 0; k < independent_constants<D>; ++k)
                 start[k] += o.perturbation * size * normal(rng);
-        detail::wave_functor<D> f(w, start, &evaluations);
+        detail::wave_functor<D> f(w, start);
         Eigen::LevenbergMarquardt<detail::wave_functor<D>> lm(f);
         lm.setMaxfev(o.max_evaluations);
         lm.setFtol(1e-15);
@@ -397,6 +394,7 @@ elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_op
         lm.setGtol(0);
         Eigen::VectorXd x = start;
         lm.minimize(x);
+        evaluations += lm.nfev();
         Eigen::VectorXd r(f.values());
         f(x, r);
         const double rms = std::sqrt(r.head(w.rows).squaredNorm() / w.rows);
@@ -416,19 +414,20 @@ elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_op
             best_x = ends[s].second;
             break;
         }
-    best.C = from_upper_entries<D>(voigt_entry_vector<D>(best_x));
+    best.C = voigt_of<D>(fit_vector<D>(best_x));
     for (const auto& [rms, x] : ends) {
-        const double d = (from_upper_entries<D>(x) - best.C).norm() / best.C.norm();
+        const double d = relative_difference(x, best_x); // in the tensor norm
+
         if (rms <= as_good && d > 1e-6) {
             ++best.alternatives;
             best.alternative_difference = std::max(best.alternative_difference, d);
         }
     }
-    detail::wave_functor<D> f(w, voigt_entry_vector<D>(best_x), &evaluations);
-    typename detail::wave_functor<D>::JacobianType J(f.values(), voigt_entries<D>);
+    detail::wave_functor<D> f(w, fit_vector<D>(best_x));
+    typename detail::wave_functor<D>::JacobianType J(f.values(), independent_constants<D>);
     f.df(best_x, J);
     best.rank = detail::scaled_rank(J.topRows(w.rows));
-    best.determined = best.rank == voigt_entries<D>;
+    best.determined = best.rank == independent_constants<D>;
     return best;
 }
 
@@ -445,7 +444,7 @@ elastic_fit<D> fit_engineering_moduli(const modulus_measurements<D>& m) {
     if (m.shear_planes.size() != m.shear.size())
         throw std::invalid_argument("shear moduli: " + std::to_string(m.shear_planes.size()) +
                                     " planes but " + std::to_string(m.shear.size()) + " values");
-    constexpr int P = voigt_entries<D>;
+    constexpr int P = independent_constants<D>;
     const Eigen::Index rows = Eigen::Index(m.young.size() + m.shear.size());
     if (rows == 0)
         throw std::invalid_argument("modulus data: nothing measured");
@@ -461,7 +460,7 @@ elastic_fit<D> fit_engineering_moduli(const modulus_measurements<D>& m) {
     for (std::size_t k = 0; k < m.young.size(); ++k) {
         const vec<D, double> n =
             detail::unit_direction<D>(m.young_directions[k], k, "Young's modulus direction");
-        add(m.young[k], dyad_stress<D>(n, n), "Young's modulus", k);
+        add(m.young[k], kelvin_dyad<D>(n, n), "Young's modulus", k);
     }
     for (std::size_t k = 0; k < m.shear.size(); ++k) {
         const vec<D, double> n =
@@ -472,19 +471,23 @@ elastic_fit<D> fit_engineering_moduli(const modulus_measurements<D>& m) {
             throw std::invalid_argument(
                 "shear plane " + std::to_string(k) +
                 ": m is not perpendicular to n (n.m = " + detail::number_text(n.dot(t)) + ")");
-        add(m.shear[k], voigt_vector<D, double>(2 * dyad_stress<D>(n, t)), "shear modulus", k);
+        add(m.shear[k], voigt_vector<D, double>(2 * kelvin_dyad<D>(n, t)), "shear modulus", k);
     }
     const Eigen::VectorXd ones = Eigen::VectorXd::Ones(rows);
     const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
-    const voigt_entry_vector<D> x = cod.solve(ones);
+    const fit_vector<D> x = cod.solve(ones);
     elastic_fit<D> fit;
     fit.measured = int(rows);
     fit.rms_residual = std::sqrt((A * x - ones).squaredNorm() / double(rows));
     fit.rank = detail::scaled_rank(A);
     fit.determined = fit.rank == P;
-    const voigt_matrix<D, double> S = from_upper_entries<D>(x);
-    fit.invertible = compliance<D, double>(S, fit.C);
-    if (!fit.invertible)
+    // x is the Kelvin vector of the Kelvin compliance L = K^-1 (1/E = v^T L v, v the Kelvin stress
+    // of n n^T); C = from_kelvin(L^-1), symmetrised.
+    voigt_matrix<D, double> K;
+    fit.invertible = compliance<D, double>(vector_to_kelvin<D, double>(x), K);
+    if (fit.invertible)
+        fit.C = from_kelvin<D, double>(voigt_matrix<D, double>((K + K.transpose()) / 2));
+    else
         fit.C.setConstant(std::numeric_limits<double>::quiet_NaN());
     return fit;
 }

@@ -99,7 +99,7 @@ void fit_fields(const fit_input& in, const inversion_options& o, std::vector<fie
     }
     w.count("dimension", D);
     w.count("measured", fit.measured);
-    w.count("unknowns", voigt_entries<D>);
+    w.count("unknowns", independent_constants<D>);
     w.matrix("C", fit.C);
     w.number("rms_residual", fit.rms_residual);
     w.count("rank", fit.rank);
