@@ -43,24 +43,8 @@ int main(int argc, char** argv) try {
         std::vector<wave_measurements<3>> waves;
         std::vector<modulus_measurements<3>> moduli;
         for (const auto& C : tensors) {
-            wave_measurements<3> w;
-            modulus_measurements<3> m;
-            voigt_matrix<3, double> S;
-            compliance<3, double>(C, S);
-            w.directions = n;
-            for (const auto& d : n) {
-                const auto modes = wave_modes<3>(C, d, 1.0);
-                w.moduli.push_back({modes[0].modulus, modes[1].modulus, modes[2].modulus});
-                m.young_directions.push_back(d);
-                m.young.push_back(young_modulus<3>(S, d));
-                const mat<3, double> F = frame_of<3>(d, perpendicular<3>(d));
-                for (int c = 1; c < 3; ++c) {
-                    m.shear_planes.push_back({d, vec<3, double>(F.col(c))});
-                    m.shear.push_back(shear_modulus<3>(S, d, vec<3, double>(F.col(c))));
-                }
-            }
-            waves.push_back(w);
-            moduli.push_back(m);
+            waves.push_back(wave_measurements_of<3>(C, n));
+            moduli.push_back(modulus_measurements_of<3>(C, n));
         }
         for (const int starts : {2, 8, 24}) {
             inversion_options o;

@@ -122,15 +122,10 @@ void report(const std::string& name, const voigt_matrix<D>& C, double rho) {
     const std::vector<vec<D, double>> n = measurement_directions<D>(K); // v(n) = v(-n)
     std::mt19937_64 rng(7);
     boost::random::normal_distribution<double> noise(0.0, 0.01);
-    wave_measurements<D> waves;
-    waves.directions = n;
-    for (const auto& d : n) {
-        const auto modes = wave_modes<D>(C, d, 1.0);
-        std::array<double, D> m;
-        for (int k = 0; k < D; ++k)
-            m[std::size_t(k)] = modes[std::size_t(k)].modulus * (1 + noise(rng));
-        waves.moduli.push_back(m);
-    }
+    wave_measurements<D> waves = wave_measurements_of<D>(C, n); // exact, then noisy
+    for (auto& m : waves.moduli)
+        for (double& v : m)
+            v *= 1 + noise(rng);
     t0 = std::chrono::steady_clock::now();
     const elastic_fit<D> w = fit_wave_moduli<D>(waves);
     put<D>(name + " wave fit ms", 1e3 * seconds_since(t0));
@@ -144,17 +139,7 @@ void report(const std::string& name, const voigt_matrix<D>& C, double rho) {
     put<D>(name + " wave fit A_G relative error", error_of_A_G(w.C));
     //    The same material measured by Young's modulus along each n and the shear moduli in the
     //    planes of n and the D - 1 axes perpendicular to it, exactly: one linear fit of S.
-    modulus_measurements<D> moduli;
-    for (const auto& d : n) {
-        moduli.young_directions.push_back(d);
-        moduli.young.push_back(young_modulus<D>(S, d));
-        const mat<D, double> F = frame_of<D>(d, perpendicular<D>(d));
-        for (int c = 1; c < D; ++c) {
-            moduli.shear_planes.push_back({d, vec<D, double>(F.col(c))});
-            moduli.shear.push_back(shear_modulus<D>(S, d, vec<D, double>(F.col(c))));
-        }
-    }
-    const elastic_fit<D> e = fit_engineering_moduli<D>(moduli);
+    const elastic_fit<D> e = fit_engineering_moduli<D>(modulus_measurements_of<D>(C, n));
     put<D>(name + " E,G fit determined", e.determined ? 1 : 0);
     put<D>(name + " E,G fit |C - C_true| / |C_true|", relative_difference(e.C, C));
 }

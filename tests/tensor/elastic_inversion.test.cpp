@@ -28,41 +28,6 @@ voigt_matrix<D, double> anisotropic_tensor(std::mt19937_64& rng) {
     return C;
 }
 
-template <int D>
-wave_measurements<D> waves_of(const voigt_matrix<D, double>& C,
-                              const std::vector<vec<D, double>>& n) {
-    wave_measurements<D> m;
-    m.directions = n;
-    for (const auto& d : n) {
-        const auto modes = wave_modes<D>(C, d, 1.0);
-        std::array<double, D> a;
-        for (int k = 0; k < D; ++k)
-            a[std::size_t(k)] = modes[std::size_t(k)].modulus;
-        m.moduli.push_back(a);
-    }
-    return m;
-}
-
-/// Young's moduli along n and shear moduli in the planes (n, m) for two m per n (2D: one).
-template <int D>
-modulus_measurements<D> engineering_of(const voigt_matrix<D, double>& C,
-                                       const std::vector<vec<D, double>>& n) {
-    voigt_matrix<D, double> S;
-    REQUIRE(compliance<D, double>(C, S));
-    modulus_measurements<D> m;
-    for (const auto& d : n) {
-        m.young_directions.push_back(d);
-        m.young.push_back(young_modulus<D>(S, d));
-        const mat<D, double> Q = frame_of<D>(d, perpendicular<D>(d));
-        for (int c = 1; c < D; ++c) {
-            const vec<D, double> t = Q.col(c);
-            m.shear_planes.push_back({d, t});
-            m.shear.push_back(shear_modulus<D>(S, d, t));
-        }
-    }
-    return m;
-}
-
 } // namespace
 
 TEST_CASE_TEMPLATE("the fit's rows are the quadratic forms they stand for", Cfg, GRANVOX_DIMS) {
@@ -131,7 +96,7 @@ TEST_CASE_TEMPLATE("the fit's Jacobian equals finite differences of its residual
     std::mt19937_64 rng(19);
     const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
     for (const int K : {D == 3 ? 12 : 5, D == 3 ? 4 : 1}) {
-        auto m = waves_of<D>(C, measurement_directions<D>(K));
+        auto m = wave_measurements_of<D>(C, measurement_directions<D>(K));
         m.moduli[0][std::size_t(D - 1)] = std::nan("");
         if (K > 1)
             m.moduli[1][0] = std::nan("");
@@ -163,7 +128,8 @@ TEST_CASE_TEMPLATE("exact wave data give C back; too few are flagged", Cfg, GRAN
     inversion_options o;
     o.starts = 4;
     const int K = D == 3 ? 15 : 5;
-    const auto fit = fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(K)), o);
+    const auto fit =
+        fit_wave_moduli<D>(wave_measurements_of<D>(C, measurement_directions<D>(K)), o);
     CHECK(fit.measured == K * D);
     CHECK(fit.determined);
     CHECK(fit.rank == independent_constants<D>);
@@ -171,15 +137,15 @@ TEST_CASE_TEMPLATE("exact wave data give C back; too few are flagged", Cfg, GRAN
     CHECK((fit.C - C).norm() <= 1e-9 * C.norm());
     CHECK(fit.alternatives == 0);
     // Fewer moduli than unknowns: a fit that matches them, and says it is not determined.
-    const auto few =
-        fit_wave_moduli<D>(waves_of<D>(C, measurement_directions<D>(D == 3 ? 3 : 1)), o);
+    const auto few = fit_wave_moduli<D>(
+        wave_measurements_of<D>(C, measurement_directions<D>(D == 3 ? 3 : 1)), o);
     CHECK_FALSE(few.determined);
     CHECK(few.rank < independent_constants<D>);
     CHECK(few.rms_residual < 1e-8);
     // Only the P waves (the S moduli not measured: NaN): fitted to round-off.
     for (const bool isotropic : {false, true}) {
         const voigt_matrix<D, double> T = isotropic ? isotropic_tensor<D, double>(1.5, 1.0) : C;
-        auto p_only = waves_of<D>(T, measurement_directions<D>(30));
+        auto p_only = wave_measurements_of<D>(T, measurement_directions<D>(30));
         for (auto& m : p_only.moduli)
             for (int k = 1; k < D; ++k)
                 m[std::size_t(k)] = std::nan("");
@@ -198,7 +164,7 @@ TEST_CASE_TEMPLATE("noise in the wave data moves C at its own order", Cfg, GRANV
     constexpr int D = Cfg::D;
     std::mt19937_64 rng(11);
     const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
-    auto m = waves_of<D>(C, measurement_directions<D>(D == 3 ? 30 : 10));
+    auto m = wave_measurements_of<D>(C, measurement_directions<D>(D == 3 ? 30 : 10));
     boost::random::normal_distribution<double> normal(0.0, 1.0);
     const double sigma = 1e-4;
     for (auto& a : m.moduli)
@@ -222,14 +188,15 @@ TEST_CASE_TEMPLATE("Young's and shear moduli give C back by one linear fit", Cfg
     // 2D: G(theta) = G(theta + 90 deg) holds only the Fourier modes 0 and 4 of theta, E the modes
     // 0, 2, 4: five angles are needed.
     const int K = D == 3 ? 10 : 5;
-    const auto fit = fit_engineering_moduli<D>(engineering_of<D>(C, measurement_directions<D>(K)));
+    const auto fit =
+        fit_engineering_moduli<D>(modulus_measurements_of<D>(C, measurement_directions<D>(K)));
     CHECK(fit.measured == K * D);
     CHECK(fit.determined);
     CHECK(fit.invertible);
     CHECK(fit.rms_residual < 1e-12);
     CHECK((fit.C - C).norm() <= 1e-10 * C.norm());
     // Young's moduli alone see only the totally symmetric part of S: rank 15 (2D 5).
-    auto young_only = engineering_of<D>(C, measurement_directions<D>(30));
+    auto young_only = modulus_measurements_of<D>(C, measurement_directions<D>(30));
     young_only.shear_planes.clear();
     young_only.shear.clear();
     const auto e = fit_engineering_moduli<D>(young_only);
@@ -241,7 +208,7 @@ TEST_CASE_TEMPLATE("bad measurements and options are refused with their names", 
     constexpr int D = Cfg::D;
     std::mt19937_64 rng(17);
     const voigt_matrix<D, double> C = anisotropic_tensor<D>(rng);
-    auto m = waves_of<D>(C, measurement_directions<D>(6));
+    auto m = wave_measurements_of<D>(C, measurement_directions<D>(6));
     inversion_options o;
     o.starts = 0;
     CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(m, o), "starts must be >= 1, got 0", parameter_error);
@@ -262,12 +229,12 @@ TEST_CASE_TEMPLATE("bad measurements and options are refused with their names", 
         a.fill(std::nan(""));
     CHECK_THROWS_WITH_AS(fit_wave_moduli<D>(none), "wave data: no modulus measured",
                          std::invalid_argument);
-    auto e = engineering_of<D>(C, measurement_directions<D>(4));
+    auto e = modulus_measurements_of<D>(C, measurement_directions<D>(4));
     e.shear_planes[0][1] = e.shear_planes[0][0];
     CHECK_THROWS_WITH_AS(fit_engineering_moduli<D>(e),
                          doctest::Contains("shear plane 0: m is not perpendicular to n"),
                          std::invalid_argument);
-    e = engineering_of<D>(C, measurement_directions<D>(4));
+    e = modulus_measurements_of<D>(C, measurement_directions<D>(4));
     e.young[1] = 0;
     CHECK_THROWS_WITH_AS(fit_engineering_moduli<D>(e), "Young's modulus 1 is zero or not finite",
                          std::invalid_argument);

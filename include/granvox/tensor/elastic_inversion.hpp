@@ -140,6 +140,44 @@ inline std::string number_text(double v) {
 
 } // namespace detail
 
+/// The exact wave moduli rho v^2 of a known tensor C along the directions n, at mass density 1
+/// (synthetic data: examples, tests, studies).
+template <int D>
+wave_measurements<D> wave_measurements_of(const voigt_matrix<D, double>& C,
+                                          const std::vector<vec<D, double>>& n) {
+    wave_measurements<D> m;
+    m.directions = n;
+    for (const auto& d : n) {
+        const auto modes = wave_modes<D>(C, d, 1.0);
+        std::array<double, D> a;
+        for (int k = 0; k < D; ++k)
+            a[std::size_t(k)] = modes[std::size_t(k)].modulus;
+        m.moduli.push_back(a);
+    }
+    return m;
+}
+
+/// The exact Young's moduli of a known tensor C along the directions n, and its shear moduli in
+/// the planes of each n and the D - 1 axes perpendicular to it (frame_of(n, perpendicular(n))).
+/// Throws std::invalid_argument for a singular C.
+template <int D>
+modulus_measurements<D> modulus_measurements_of(const voigt_matrix<D, double>& C,
+                                                const std::vector<vec<D, double>>& n) {
+    const voigt_matrix<D, double> S = directional_compliance<D>(C);
+    modulus_measurements<D> m;
+    for (const auto& d : n) {
+        m.young_directions.push_back(d);
+        m.young.push_back(young_modulus<D>(S, d));
+        const mat<D, double> F = frame_of<D>(d, perpendicular<D>(d));
+        for (int c = 1; c < D; ++c) {
+            const vec<D, double> t = F.col(c);
+            m.shear_planes.push_back({d, t});
+            m.shear.push_back(shear_modulus<D>(S, d, t));
+        }
+    }
+    return m;
+}
+
 /// The settings of the wave fit.
 struct inversion_options {
     int starts = 24;            ///< the linear start, the isotropic one, starts - 2 perturbed
