@@ -78,14 +78,13 @@ voigt_matrix<D, double> voigt_of(const fit_vector<D>& x) {
     return from_kelvin<D, double>(vector_to_kelvin<D, double>(x));
 }
 
-/// The Kelvin components of sym(u v^T), (t_ii, sqrt 2 t_ij): a strain's or a stress's alike.
+/// The Kelvin components of sym(u v^T), (t_ii, sqrt 2 t_ij): a strain's or a stress's alike
+/// (the Voigt stress dyad_stress with its shears weighted).
 template <int D>
 voigt_vector<D, double> kelvin_dyad(const vec<D, double>& u, const vec<D, double>& v) {
-    voigt_vector<D, double> k;
-    for (int m = 0; m < voigt_size<D>; ++m) {
-        const auto [i, j] = voigt<D>.pair[m];
-        k[m] = kelvin_weight<D, double>(m) * (u[i] * v[j] + u[j] * v[i]) / 2;
-    }
+    voigt_vector<D, double> k = dyad_stress<D>(u, v);
+    for (int m = 0; m < voigt_size<D>; ++m)
+        k[m] *= kelvin_weight<D, double>(m);
     return k;
 }
 
@@ -413,11 +412,10 @@ elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_op
     boost::random::normal_distribution<double> normal(0.0, 1.0);
     const double size = x_lin.norm() / std::sqrt(double(independent_constants<D>));
     elastic_fit<D> best;
-    best.rms_residual = std::numeric_limits<double>::infinity();
     best.measured = w.rows;
     best.starts = o.starts;
     long evaluations = 0;
-    Eigen::VectorXd best_x;
+    double smallest = std::numeric_limits<double>::infinity(); // rms residual over the starts
     std::vector<std::pair<double, fit_vector<D>>> ends;
     for (int s = 0; s < o.starts; ++s) {
         fit_vector<D> start = s == 1 ? x_iso : x_lin;
@@ -437,31 +435,30 @@ elastic_fit<D> fit_wave_moduli(const wave_measurements<D>& m, const inversion_op
         f(x, r);
         const double rms = std::sqrt(r.head(w.rows).squaredNorm() / w.rows);
         ends.emplace_back(rms, x);
-        best.rms_residual = std::min(best.rms_residual, rms);
+        smallest = std::min(smallest, rms);
     }
     best.evaluations = evaluations;
-    if (!std::isfinite(best.rms_residual))
+    if (!std::isfinite(smallest))
         throw std::runtime_error("wave fit: no start gave a finite residual");
-    // Fits within 1 % + 1e-12 of the best residual are equally good: the first start among them
-    // (the linear estimate where it is one) is taken, the others that differ are alternatives.
-    const double as_good = 1.01 * best.rms_residual + 1e-12;
-    for (std::size_t s = 0; s < ends.size(); ++s)
-        if (ends[s].first <= as_good) {
-            best.best_start = int(s);
-            best.rms_residual = ends[s].first;
-            best_x = ends[s].second;
-            break;
-        }
-    best.C = voigt_of<D>(fit_vector<D>(best_x));
+    // Fits within 1 % + 1e-12 of the smallest residual are equally good: the first start among
+    // them (the linear estimate where it is one) is taken, the others that differ are
+    // alternatives.
+    const double as_good = 1.01 * smallest + 1e-12;
+    std::size_t first = 0;
+    while (!(ends[first].first <= as_good))
+        ++first;
+    best.best_start = int(first);
+    best.rms_residual = ends[first].first;
+    const fit_vector<D>& best_x = ends[first].second;
+    best.C = voigt_of<D>(best_x);
     for (const auto& [rms, x] : ends) {
         const double d = relative_difference(x, best_x); // in the tensor norm
-
         if (rms <= as_good && d > 1e-6) {
             ++best.alternatives;
             best.alternative_difference = std::max(best.alternative_difference, d);
         }
     }
-    detail::wave_functor<D> f(w, fit_vector<D>(best_x));
+    detail::wave_functor<D> f(w, best_x);
     typename detail::wave_functor<D>::JacobianType J(f.values(), independent_constants<D>);
     f.df(best_x, J);
     best.rank = detail::scaled_rank(J.topRows(w.rows));
