@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 
+#include "granvox/packing/condensed_tessellation.hpp"
 #include "granvox/packing/design.hpp"
 #include "support/configs.hpp"
 
@@ -302,4 +303,107 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         prm = small_params(0);
         CHECK_THROWS_AS(design_search(library, prm), std::invalid_argument);
     }
+}
+
+TEST_CASE_TEMPLATE("condensed tessellation: the Schur route equals the simulated tessellation", C,
+                   test::config<2, double>, test::config<3, double>) {
+    constexpr int D = C::D;
+    static const auto library = scaled_library(small_library<D>());
+    const int cells = lattice_cells<D>(2);
+    const long codes = long(std::pow(3, cells));
+    // Assignments: the homogeneous ones, then a fixed stride through the others.
+    std::vector<std::vector<int>> assignments;
+    for (long code = 0; code < codes; code += D == 2 ? 1 : 257) {
+        std::vector<int> a(static_cast<std::size_t>(cells));
+        long rest = code;
+        for (int c = 0; c < cells; ++c, rest /= 3)
+            a[std::size_t(c)] = int(rest % 3);
+        assignments.push_back(a);
+    }
+    for (int k = 0; k < 3; ++k)
+        assignments.push_back(std::vector<int>(std::size_t(cells), k));
+
+    SUBCASE("every vertex held: the super-elements at the library states are exact") {
+        tessellation_settings<double> set;
+        set.hold = tessellation_hold::all;
+        condensed_tessellation<D> ct(library, 2, set);
+        CHECK(ct.free_dof() == 0);
+        for (const auto& a : assignments) {
+            const auto r = ct.evaluate(a, condensation::reference);
+            const auto mean = tessellation_reference(library, a, set.measure, set.form);
+            CHECK(relative_difference(r.C_stress, mean) < 1e-12);
+            const auto sim = simulate_tessellation(library, a, 2, set);
+            CHECK(relative_difference(r.C_stress, sim.m.C_stress) < 1e-10);
+            CHECK(relative_difference(r.C_energy, sim.m.C_energy) < 1e-10);
+            CHECK(r.zero_pivots == sim.m.linear.zero_pivots);
+            CHECK(r.negative_pivots == sim.m.linear.negative_pivots);
+        }
+    }
+    SUBCASE("interior vertices free: exact by Newton on the elimination; homogeneous at once") {
+        tessellation_settings<double> set;
+        condensed_tessellation<D> ct(library, 2, set);
+        CHECK(ct.free_dof() == D * lattice_cells<D>(1)); // one interior vertex in 2 x 2 (x 2)
+        int moved = 0;
+        for (const auto& a : assignments) {
+            const auto r = ct.evaluate(a);
+            auto sim = simulate_tessellation(library, a, 2, set);
+            REQUIRE(sim.relaxation.converged());
+            REQUIRE_MESSAGE(r.converged, r.failure);
+            CHECK(r.max_force <= std::max(set.relax.force_tol, r.force_floor));
+            CHECK(r.energy == doctest::Approx(sim.scene.energy(sim.x)).epsilon(1e-12));
+            CHECK(relative_difference(r.C_stress, sim.m.C_stress) < 1e-10);
+            CHECK(relative_difference(r.C_energy, sim.m.C_energy) < 1e-10);
+            CHECK(r.negative_pivots == sim.m.linear.negative_pivots);
+            CHECK(unjammed<D, double>(r.zero_pivots, r.negative_pivots,
+                                      elastic::moduli_eigenvalues<D, double>(r.C_stress))
+                      .has_value() == sim.unjammed.has_value());
+            moved += r.vertex_motion > 1e-6 ? 1 : 0;
+            const bool homogeneous = std::count(a.begin(), a.end(), a[0]) == cells;
+            if (homogeneous) { // balanced at the library states: the reference is exact
+                const auto ref = ct.evaluate(a, condensation::reference);
+                CHECK(relative_difference(ref.C_stress, sim.m.C_stress) < 1e-10);
+                CHECK(r.vertex_motion < 1e-10);
+            }
+        }
+        CHECK(moved > 0); // the heterogeneous ones relax: the Newton route is exercised
+    }
+    SUBCASE("freed exterior vertices: a minimum of the same energy has the same C") {
+        tessellation_settings<double> set;
+        set.free_exterior = 2;
+        set.seed = 3;
+        condensed_tessellation<D> ct(library, 2, set);
+        int same = 0, tried = 0;
+        for (std::size_t k = 0; k < assignments.size(); k += 2, ++tried) {
+            const auto r = ct.evaluate(assignments[k]);
+            auto sim = simulate_tessellation(library, assignments[k], 2, set);
+            REQUIRE_MESSAGE(r.converged, r.failure);
+            const double e = sim.scene.energy(sim.x);
+            if (std::abs(r.energy - e) <= 1e-12 * e) {
+                ++same;
+                CHECK(relative_difference(r.C_stress, sim.m.C_stress) < 1e-10);
+            }
+        }
+        CHECK(2 * same > tried);
+    }
+    SUBCASE("refused") {
+        tessellation_settings<double> set;
+        condensed_tessellation<D> ct(library, 2, set);
+        CHECK_THROWS_AS(ct.evaluate({0}), std::invalid_argument);
+        CHECK_THROWS_AS(ct.evaluate(std::vector<int>(std::size_t(cells), 3)),
+                        std::invalid_argument);
+        set.measure.method = elastic::method::finite;
+        CHECK_THROWS_AS(condensed_tessellation<D>(library, 2, set), std::invalid_argument);
+    }
+}
+
+TEST_CASE_TEMPLATE("dense Hessian: the sparse one, entry by entry", C, test::config<2, double>,
+                   test::config<3, double>) {
+    constexpr int D = C::D;
+    static const auto library = scaled_library(small_library<D>());
+    auto [t, y] = tessellate<flexible_scene<D>>(
+        library, std::vector<int>(std::size_t(lattice_cells<D>(2)), 1), 2);
+    y = t.set_free(y, std::vector<bool>(std::size_t(t.vertices()), true));
+    const Eigen::MatrixXd sparse = Eigen::MatrixXd(t.hessian(y)), dense = t.dense_hessian(y);
+    CHECK(sparse.norm() > 0);
+    CHECK((sparse - dense).norm() <= 1e-14 * sparse.norm());
 }

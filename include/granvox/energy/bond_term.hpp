@@ -103,8 +103,8 @@ class bond_term {
         return u;
     }
 
-    template <class View>
-    void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& out) const {
+    template <class View, class Sink>
+    void add_hessian(const View& v, Sink& out) const {
         for (const auto& b : bonds_) {
             const mat<D, T> K = stiffness(separation(v, b), b);
             for (int p = 0; p < D; ++p)

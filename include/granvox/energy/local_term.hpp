@@ -36,9 +36,10 @@ void add_gradient(const Dofs& dofs, const Grad& g, Out& G) {
                 G[dofs[k] + a] += g[D * k + a];
 }
 
-/// Adds h on the free points as triplets.
-template <int D, class T, class Dofs, class Hess>
-void add_hessian(const Dofs& dofs, const Hess& h, std::vector<Eigen::Triplet<T>>& t) {
+/// Adds h on the free points into a Hessian sink (energy/hessian_sink.hpp: triplets, or a dense
+/// matrix).
+template <int D, class T, class Dofs, class Hess, class Sink>
+void add_hessian(const Dofs& dofs, const Hess& h, Sink& t) {
     const auto n = Eigen::Index(dofs.size());
     for (Eigen::Index k = 0; k < n; ++k)
         if (dofs[k] >= 0)

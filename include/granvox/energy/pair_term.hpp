@@ -46,8 +46,8 @@ class pair_term {
     T energy(const scene_view<D, T, B>& v) {
         return energy(v.grains);
     }
-    template <class B>
-    void add_hessian(const scene_view<D, T, B>& v, std::vector<Eigen::Triplet<T>>& t) {
+    template <class B, class Sink>
+    void add_hessian(const scene_view<D, T, B>& v, Sink& t) {
         add_hessian(v.grains, t);
     }
     template <class B>
@@ -116,9 +116,11 @@ class pair_term {
         });
     }
 
-    /// Adds the Hessian d2U/dx dx as triplets (dof index D * grain + axis). Per pair the block
-    /// K = U_rr n n^T + (U_r / r)(I - n n^T) enters +K on (i,i), (j,j) and -K on (i,j), (j,i).
-    void add_hessian(const view& s, std::vector<Eigen::Triplet<T>>& t) {
+    /// Adds the Hessian d2U/dx dx into a sink (energy/hessian_sink.hpp; dof index D * grain +
+    /// axis). Per pair the block K = U_rr n n^T + (U_r / r)(I - n n^T) enters +K on (i,i), (j,j)
+    /// and -K on (i,j), (j,i).
+    template <class Sink>
+    void add_hessian(const view& s, Sink& t) {
         using std::sqrt;
         for_each_overlap(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);

@@ -161,8 +161,8 @@ class shape_term {
         return u;
     }
 
-    template <class View>
-    void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& t) {
+    template <class View, class Sink>
+    void add_hessian(const View& v, Sink& t) {
         for_each_element(v, [&](auto& q, const auto& dofs, auto&& grad) {
             local::add_hessian<D, T>(dofs, hessian(q, grad), t);
         });

@@ -206,8 +206,8 @@ class wall_term {
         return u;
     }
 
-    template <class View>
-    void add_hessian(const View& v, std::vector<Eigen::Triplet<T>>& t) {
+    template <class View, class Sink>
+    void add_hessian(const View& v, Sink& t) {
         refresh(v);
         for_each_overlap(v, [&](const hit& h) {
             const facet_data& fd = facets_[std::size_t(h.f)];

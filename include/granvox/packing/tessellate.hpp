@@ -308,13 +308,15 @@ inline constexpr double vanished_eigenvalue_tol = 1e-9;
 /// C (of the measurement's definition) has vanished: its magnitude at or below
 /// vanished_eigenvalue_tol of the largest. (A negative eigenvalue of C alone is not unjamming:
 /// held walls can stabilise a packing that would shear away in a periodic cell.)
+/// The test from its inputs: the zero and negative pivots of the Hessian beyond the rattlers'
+/// and the eigenvalues of C.
 template <int D, class T>
-std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
-    if (m.linear.zero_pivots > 0 || m.linear.negative_pivots > 0)
-        return "the Hessian has " + std::to_string(m.linear.zero_pivots) + " zero and " +
-               std::to_string(m.linear.negative_pivots) +
+std::optional<std::string> unjammed(long zero_pivots, long negative_pivots,
+                                    const voigt_vector<D, T>& ev) {
+    if (zero_pivots > 0 || negative_pivots > 0)
+        return "the Hessian has " + std::to_string(zero_pivots) + " zero and " +
+               std::to_string(negative_pivots) +
                " negative modes beyond the rattlers' (a floppy motion of grains and walls)";
-    const auto& ev = m.eigenvalues();
     const T top = ev.cwiseAbs().maxCoeff();
     const T low = ev.cwiseAbs().minCoeff();
     if (!(top > T(0)) || !(low > T(vanished_eigenvalue_tol) * top))
@@ -322,6 +324,26 @@ std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
                std::to_string(vanished_eigenvalue_tol) + " times its largest " +
                std::to_string(double(top));
     return std::nullopt;
+}
+
+/// The test of a measurement.
+template <int D, class T>
+std::optional<std::string> unjammed(const elastic::measurement<D, T>& m) {
+    return unjammed<D, T>(m.linear.zero_pivots, m.linear.negative_pivots, m.eigenvalues());
+}
+
+/// A relaxation that stalled with its max force within the round-off floor (roundoff_force:
+/// what rounding the coordinates to doubles can leave) counts as converged, as jam() counts it:
+/// the one criterion of simulate_tessellation and of the condensed route
+/// (packing/condensed_tessellation.hpp). Small tessellations stall a little above 1e-14 (3D
+/// 2 x 2 x 2 of 8 grains: 1.5e-14, where the floor is ~5e-14).
+template <class Scene>
+void relaxed_within_floor(Scene& s, const typename Scene::dof_vector& x,
+                          minimize::result<typename Scene::scalar>& r) {
+    if (r.stat == minimize::status::stalled && r.max_force <= roundoff_force(s, x)) {
+        r.stat = minimize::status::converged;
+        r.diagnosis.clear();
+    }
 }
 
 /// Which vertices of a tessellation stay held: the exterior ones (the paper's: the interior
@@ -377,6 +399,7 @@ simulated_tessellation<D, T> simulate_tessellation(const std::vector<voxel_packi
                        ? std::vector<bool>(std::size_t(s.vertices()), false)
                        : tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
     auto rel = minimize::run(s, x, set.relax);
+    relaxed_within_floor(s, x, rel);
     elastic::measure_params<T> prm = set.measure;
     prm.finite.relax = set.relax;
     auto m = elastic::measure(s, x, prm);

@@ -24,6 +24,7 @@
 
 #include "granvox/boundary/periodic.hpp"
 #include "granvox/energy/contact.hpp"
+#include "granvox/energy/hessian_sink.hpp"
 #include "granvox/energy/term.hpp"
 #include "granvox/energy/view.hpp"
 
@@ -285,6 +286,18 @@ class basic_scene {
                                        [&](auto& term, const auto& v) { term.add_hessian(v, t); });
         Eigen::SparseMatrix<scalar> h(dof(), dof());
         h.setFromTriplets(t.begin(), t.end());
+        return h;
+    }
+
+    /// d2U/dx dx as a dense matrix, added without triplets (energy/hessian_sink.hpp): for small
+    /// scenes (a voxel of a condensed tessellation), where sorting the triplets costs more than
+    /// the terms.
+    Eigen::Matrix<scalar, Eigen::Dynamic, Eigen::Dynamic> dense_hessian(const dof_vector& x) {
+        Eigen::Matrix<scalar, Eigen::Dynamic, Eigen::Dynamic> h =
+            Eigen::Matrix<scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(dof(), dof());
+        dense_hessian_sink<scalar> sink{h};
+        for_each_term<term_set::every>(
+            x, [&](auto& term, const auto& v) { term.add_hessian(v, sink); });
         return h;
     }
 
