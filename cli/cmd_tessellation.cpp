@@ -9,6 +9,7 @@
 /// Both workflows are library code (workflow/tessellate.hpp, workflow/design.hpp) that the
 /// Python module calls too; here are their options and their printing.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -132,10 +133,17 @@ class progress_line {
             line_.finish();
             stage_ = std::string(p.stage);
         }
-        char text[160];
-        std::snprintf(text, sizeof text,
-                      "granvox design: %-11s %5ld/%-5ld best %-12.6g %8ld evaluated",
-                      stage_.c_str(), p.step, p.steps, p.best, p.evaluations);
+        // The surrogate stage ranks by the surrogate's score, the others by simulations.
+        char text[192];
+        if (std::isnan(p.best))
+            std::snprintf(text, sizeof text, "granvox design: %-11s %5ld/%-5ld", stage_.c_str(),
+                          p.step, p.steps);
+        else
+            std::snprintf(text, sizeof text,
+                          "granvox design: %-11s %5ld/%-5ld best %s %-12.6g %8ld evaluated",
+                          stage_.c_str(), p.step, p.steps,
+                          p.stage == "surrogate" ? "surrogate" : "simulated", p.best,
+                          p.evaluations);
         line_.show(text);
     }
     void finish() { line_.finish(); }
@@ -247,6 +255,7 @@ int run_design(std::span<char*> args) {
     return guarded("design", [&] {
         design_options o;
         auto& p = o.prm;
+        std::int64_t seed = 0, free_seed = 0; // signed: a negative seed is refused, not wrapped
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "library", po::value(&o.library)->required()->composing(),
@@ -274,11 +283,14 @@ int run_design(std::span<char*> args) {
             "surrogate designs and homogeneous tessellations simulated to start the refinement")(
             "sample", po::value(&p.sample)->default_value(p.sample),
             "random assignments simulated to measure the surrogate")(
-            "seed", po::value(&p.seed)->default_value(p.seed),
-            "seed of the searches and the sample")(
+            "seed", po::value(&seed)->default_value(0),
+            "seed of the searches and the sample (>= 0)")(
+            "exhaustive", po::value(&p.exhaustive)->default_value(p.exhaustive),
+            "simulate every assignment when there are at most this many (usable packings ^ "
+            "voxels; 0: never): the true optimum")(
             "free-exterior", po::value(&p.sim.free_exterior)->default_value(0),
             "exterior vertices freed at random in every tessellation (the paper: 6)")(
-            "free-seed", po::value(&p.sim.seed)->default_value(0),
+            "free-seed", po::value(&free_seed)->default_value(0),
             "seed of the freed exterior vertices (the same for every tessellation)")(
             "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
             "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
@@ -298,6 +310,11 @@ int run_design(std::span<char*> args) {
             return exit_ok;
         o.json = vm.count("json") > 0;
         p.goal.positive_definite = vm.count("positive-definite") > 0;
+        if (seed < 0 || free_seed < 0)
+            throw usage_error("--seed and --free-seed must be >= 0, got " +
+                              std::to_string(seed < 0 ? seed : free_seed));
+        p.seed = std::uint64_t(seed);
+        p.sim.seed = std::uint64_t(free_seed);
         workflow::check_design_setup(o);
         if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
             throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");

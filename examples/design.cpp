@@ -7,7 +7,9 @@
 ///  1. the library: SEEDS packings of N_I grains at each of the paper's three pressures
 ///     pN^2 = 10^-0.25, 1, 10^0.25, each jammed alone in a FIX unit voxel (fast protocol, damped
 ///     Newton to 1e-14; packing/tessellate.hpp: jam_voxel_library);
-///  2. the search (packing/design.hpp: design_search): a genetic algorithm ranks assignments by
+///  2. the search (packing/design.hpp: design_search): where the library's assignments number
+///     at most EXHAUSTIVE, every one is simulated (the true optimum); otherwise a genetic
+///     algorithm ranks assignments by
 ///     the surrogate (the score of the voxels' mean C), the best homogeneous tessellations are
 ///     simulated (assembled, interior vertices and FREE_EXTERIOR exterior ones free, relaxed to
 ///     1e-14, C by linear response, tested for unjamming), a random sample measures the
@@ -20,7 +22,7 @@
 /// unjammed, the assignment), best first; the summary on stderr.
 ///
 /// usage: design DIM [N_I=12] [SEEDS=4] [OBJECTIVE=A_G] [FREE_EXTERIOR=0] [GENERATIONS=15]
-///        [POSITIVE_DEFINITE=0]
+///        [POSITIVE_DEFINITE=0] [EXHAUSTIVE=10000]
 ///   OBJECTIVE: A_G or A_C; POSITIVE_DEFINITE 1: only tessellations whose C is positive definite
 ///   score (packing/design.hpp: design_goal). The paper's library: design 3 12 500.
 #include <cstdio>
@@ -39,6 +41,7 @@ struct options {
     int n = 12, seeds = 4, free_exterior = 0, generations = 15;
     bool positive_definite = false;
     std::string objective = "A_G";
+    long exhaustive = design_params<double>{}.exhaustive;
 };
 
 template <int D>
@@ -69,6 +72,7 @@ int run(const options& o) {
     prm.refine.generations = o.generations;
     prm.sim.free_exterior = o.free_exterior;
     prm.sim.seed = 1;
+    prm.exhaustive = o.exhaustive;
     const auto r = design_search(library, prm);
 
     // 3. The report.
@@ -90,14 +94,16 @@ int run(const options& o) {
                  "assignments (median |C_tess - C_ref|/|C_ref| %.3e), %.4f on %d near the "
                  "optimum\n"
                  "design: %ld surrogate evaluations in %.3f s, %ld simulations (%ld unjammed, "
-                 "%ld not relaxed) in %.2f s\n",
+                 "%ld not relaxed) in %.2f s, %s search of %.4g assignments\n",
                  D, r.library, r.usable.size(), o.objective.c_str(),
                  o.positive_definite ? " (positive definite C only)" : "", o.free_exterior,
                  o.objective.c_str(), r.best.truth, r.best.assign.size(), r.best_homogeneous.truth,
                  r.best_surrogate.truth, r.sample.rank_correlation, r.sample.compared,
                  r.sample.median_C_error, r.candidates.rank_correlation, r.candidates.compared,
                  r.surrogate_evaluations, r.seconds_surrogate, r.simulations, r.unjammed,
-                 r.unrelaxed, r.seconds_homogeneous + r.seconds_sample + r.seconds_refine);
+                 r.unrelaxed,
+                 r.seconds_homogeneous + r.seconds_sample + r.seconds_refine + r.seconds_exhaustive,
+                 r.exhaustive ? "an exhaustive" : "a genetic", r.space);
     return r.best.truth >= r.best_homogeneous.truth ? 0 : 1;
 }
 
@@ -106,7 +112,8 @@ int run(const options& o) {
 int main(int argc, char** argv) {
     granvox::keep_freed_memory();
     const char* usage = "usage: design DIM [N_I=12] [SEEDS=4] [OBJECTIVE=A_G|A_C] "
-                        "[FREE_EXTERIOR=0] [GENERATIONS=15] [POSITIVE_DEFINITE=0]\n";
+                        "[FREE_EXTERIOR=0] [GENERATIONS=15] [POSITIVE_DEFINITE=0] "
+                        "[EXHAUSTIVE=10000]\n";
     if (argc < 2) {
         std::fprintf(stderr, "%s", usage);
         return 2;
@@ -125,11 +132,13 @@ int main(int argc, char** argv) {
         o.generations = std::atoi(argv[6]);
     if (argc > 7)
         o.positive_definite = std::atoi(argv[7]) != 0;
+    if (argc > 8)
+        o.exhaustive = std::atol(argv[8]);
     if ((dim != 2 && dim != 3) || o.n < 2 || o.seeds < 1 || o.free_exterior < 0 ||
-        o.generations < 0 || (o.objective != "A_G" && o.objective != "A_C")) {
+        o.generations < 0 || o.exhaustive < 0 || (o.objective != "A_G" && o.objective != "A_C")) {
         std::fprintf(stderr,
                      "design: need DIM 2 or 3, N_I >= 2, SEEDS >= 1, OBJECTIVE A_G or "
-                     "A_C, FREE_EXTERIOR >= 0, GENERATIONS >= 0\n%s",
+                     "A_C, FREE_EXTERIOR >= 0, GENERATIONS >= 0, EXHAUSTIVE >= 0\n%s",
                      usage);
         return 2;
     }

@@ -154,7 +154,8 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
                    int sample, std::uint64_t seed, int free_exterior, std::uint64_t free_seed,
                    const std::string& flex_plane, const std::string& convention,
                    bool positive_definite, int top, const std::string& minimizer, double tol,
-                   double dt, long max_iterations, const std::string& out, bool force) {
+                   double dt, long max_iterations, const std::string& out, bool force,
+                   long exhaustive) {
     workflow::design_setup o;
     o.library = library_files(library);
     o.dim = dim;
@@ -171,6 +172,7 @@ py::dict design_py(const std::variant<std::string, std::vector<std::string>>& li
     p.refine.generations = refine_generations;
     p.candidates = candidates;
     p.sample = sample;
+    p.exhaustive = exhaustive;
     p.seed = seed;
     p.sim.free_exterior = free_exterior;
     p.sim.seed = free_seed;
@@ -346,12 +348,14 @@ is not one.)doc");
           py::arg("top") = g.top, py::arg("minimizer") = g.relax.name,
           py::arg("tol") = relax.force_tol, py::arg("dt") = relax.dt0,
           py::arg("max_iterations") = relax.max_iterations, py::arg("out") = "",
-          py::arg("force") = false,
+          py::arg("force") = false, py::arg("exhaustive") = g.prm.exhaustive,
           R"doc(The search of a voxel library's assignments for a designed tessellation:
 `granvox design --json` (docs/PHYSICS.md, section 2, designed tessellations).
 
 library: as for tessellate. objective: "A_G" or "A_C" (the largest) or "target" (the C closest
-to target="C11=v,C44=w,...", Voigt indices from 1). The search: a genetic search on the
+to target="C11=v,C44=w,...", Voigt indices from 1). Where there are at most `exhaustive`
+assignments (usable packings ^ voxels), every one is simulated: the true optimum (search
+"exhaustive"). Otherwise: a genetic search on the
 surrogate (the mean C of the voxels; population, generations), a sample of random assignments
 simulated to measure the surrogate, and a refinement on full simulations (refine_population,
 refine_generations) from `candidates` designs; seed seeds all of it, free_exterior and free_seed

@@ -55,7 +55,7 @@ def main():
     best = os.path.join(args.out_dir, f"design{args.dim}d.h5")
     d = granvox.design(library, n=2, objective="A_G", population=16, generations=20,
                        refine_population=4, refine_generations=2, candidates=2, sample=4,
-                       out=best, force=True)
+                       exhaustive=0, out=best, force=True)
     print(f"# design: best A_G {d['best_score']:.4f} with assignment "
           f"{list(d['best_assignment'])}; best homogeneous {d['homogeneous_score']:.4f}; "
           f"{d['simulations']} simulations")

@@ -72,6 +72,7 @@ design_params<double> small_params(int candidates) {
     p.candidates = candidates;
     p.sample = 3;
     p.seed = 5;
+    p.exhaustive = 0; // the genetic route (3^4 and 3^8 assignments would be enumerated)
     return p;
 }
 
@@ -294,6 +295,56 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         CHECK(r.best.truth >= -1e-10);
         CHECK(r.best.truth <= 0.0);
         CHECK(r.best_surrogate.surrogate >= -1e-14);
+    }
+    SUBCASE("every assignment where the budget allows: the true optimum") {
+        // 2D: the 3^4 assignments of the library, interior vertex free; 3D: 2^8 of two packings,
+        // every vertex held (the same search, a fraction of the time).
+        auto prm = small_params(1);
+        auto lib = library;
+        if (D == 3) {
+            lib.pop_back();
+            prm.sim.hold = tessellation_hold::all;
+        }
+        const long space = long(std::pow(double(lib.size()), cells));
+        prm.exhaustive = space;
+        std::set<std::string> stages;
+        const auto r = design_search(
+            lib, prm, [&](const design_progress& p) { stages.insert(std::string(p.stage)); });
+        CHECK(stages == std::set<std::string>{"library", "exhaustive"});
+        CHECK(r.exhaustive);
+        CHECK(r.space == double(space));
+        CHECK(r.simulations == space);
+        CHECK(long(r.simulated.size()) == space);
+        CHECK(r.sample.simulated == space);
+        double best = -std::numeric_limits<double>::infinity(), homogeneous = best;
+        const auto scaled = scaled_library(lib);
+        for (long code = 0; code < space; code += D == 2 ? 7 : 31) { // spot checks by hand
+            std::vector<int> a(static_cast<std::size_t>(cells));
+            long rest = code;
+            for (int c = 0; c < cells; ++c, rest /= long(lib.size()))
+                a[std::size_t(c)] = int(rest % long(lib.size()));
+            const auto sim = simulate_tessellation(scaled, a, 2, prm.sim);
+            const double t = sim.relaxation.converged() && !sim.unjammed
+                                 ? design_score<D, double>(sim.m.C(), prm.goal)
+                                 : -std::numeric_limits<double>::infinity();
+            CHECK(r.best.truth >= t);
+        }
+        for (const auto& c : r.simulated) {
+            best = std::max(best, c.truth);
+            if (std::count(c.assign.begin(), c.assign.end(), c.assign[0]) == cells)
+                homogeneous = std::max(homogeneous, c.truth);
+        }
+        CHECK(r.best.truth == best);
+        CHECK(r.best_homogeneous.truth == homogeneous);
+        CHECK(r.best_surrogate.surrogate >= r.best.surrogate);
+        // No tessellation scores: refused, not a best of -infinity.
+        prm.goal.objective = design_objective::target;
+        prm.goal.target = {{{0, 0}}, {1.0}};
+        prm.sim.relax.max_iterations = 1; // nothing relaxes to 1e-30 in one step
+        prm.sim.relax.force_tol = 1e-30;
+        CHECK_THROWS_WITH_AS(design_search(lib, prm),
+                             doctest::Contains("no simulated tessellation scores"),
+                             std::invalid_argument);
     }
     SUBCASE("bad input is refused") {
         auto prm = small_params(1);

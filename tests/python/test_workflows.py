@@ -181,7 +181,7 @@ def test_tessellate_map_as_list_or_text(gv, voxel_library):
 
 
 SMALL_DESIGN = dict(generations=10, refine_population=4, refine_generations=2, candidates=2,
-                    sample=3)
+                    sample=3, exhaustive=0)
 
 
 @pytest.mark.parametrize("dim", [2, 3])

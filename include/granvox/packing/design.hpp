@@ -143,6 +143,9 @@ struct design_params {
     genetic_params surrogate{.population = 64, .generations = 100};
     /// The refinement on full simulations.
     genetic_params refine{.population = 16, .generations = 15};
+    /// Every assignment is simulated, and the stages below skipped, when there are at most this
+    /// many (usable packings ^ voxels): the true optimum. 0: never.
+    long exhaustive = 10000;
     int candidates = 8;           ///< distinct voxel sets (and homogeneous ones) handed on (>= 1)
     int sample = 32;              ///< random assignments simulated to measure the surrogate (>= 0)
     std::uint64_t seed = 0;       ///< of both searches (their own seeds are ignored) and the sample
@@ -188,15 +191,18 @@ struct design_report {
     std::vector<design_candidate<D, T>> simulated; ///< every simulated assignment, best first
     surrogate_accuracy sample;                     ///< over the random sample
     surrogate_accuracy candidates; ///< over the assignments the refinement simulated
+    double space = 0;              ///< assignments there are: usable packings ^ voxels
+    bool exhaustive = false;       ///< every one was simulated (design_params::exhaustive)
     long surrogate_evaluations = 0, simulations = 0, unjammed = 0, unrelaxed = 0;
     int surrogate_generations = 0, refine_generations = 0;
     double seconds_library = 0, seconds_surrogate = 0, seconds_homogeneous = 0, seconds_sample = 0,
-           seconds_refine = 0;
+           seconds_refine = 0, seconds_exhaustive = 0;
 };
 
-/// Where a search is, for a progress display: the stage ("library", "surrogate", "homogeneous",
-/// "sample", "refine", in that order), its step out of steps, the best score so far (NaN if none)
-/// and the assignments evaluated in that stage.
+/// Where a search is, for a progress display: the stage ("library", then "exhaustive", or
+/// "surrogate", "homogeneous", "sample", "refine", in that order), its step out of steps, the
+/// best score so far (NaN if none; the surrogate's in stage "surrogate", a simulated
+/// tessellation's in the others) and the assignments evaluated in that stage.
 struct design_progress {
     std::string_view stage;
     long step = 0, steps = 0;
@@ -237,16 +243,20 @@ surrogate_accuracy accuracy_of(const std::vector<const design_candidate<D, T>*>&
 } // namespace detail
 
 /// Searches the assignments of `library` packings to an n^D tessellation for prm.goal (the
-/// steps in the file comment). progress, if set, is called as the search goes. Throws
+/// steps in the file comment; every assignment simulated where there are at most
+/// prm.exhaustive). progress, if set, is called as the search goes. Throws
 /// std::invalid_argument on bad settings, an empty library, packings of different voxel shapes,
-/// or a library whose every packing is unjammed in its voxel.
+/// a library whose every packing is unjammed in its voxel, or when no simulated tessellation
+/// scores (every one unjammed or unrelaxed, or, with goal.positive_definite, none positive
+/// definite).
 template <int D, class T>
 design_report<D, T>
 design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& prm,
               const std::function<void(const design_progress&)>& progress = {}) {
     using clock = std::chrono::steady_clock;
-    if (prm.n < 1 || prm.candidates < 1 || prm.sample < 0)
-        throw std::invalid_argument("design: n >= 1, candidates >= 1, sample >= 0");
+    if (prm.n < 1 || prm.candidates < 1 || prm.sample < 0 || prm.exhaustive < 0)
+        throw std::invalid_argument("design: n >= 1, candidates >= 1, sample >= 0, "
+                                    "exhaustive >= 0");
     if (library.empty())
         throw std::invalid_argument("design: the library holds no packing");
     if (prm.goal.objective == design_objective::target)
@@ -324,6 +334,55 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         return voxel_score[std::size_t(a)] > voxel_score[std::size_t(b)];
     });
     const int top = std::min(prm.candidates, alleles);
+    out.space = std::pow(double(alleles), double(cells));
+    // The best simulated of out.simulated, sorted; refused when none scores.
+    auto finish = [&] {
+        for (auto& [g, c] : sims)
+            out.simulated.push_back(c);
+        std::stable_sort(out.simulated.begin(), out.simulated.end(),
+                         [](const auto& a, const auto& b) { return a.truth > b.truth; });
+        out.best = out.simulated.front();
+        if (!std::isfinite(out.best.truth))
+            throw std::invalid_argument(
+                "design: no simulated tessellation scores (" + std::to_string(out.simulations) +
+                " simulated: " + std::to_string(out.unjammed) + " unjammed, " +
+                std::to_string(out.unrelaxed) + " unrelaxed" +
+                (prm.goal.positive_definite ? ", the rest not positive definite)"
+                                            : ", the rest with the measure undefined)"));
+    };
+
+    // Every assignment, where there are few enough: the true optimum.
+    if (out.space <= double(prm.exhaustive)) {
+        out.exhaustive = true;
+        t0 = clock::now();
+        const long total = std::lround(out.space);
+        std::vector<int> genes(std::size_t(cells), 0), best_homogeneous, best_surrogate;
+        std::vector<const design_candidate<D, T>*> all;
+        double best = std::numeric_limits<double>::quiet_NaN();
+        for (long code = 0; code < total; ++code) {
+            long rest = code;
+            for (int c = 0; c < cells; ++c, rest /= alleles)
+                genes[std::size_t(c)] = int(rest % alleles);
+            const auto& c = simulate(genes);
+            all.push_back(&c);
+            if (!(c.truth <= best))
+                best = c.truth;
+            if (std::count(genes.begin(), genes.end(), genes[0]) == cells &&
+                (best_homogeneous.empty() || c.truth > sims.at(best_homogeneous).truth))
+                best_homogeneous = genes;
+            if (best_surrogate.empty() || c.surrogate > sims.at(best_surrogate).surrogate)
+                best_surrogate = genes;
+            report({"exhaustive", code + 1, total, best, code + 1});
+        }
+        out.seconds_exhaustive = seconds_since(t0);
+        out.sample = detail::accuracy_of<D, T>(all);
+        out.candidates = out.sample;
+        out.best_homogeneous = sims.at(best_homogeneous);
+        out.best_surrogate = sims.at(best_surrogate);
+        out.surrogate_evaluations = total;
+        finish();
+        return out;
+    }
 
     // 2. The surrogate search, from the best homogeneous assignments.
     t0 = clock::now();
@@ -414,11 +473,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         near.push_back(&sims.at(e.genes));
     out.candidates = detail::accuracy_of<D, T>(near);
 
-    for (auto& [g, c] : sims)
-        out.simulated.push_back(c);
-    std::stable_sort(out.simulated.begin(), out.simulated.end(),
-                     [](const auto& a, const auto& b) { return a.truth > b.truth; });
-    out.best = out.simulated.front(); // the best simulated (the refinement keeps it as well)
+    finish(); // the best simulated (the refinement keeps it as well)
     return out;
 }
 

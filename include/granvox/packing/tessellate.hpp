@@ -8,8 +8,11 @@
 /// A library packing fits a voxel of the tessellation when its own voxel has the same shape: it
 /// is then scaled by f = (det H / det H_k)^(1/D), positions and radii alike, so that the overlaps
 /// (and, with them, pN^2, the contact network and the anisotropy) are those of the packing as
-/// jammed; its moduli scale by f^-D (harmonic) as its pressure does. The tessellation's voxel is
-/// the first assigned packing's, so a homogeneous tessellation holds exact copies of it.
+/// jammed; its moduli scale by f^-D (harmonic) as its pressure does. One scale rule for every
+/// route (tessellate, design, Python): the tessellation's voxel is the library's first packing's,
+/// whichever packings are assigned, so that an assignment of a library is one tessellation bit
+/// for bit (a homogeneous tessellation of packing k holds copies of it scaled onto packing 0's
+/// voxel).
 #pragma once
 
 #include <algorithm>
@@ -180,7 +183,7 @@ std::vector<voxel_packing<D, T>> scaled_library(std::vector<voxel_packing<D, T>>
 }
 
 /// Scene (fixed_scene or flexible_scene) and state of the n^D tessellation with voxel c holding
-/// library packing assign[c], scaled onto the voxel of library packing assign[0]. Flexible walls:
+/// library packing assign[c], scaled onto the voxel of library packing 0. Flexible walls:
 /// the FLEX shape energy over the whole mesh (springs off the diagonals of `plane`'s faces), the
 /// vertices marked in `free` in the state (empty: every vertex held). Throws
 /// std::invalid_argument on an assignment of the wrong length or out of the library, a packing
@@ -203,7 +206,7 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
         if (k < 0 || std::size_t(k) >= library.size())
             throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
                                         " of a library of " + std::to_string(library.size()));
-    const mat<D, T> h = library[std::size_t(assign[0])].h;
+    const mat<D, T> h = library.front().h;
     std::vector<int> grains;
     Eigen::Index total = 0;
     for (const int k : assign) {
@@ -278,7 +281,7 @@ elastic::measurement<D, T> measure_voxel(const voxel_packing<D, T>& p, const mat
 }
 
 /// The reference a tessellation is compared with: the mean over its voxels of C (by prm) of
-/// each voxel's packing alone, scaled onto the tessellation's voxel (that of assign[0]), in held
+/// each voxel's packing alone, scaled onto the tessellation's voxel (library packing 0's), in held
 /// walls of the given form (measure_voxel). Each library packing used is measured once.
 template <int D, class T>
 voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>& library,
@@ -287,7 +290,7 @@ voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>
                                           wall_form form = wall_form::per_triangle) {
     if (assign.empty())
         throw std::invalid_argument("an assignment names at least one packing");
-    const mat<D, T> h = library.at(std::size_t(assign[0])).h;
+    const mat<D, T> h = library.front().h;
     std::vector<std::optional<voigt_matrix<D, T>>> c(library.size());
     voigt_matrix<D, T> mean = voigt_matrix<D, T>::Zero();
     for (const int k : assign) {

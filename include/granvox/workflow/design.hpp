@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <numeric>
 #include <sstream>
@@ -58,8 +59,10 @@ inline void check_design_setup(design_setup& o) {
                               " fittest carried over, and at least one child)");
     if (p.surrogate.generations < 0 || p.refine.generations < 0)
         throw parameter_error("{generations} and {refine_generations} must be >= 0");
-    if (p.candidates < 1 || p.sample < 0 || o.top < 0 || p.sim.free_exterior < 0)
-        throw parameter_error("{candidates} must be >= 1; {sample}, {top}, {free_exterior} >= 0");
+    if (p.candidates < 1 || p.sample < 0 || o.top < 0 || p.sim.free_exterior < 0 ||
+        p.exhaustive < 0)
+        throw parameter_error(
+            "{candidates} must be >= 1; {sample}, {top}, {free_exterior}, {exhaustive} >= 0");
     p.goal.conv = convention_names.parse_option("convention", o.convention);
     finish_minimizer_options(o.relax);
     p.sim.relax = o.relax.choice;
@@ -151,6 +154,7 @@ design_result<D> design_library(const design_setup& o,
     std::vector<int> all(entries.size());
     std::iota(all.begin(), all.end(), 0);
     prm.sim.form = library_form(entries, all);
+    library_shape(entries, all);
     prm.sim.plane = voxel_plane_names.parse_option("flex_plane", o.plane_name);
     prm.goal.objective = design_objective_names.parse_option("objective", o.objective);
     if (prm.goal.objective == design_objective::target) {
@@ -180,6 +184,17 @@ design_result<D> design_library(const design_setup& o,
         w.count("seed", std::int64_t(prm.seed));
         w.count("library", r.library);
         w.count("usable_packings", std::int64_t(r.usable.size()));
+        std::vector<std::int64_t> unusable; // unjammed alone in the voxel
+        for (int k = 0, u = 0; k < r.library; ++k) {
+            if (u < int(r.usable.size()) && r.usable[std::size_t(u)] == k)
+                ++u;
+            else
+                unusable.push_back(k);
+        }
+        w.counts("unusable_packings", unusable);
+        w.text("search", r.exhaustive ? "exhaustive" : "genetic");
+        w.number("space", r.space);
+        w.number("simulated_share", double(r.simulations) / r.space);
         w.number("voxel_fit", largest_fit(entries, all));
         w.count("surrogate_evaluations", r.surrogate_evaluations);
         w.count("simulations", r.simulations);
@@ -193,8 +208,10 @@ design_result<D> design_library(const design_setup& o,
         accuracy_fields(w, "refined", r.candidates);
         std::vector<std::string> ranked;
         for (std::size_t k = 0; k < r.simulated.size() && int(k) < o.top; ++k) {
-            std::string line_k = std::to_string(r.simulated[k].truth) + " (surrogate " +
-                                 std::to_string(r.simulated[k].surrogate) + "):";
+            char scores[96];
+            std::snprintf(scores, sizeof scores, "%.17g (surrogate %.17g):", r.simulated[k].truth,
+                          r.simulated[k].surrogate);
+            std::string line_k = scores;
             for (const int a : r.simulated[k].assign)
                 line_k += " " + std::to_string(a);
             ranked.push_back(line_k);
@@ -205,6 +222,7 @@ design_result<D> design_library(const design_setup& o,
         w.number("seconds_homogeneous", r.seconds_homogeneous);
         w.number("seconds_sample", r.seconds_sample);
         w.number("seconds_refine", r.seconds_refine);
+        w.number("seconds_exhaustive", r.seconds_exhaustive);
         w.number("seconds", seconds);
     }
     return {std::move(r), std::move(table), packings_of(entries), prm, entries[0].record.shape};

@@ -153,6 +153,26 @@ wall_form library_form(const std::vector<library_entry<D>>& entries, const std::
     return record_form(first.file, first.record);
 }
 
+/// Throws io::input_error naming the file of the first packing of `used` whose voxel is not a
+/// multiple of the first used one's (voxel_scale): the voxels of a tessellation share one shape.
+template <int D>
+void library_shape(const std::vector<library_entry<D>>& entries, const std::vector<int>& used) {
+    const auto& first = entries[std::size_t(used[0])];
+    for (const int k : used) {
+        const auto& e = entries[std::size_t(k)];
+        try {
+            voxel_scale(e.packing, first.packing.h);
+        } catch (const std::invalid_argument&) {
+            throw io::input_error(e.file, "packing '" + e.path + "' (library packing " +
+                                              std::to_string(k) +
+                                              ") has a voxel of another shape than library "
+                                              "packing " +
+                                              std::to_string(used[0]) + " of " + first.file +
+                                              ": the voxels of a tessellation share one shape");
+        }
+    }
+}
+
 /// The dimension of the first packing of the first library file, checked: 2 or 3, and
 /// `expected` unless that is 0.
 inline int library_dimension(const std::string& file, int expected) {
