@@ -105,6 +105,8 @@ expect 2 "voxel packings" "$bin" design --library "$tmp/pbc.h5"
     --minimizer newton --seed 1 --out "$tmp/rh.h5" > /dev/null 2>&1 && ok || bad "jam a 75-degree voxel"
 expect 2 "rh.h5.*another shape" "$bin" design $lib --library "$tmp/rh.h5"
 expect 2 "rh.h5.*another shape" "$bin" tessellate $lib --library "$tmp/rh.h5" --n 2 --assign 0,0,2,0
+# a library that mixes shapes still tessellates each shape (its first packing of it sets the voxel)
+"$bin" tessellate $lib --library "$tmp/rh.h5" --n 2 --assign 2,2,2,2 --json > "$tmp/rh-t.json" && ok || bad "tessellate the 75-degree voxel of a mixed library"
 
 # --- examples/design (built next to the CLI): the paper's three pressures, small
 ex="$(dirname "$bin")/../examples/design"

@@ -432,6 +432,7 @@ TEST_CASE_TEMPLATE("condensed tessellation: the Schur route equals the simulated
             if (std::abs(r.energy - e) <= 1e-12 * e) {
                 ++same;
                 CHECK(relative_difference(r.C_stress, sim.m.C_stress) < 1e-10);
+                CHECK(relative_difference(r.C_energy, sim.m.C_energy) < 1e-10);
             }
         }
         CHECK(2 * same > tried);

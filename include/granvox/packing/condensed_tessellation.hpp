@@ -12,10 +12,10 @@
 ///   B_c = [Xi_w - H_wg H_gg^-1 Xi_g]_c,   a_c = [Xi_g^T H_gg^-1 Xi_g]_c,
 ///   Xi^T H^-1 Xi_rhs = sum_c a_c + B^T S^-1 (B + Xi_w)   (B = sum_c B_c on the free vertices),
 /// and every other input of linear response (dU/dF, d2U/dF dF, the volume's relaxation through
-/// the free vertices) is a sum over voxels plus the shape energy's share (docs/DESIGN.md
-/// "Condensed tessellations"). The voxel's block (S_c, B_c, a_c, its dU/dF and d2U/dF dF, the
-/// forces on its vertices) is its super-element; it depends on the voxel's state only, not on
-/// where the voxel sits (every energy of a voxel depends on differences of its points).
+/// the free vertices) is a sum over voxels plus the shape energy's share (docs/PHYSICS.md
+/// section 2, "Condensed tessellations"). The voxel's block (S_c, B_c, a_c, its dU/dF and d2U/dF
+/// dF, the forces on its vertices) is its super-element; it depends on the voxel's state only, not
+/// on where the voxel sits (every energy of a voxel depends on differences of its points).
 ///
 /// Two evaluations of an assignment:
 /// - `reference`: every voxel in its library state (grains as jammed, vertices at the corners),
@@ -25,19 +25,22 @@
 ///   differ around a free vertex, or a freed exterior vertex, which the pressure pushes out) the
 ///   vertices move when the tessellation relaxes, and it is a model that sees where each voxel
 ///   sits, not the mean of the voxels' C.
-/// - `exact`: Newton's method on the whole tessellation (grains and free vertices), each step
-///   solved by the same elimination: the free vertices' step from S, each voxel's grains from its
-///   own block, each voxel re-condensed at its new state (only those that moved), to the
-///   relaxation's force tolerance, then C from the super-elements of the relaxed state. The
-///   relaxed state and C are those of simulate_tessellation (the same minimum, the same linear
-///   response; tested to 1e-10). Rattlers (fewer than D + 1 contacts) are held where they are,
-///   as linear response removes them; a state where they carry force, a step that fails to lower
-///   the max force, a step longer than a fifth of the smallest radius or an unstable block ends
-///   the Newton iterations with `failure` said, and the caller simulates the tessellation
-///   instead (condensed_tessellation::simulate does).
+/// - `exact`: the damped Newton of the whole tessellation (grains, rattlers too, and free
+///   vertices: the trust region of minimize/newton.hpp, H + mu I), each step solved by the same
+///   elimination: every voxel's grain block factorised, the free vertices' step from their Schur
+///   complement, each voxel's grains from its block; every moved voxel re-condensed at its new
+///   state; to the relaxation's force tolerance or, where it stalls, the round-off floor
+///   (relaxed_within_floor); then C from the super-elements of the relaxed state, rattlers taken
+///   out as linear response does. Where both reach the same minimum, the relaxed state and C are
+///   those of simulate_tessellation (tested to 1e-10); the two damped Newtons may take different
+///   paths to different minima (freed exterior vertices: 35 of 400 3D assignments,
+///   docs/BENCHMARKS.md "Design search"). Where the iterations give up (`converged` false,
+///   `failure` says why: no step lowers the energy or the max force, 100 steps) nothing falls
+///   back by itself: the caller decides (simulate_tessellation is the reference route).
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -249,12 +252,14 @@ class condensed_tessellation {
     using dense = typename element::dense;
     static constexpr int W = element::W;
 
-    /// `library`: packings of one voxel shape, already scaled onto one voxel (scaled_library).
-    /// Throws std::invalid_argument for the method finite (only linear response condenses), an
-    /// empty library, or settings simulate_tessellation refuses.
+    /// `library`: packings of one voxel shape, scaled here onto the first one's voxel
+    /// (scaled_library, the scale rule of packing/tessellate.hpp; a factor of exactly 1 for a
+    /// library scaled already). Throws std::invalid_argument for the method finite (only linear
+    /// response condenses), an empty library, packings of another shape, or settings
+    /// simulate_tessellation refuses.
     condensed_tessellation(std::vector<voxel_packing<D, T>> library, int n,
                            const tessellation_settings<T>& set)
-        : library_(std::move(library)), n_(n), set_(set),
+        : library_(scaled_library(std::move(library))), n_(n), set_(set),
           shape_(make_shape_scene(library_, n, set)) {
         if (set.measure.method != elastic::method::linear)
             throw std::invalid_argument("a condensed tessellation gives C by linear response, not "
@@ -504,32 +509,50 @@ class condensed_tessellation {
         condensers_.front().count_pivots(d, zero, negative);
     }
 
-    /// roundoff_force of the state: the largest absolute row sum of H (a voxel's rows, the shape
-    /// energy's added: a bound of the assembled row) times the spacing of doubles at the largest
-    /// coordinate of the tessellation (its far corner).
+    /// roundoff_force of the state, as simulate_tessellation's scene computes it: the largest
+    /// absolute row sum of the assembled Hessian over the coordinates relaxed (every grain, the
+    /// free vertices) times the spacing of doubles at the largest of those coordinates (the
+    /// tessellation's frame: a voxel's grains at its origin).
     T roundoff_floor(const std::vector<const element*>& current, const shape_values& walls,
                      const vector& xs) const {
         using std::nextafter;
-        T rows = free_dof_ > 0 ? T(walls.hessian.cwiseAbs().rowwise().sum().maxCoeff()) : T(0);
-        T voxel = 0;
-        for (const auto* e : current) {
-            const Eigen::Index ng = e->hgg.rows();
-            if (ng > 0)
-                voxel = std::max(
-                    voxel, T((e->hgg.cwiseAbs().rowwise().sum() + e->hgw.cwiseAbs().rowwise().sum())
-                                 .maxCoeff()));
-            voxel =
-                std::max(voxel, T((e->hww.cwiseAbs().rowwise().sum() +
-                                   (ng > 0 ? vector(e->hgw.cwiseAbs().colwise().sum().transpose())
-                                           : vector::Zero(W)))
-                                      .maxCoeff()));
+        const auto& mesh = shape_.first.boundary().mesh();
+        vector vertex_rows = vector::Zero(free_dof_); // the free vertices' rows
+        if (free_dof_ > 0)
+            vertex_rows = walls.hessian.cwiseAbs().rowwise().sum();
+        T rows = 0, m = free_dof_ > 0 ? T(xs.cwiseAbs().maxCoeff()) : T(0);
+        for (std::size_t c = 0; c < current.size(); ++c) {
+            const element& e = *current[c];
+            const Eigen::Index ng = e.hgg.rows();
+            const auto& vs = mesh.cells[c].vertices;
+            std::array<int, 1 << D> slot;
+            for (int k = 0; k < (1 << D); ++k)
+                slot[std::size_t(k)] = free_slot_[std::size_t(vs[std::size_t(k)])];
+            const vec<D, T> origin = mesh.vertex[std::size_t(vs[0])];
+            for (Eigen::Index i = 0; i < ng; ++i) {
+                T sum = e.hgg.row(i).cwiseAbs().sum();
+                for (int k = 0; k < (1 << D); ++k)
+                    if (slot[std::size_t(k)] >= 0)
+                        sum += e.hgw.row(i).segment(D * k, D).cwiseAbs().sum();
+                rows = std::max(rows, sum);
+                m = std::max(m, T(std::abs(e.state[i] + origin[int(i % D)])));
+            }
+            for (int k = 0; k < (1 << D); ++k) {
+                const int f = slot[std::size_t(k)];
+                if (f < 0)
+                    continue;
+                for (int a = 0; a < D; ++a) {
+                    T sum = ng > 0 ? T(e.hgw.col(D * k + a).cwiseAbs().sum()) : T(0);
+                    for (int l = 0; l < (1 << D); ++l)
+                        if (slot[std::size_t(l)] >= 0)
+                            sum += e.hww.row(D * k + a).segment(D * l, D).cwiseAbs().sum();
+                    vertex_rows[D * f + a] += sum;
+                }
+            }
         }
-        T m = 0;
-        for (const auto& v : shape_.first.boundary().mesh().vertex)
-            m = std::max(m, T(v.cwiseAbs().maxCoeff()));
-        if (xs.size() > 0)
-            m = std::max(m, T(xs.cwiseAbs().maxCoeff()));
-        return (rows + voxel) * (nextafter(m, std::numeric_limits<T>::infinity()) - m);
+        if (free_dof_ > 0)
+            rows = std::max(rows, T(vertex_rows.maxCoeff()));
+        return rows * (nextafter(m, std::numeric_limits<T>::infinity()) - m);
     }
 
     /// Newton's method on grains and free vertices from the library states (see the file
@@ -556,7 +579,7 @@ class condensed_tessellation {
         T mu = 0, lowest = out.max_force;
         int stalled = 0; // iterations without a new lowest max force
         while (!(out.max_force <= tol)) {
-            if (out.iterations == max_iterations) {
+            if (out.iterations >= max_iterations) {
                 char text[96];
                 std::snprintf(text, sizeof text, " Newton steps (max force %.3g, floor %.3g)",
                               double(out.max_force), double(roundoff_floor(current, walls, xs)));

@@ -376,7 +376,7 @@ design_search(std::vector<voxel_packing<D, T>> library, const design_params<T>& 
         }
         out.seconds_exhaustive = seconds_since(t0);
         out.sample = detail::accuracy_of<D, T>(all);
-        out.candidates = out.sample;
+        // (out.candidates stays empty: no refinement ran)
         out.best_homogeneous = sims.at(best_homogeneous);
         out.best_surrogate = sims.at(best_surrogate);
         out.surrogate_evaluations = total;

@@ -9,10 +9,12 @@
 /// is then scaled by f = (det H / det H_k)^(1/D), positions and radii alike, so that the overlaps
 /// (and, with them, pN^2, the contact network and the anisotropy) are those of the packing as
 /// jammed; its moduli scale by f^-D (harmonic) as its pressure does. One scale rule for every
-/// route (tessellate, design, Python): the tessellation's voxel is the library's first packing's,
+/// route (tessellate, design, Python): the tessellation's voxel is that of the library's first
+/// packing of its shape (scale_packing): packing 0's wherever the library shares one shape,
 /// whichever packings are assigned, so that an assignment of a library is one tessellation bit
 /// for bit (a homogeneous tessellation of packing k holds copies of it scaled onto packing 0's
-/// voxel).
+/// voxel); a library that mixes shapes (FLEX voxels re-seated each in its own parallelepiped)
+/// takes the first packing of the shape assigned.
 #pragma once
 
 #include <algorithm>
@@ -68,13 +70,23 @@ std::vector<int> tessellation_assignment(tessellation_pattern p, int n, int firs
     return out;
 }
 
+/// Whether packing p's voxel is a multiple of edge matrix h (f H_p = H within 1e-9 of |H|, f > 0).
+template <int D, class T>
+bool fits_voxel(const voxel_packing<D, T>& p, const mat<D, T>& h) {
+    using std::pow;
+    if (!(p.h.determinant() > T(0)))
+        return false;
+    const T f = pow(h.determinant() / p.h.determinant(), T(1) / T(D));
+    return (f * p.h - h).norm() <= T(1e-9) * h.norm();
+}
+
 /// The factor f that scales packing p's voxel onto edge matrix h (f H_p = H within 1e-9 of |H|);
 /// throws std::invalid_argument when the shapes differ.
 template <int D, class T>
 T voxel_scale(const voxel_packing<D, T>& p, const mat<D, T>& h) {
     using std::pow;
     const T f = pow(h.determinant() / p.h.determinant(), T(1) / T(D));
-    if (!(p.h.determinant() > T(0)) || !((f * p.h - h).norm() <= T(1e-9) * h.norm()))
+    if (!fits_voxel(p, h))
         throw std::invalid_argument("a voxel packing of another shape cannot fill this "
                                     "tessellation's voxels (its edge matrix is not a multiple "
                                     "of the tessellation's; a FLEX voxel re-seated in the "
@@ -163,6 +175,19 @@ jam_voxel_library(int grains, int count, std::uint64_t first_seed, const jamming
     return out;
 }
 
+/// The library packing whose voxel a tessellation of `assign` takes (the scale rule, file
+/// comment): the library's first packing of the shape of assign[0]'s voxel; packing 0 wherever
+/// the library shares one shape.
+template <int D, class T>
+std::size_t scale_packing(const std::vector<voxel_packing<D, T>>& library,
+                          const std::vector<int>& assign) {
+    const mat<D, T>& h = library.at(std::size_t(assign.at(0))).h;
+    for (std::size_t k = 0; k < library.size(); ++k)
+        if (fits_voxel(library[k], h))
+            return k;
+    return std::size_t(assign[0]);
+}
+
 /// Packing p scaled onto a voxel of edge matrix h (voxel_scale): positions and radii times f.
 template <int D, class T>
 voxel_packing<D, T> scaled_to(const voxel_packing<D, T>& p, const mat<D, T>& h) {
@@ -183,7 +208,8 @@ std::vector<voxel_packing<D, T>> scaled_library(std::vector<voxel_packing<D, T>>
 }
 
 /// Scene (fixed_scene or flexible_scene) and state of the n^D tessellation with voxel c holding
-/// library packing assign[c], scaled onto the voxel of library packing 0. Flexible walls:
+/// library packing assign[c], scaled onto the voxel of library packing scale_packing().
+/// Flexible walls:
 /// the FLEX shape energy over the whole mesh (springs off the diagonals of `plane`'s faces), the
 /// vertices marked in `free` in the state (empty: every vertex held). Throws
 /// std::invalid_argument on an assignment of the wrong length or out of the library, a packing
@@ -206,7 +232,7 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
         if (k < 0 || std::size_t(k) >= library.size())
             throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
                                         " of a library of " + std::to_string(library.size()));
-    const mat<D, T> h = library.front().h;
+    const mat<D, T> h = library[scale_packing(library, assign)].h;
     std::vector<int> grains;
     Eigen::Index total = 0;
     for (const int k : assign) {
@@ -281,7 +307,7 @@ elastic::measurement<D, T> measure_voxel(const voxel_packing<D, T>& p, const mat
 }
 
 /// The reference a tessellation is compared with: the mean over its voxels of C (by prm) of
-/// each voxel's packing alone, scaled onto the tessellation's voxel (library packing 0's), in held
+/// each voxel's packing alone, scaled onto the tessellation's voxel (scale_packing's), in held
 /// walls of the given form (measure_voxel). Each library packing used is measured once.
 template <int D, class T>
 voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>& library,
@@ -290,7 +316,7 @@ voigt_matrix<D, T> tessellation_reference(const std::vector<voxel_packing<D, T>>
                                           wall_form form = wall_form::per_triangle) {
     if (assign.empty())
         throw std::invalid_argument("an assignment names at least one packing");
-    const mat<D, T> h = library.front().h;
+    const mat<D, T> h = library[scale_packing(library, assign)].h;
     std::vector<std::optional<voigt_matrix<D, T>>> c(library.size());
     voigt_matrix<D, T> mean = voigt_matrix<D, T>::Zero();
     for (const int k : assign) {

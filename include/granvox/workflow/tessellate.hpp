@@ -176,7 +176,8 @@ tessellate_result<D> tessellate_library(const tessellate_setup& o) {
     const std::vector<voxel_packing<D>> library = packings_of(entries);
     const auto& first = entries[std::size_t(assign[0])].record;
     const wall_form form = library_form(entries, assign);
-    std::vector<int> used{0}; // packing 0 sets the voxel (packing/tessellate.hpp: one scale rule)
+    // The packing that sets the voxel (packing/tessellate.hpp: the scale rule) and the assigned.
+    std::vector<int> used{int(scale_packing(library, assign))};
     used.insert(used.end(), assign.begin(), assign.end());
     library_shape(entries, used);
     const voxel_plane plane = voxel_plane_names.parse_option("flex_plane", o.plane_name);
