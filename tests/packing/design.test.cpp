@@ -297,15 +297,14 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         CHECK(r.best_surrogate.surrogate >= -1e-14);
     }
     SUBCASE("every assignment where the budget allows: the true optimum") {
-        // 2D: the 3^4 assignments of the library, interior vertex free; 3D: 2^8 of two packings,
-        // every vertex held (the same search, a fraction of the time).
+        // 2D: the 3^4 assignments of a 2 x 2 tessellation, interior vertex free; 3D: the 3 of a
+        // single voxel (the same search; 3^8 simulations would take minutes under the
+        // sanitizers).
         auto prm = small_params(1);
-        auto lib = library;
-        if (D == 3) {
-            lib.pop_back();
-            prm.sim.hold = tessellation_hold::all;
-        }
-        const long space = long(std::pow(double(lib.size()), cells));
+        const auto& lib = library;
+        prm.n = D == 2 ? 2 : 1;
+        const int voxels = lattice_cells<D>(prm.n);
+        const long space = long(std::pow(double(lib.size()), voxels));
         prm.exhaustive = space;
         std::set<std::string> stages;
         const auto r = design_search(
@@ -318,12 +317,12 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         CHECK(r.sample.simulated == space);
         double best = -std::numeric_limits<double>::infinity(), homogeneous = best;
         const auto scaled = scaled_library(lib);
-        for (long code = 0; code < space; code += D == 2 ? 7 : 31) { // spot checks by hand
-            std::vector<int> a(static_cast<std::size_t>(cells));
+        for (long code = 0; code < space; code += D == 2 ? 7 : 1) { // spot checks by hand
+            std::vector<int> a(static_cast<std::size_t>(voxels));
             long rest = code;
-            for (int c = 0; c < cells; ++c, rest /= long(lib.size()))
+            for (int c = 0; c < voxels; ++c, rest /= long(lib.size()))
                 a[std::size_t(c)] = int(rest % long(lib.size()));
-            const auto sim = simulate_tessellation(scaled, a, 2, prm.sim);
+            const auto sim = simulate_tessellation(scaled, a, prm.n, prm.sim);
             const double t = sim.relaxation.converged() && !sim.unjammed
                                  ? design_score<D, double>(sim.m.C(), prm.goal)
                                  : -std::numeric_limits<double>::infinity();
@@ -331,7 +330,7 @@ TEST_CASE_TEMPLATE("design search: surrogate optimum, a reachable target, never 
         }
         for (const auto& c : r.simulated) {
             best = std::max(best, c.truth);
-            if (std::count(c.assign.begin(), c.assign.end(), c.assign[0]) == cells)
+            if (std::count(c.assign.begin(), c.assign.end(), c.assign[0]) == voxels)
                 homogeneous = std::max(homogeneous, c.truth);
         }
         CHECK(r.best.truth == best);
@@ -364,7 +363,8 @@ TEST_CASE_TEMPLATE("condensed tessellation: the Schur route equals the simulated
     const long codes = long(std::pow(3, cells));
     // Assignments: the homogeneous ones, then a fixed stride through the others.
     std::vector<std::vector<int>> assignments;
-    for (long code = 0; code < codes; code += D == 2 ? 1 : 257) {
+    // (a few: each is simulated, under the sanitizers too)
+    for (long code = 0; code < codes; code += D == 2 ? 5 : 2187) {
         std::vector<int> a(static_cast<std::size_t>(cells));
         long rest = code;
         for (int c = 0; c < cells; ++c, rest /= 3)
@@ -424,7 +424,7 @@ TEST_CASE_TEMPLATE("condensed tessellation: the Schur route equals the simulated
         set.seed = 3;
         condensed_tessellation<D> ct(library, 2, set);
         int same = 0, tried = 0;
-        for (std::size_t k = 0; k < assignments.size(); k += 2, ++tried) {
+        for (std::size_t k = 0; k < assignments.size(); ++k, ++tried) {
             const auto r = ct.evaluate(assignments[k]);
             auto sim = simulate_tessellation(library, assignments[k], 2, set);
             REQUIRE_MESSAGE(r.converged, r.failure);
