@@ -306,6 +306,20 @@ std::vector<T> smallest_eigenvalues(const pseudo_inverse_op<D, T, Factor>& op,
 
 } // namespace detail
 
+/// A copy of scene s whose rattlers (net.rattler) touch nothing: their radii shrunk by 1e-9, so
+/// that H, Xi, A and the stress of the copy are those of the packing without them (the
+/// condensed tessellation's voxels take them out the same way).
+template <class Scene, class Network>
+Scene without_rattlers(const Scene& s, const Network& net) {
+    Scene out(s);
+    typename Scene::radius_vector r = s.radius();
+    for (Eigen::Index k = 0; k < r.size(); ++k)
+        if (net.rattler[std::size_t(k)])
+            r[k] *= typename Scene::scalar(1e-9);
+    out.set_radius(r);
+    return out;
+}
+
 /// The modulus tensors C^E and C^S of scene s in the relaxed state x (linear response).
 template <class Scene>
 linear_response_result<Scene::dim, typename Scene::scalar>
@@ -336,14 +350,8 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
     // is held by its bonds whatever their number.
     const bool remove_rattlers = prm.remove_rattlers && Scene::has_contact_terms;
     std::optional<Scene> without;
-    if (remove_rattlers && net.n_rattlers > 0) {
-        without.emplace(s);
-        typename Scene::radius_vector r = s.radius();
-        for (int k = 0; k < n; ++k)
-            if (net.rattler[std::size_t(k)])
-                r[k] *= T(1e-9);
-        without->set_radius(r);
-    }
+    if (remove_rattlers && net.n_rattlers > 0)
+        without.emplace(without_rattlers(s, net));
     Scene& m = without ? *without : s;
 
     out.stress = m.stress(x);

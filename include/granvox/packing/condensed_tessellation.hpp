@@ -144,12 +144,7 @@ class voxel_condenser {
         std::optional<scene_type> without;
         dense H;
         if (e.rattlers > 0) {
-            without.emplace(scene_);
-            auto r = scene_.radius();
-            for (Eigen::Index k = 0; k < r.size(); ++k)
-                if (net.rattler[std::size_t(k)])
-                    r[k] *= T(1e-9);
-            without->set_radius(r);
+            without.emplace(elastic::without_rattlers(scene_, net));
             H = without->dense_hessian(y);
         }
         scene_type& m = without ? *without : scene_;
@@ -289,7 +284,7 @@ class condensed_tessellation {
                                     condensation mode = condensation::exact,
                                     long max_iterations = 100) {
         const auto t0 = std::chrono::steady_clock::now();
-        check_assignment(assign);
+        check_assignment<D>(assign, n_, library_.size());
         condensed_result<D, T> out;
         out.mode = mode;
         const std::size_t cells = assign.size();
@@ -395,32 +390,14 @@ class condensed_tessellation {
                      const tessellation_settings<T>& set) {
         if (library.empty())
             throw std::invalid_argument("a condensed tessellation needs a library packing");
-        if (set.hold == tessellation_hold::all && set.free_exterior > 0)
-            throw std::invalid_argument("free_exterior frees exterior vertices: it goes with hold "
-                                        "exterior, not all");
         const mat<D, T> h = library.front().h;
         auto w = shape_scene::boundary_type::tessellation(
             h, n, std::vector<int>(std::size_t(lattice_cells<D>(n)), 0), set.form);
         auto shape = wall_shape<D, T>::flex(w.mesh(), set.plane);
         shape_scene s(std::move(w), typename shape_scene::radius_vector(0),
                       shape_term<D, T>(std::move(shape)));
-        vector x(0);
-        x = s.set_free(
-            x, set.hold == tessellation_hold::all
-                   ? std::vector<bool>(std::size_t(s.vertices()), false)
-                   : tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
+        vector x = s.set_free(vector(0), free_mask_of(s.boundary().mesh(), set));
         return {std::move(s), std::move(x)};
-    }
-
-    void check_assignment(const std::vector<int>& assign) const {
-        const std::size_t cells = std::size_t(lattice_cells<D>(n_));
-        if (assign.size() != cells)
-            throw std::invalid_argument("the assignment names " + std::to_string(assign.size()) +
-                                        " packings for " + std::to_string(cells) + " voxels");
-        for (const int k : assign)
-            if (k < 0 || std::size_t(k) >= library_.size())
-                throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
-                                            " of a library of " + std::to_string(library_.size()));
     }
 
     /// The shape energy and its gradient at xs; with `full`, everything else too.

@@ -207,6 +207,20 @@ std::vector<voxel_packing<D, T>> scaled_library(std::vector<voxel_packing<D, T>>
     return library;
 }
 
+/// Throws std::invalid_argument unless `assign` names one packing of a library of `library`
+/// packings for each of the n^D voxels.
+template <int D>
+void check_assignment(const std::vector<int>& assign, int n, std::size_t library) {
+    const std::size_t cells = std::size_t(lattice_cells<D>(n));
+    if (assign.size() != cells)
+        throw std::invalid_argument("the assignment names " + std::to_string(assign.size()) +
+                                    " packings for " + std::to_string(cells) + " voxels");
+    for (const int k : assign)
+        if (k < 0 || std::size_t(k) >= library)
+            throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
+                                        " of a library of " + std::to_string(library));
+}
+
 /// Scene (fixed_scene or flexible_scene) and state of the n^D tessellation with voxel c holding
 /// library packing assign[c], scaled onto the voxel of library packing scale_packing().
 /// Flexible walls:
@@ -224,14 +238,8 @@ tessellate(const std::vector<voxel_packing<Scene::dim, typename Scene::scalar>>&
     using walls_type = typename Scene::boundary_type;
     if (n < 1)
         throw std::invalid_argument("a tessellation needs n >= 1 voxels per side");
-    const std::size_t cells = std::size_t(lattice_cells<D>(n));
-    if (assign.size() != cells)
-        throw std::invalid_argument("the assignment names " + std::to_string(assign.size()) +
-                                    " packings for " + std::to_string(cells) + " voxels");
-    for (const int k : assign)
-        if (k < 0 || std::size_t(k) >= library.size())
-            throw std::invalid_argument("the assignment names packing " + std::to_string(k) +
-                                        " of a library of " + std::to_string(library.size()));
+    check_assignment<D>(assign, n, library.size());
+    const std::size_t cells = assign.size();
     const mat<D, T> h = library[scale_packing(library, assign)].h;
     std::vector<int> grains;
     Eigen::Index total = 0;
@@ -399,6 +407,19 @@ struct tessellation_settings {
     voxel_plane plane = voxel_plane::xy; ///< 3D: the faces whose diagonals carry no spring
 };
 
+/// The vertices set frees in a tessellation of mesh m: none (hold all), or the interior ones and
+/// set.free_exterior exterior ones drawn with set.seed (tessellation_free_mask). Throws
+/// std::invalid_argument for free exterior vertices with every vertex held.
+template <int D, class T>
+std::vector<bool> free_mask_of(const wall_mesh<D, T>& m, const tessellation_settings<T>& set) {
+    if (set.hold == tessellation_hold::all && set.free_exterior > 0)
+        throw std::invalid_argument("free_exterior frees exterior vertices: it goes with hold "
+                                    "exterior, not all");
+    return set.hold == tessellation_hold::all
+               ? std::vector<bool>(std::size_t(m.vertices()), false)
+               : tessellation_free_mask(m, set.free_exterior, set.seed);
+}
+
 /// A tessellation assembled, relaxed and measured.
 template <int D, class T = double>
 struct simulated_tessellation {
@@ -420,13 +441,7 @@ simulated_tessellation<D, T> simulate_tessellation(const std::vector<voxel_packi
                                                    const tessellation_settings<T>& set = {}) {
     auto [s, x] =
         tessellate<flexible_scene<D, harmonic, T>>(library, assign, n, {}, set.form, set.plane);
-    if (set.hold == tessellation_hold::all && set.free_exterior > 0)
-        throw std::invalid_argument("free_exterior frees exterior vertices: it goes with hold "
-                                    "exterior, not all");
-    x = s.set_free(x,
-                   set.hold == tessellation_hold::all
-                       ? std::vector<bool>(std::size_t(s.vertices()), false)
-                       : tessellation_free_mask(s.boundary().mesh(), set.free_exterior, set.seed));
+    x = s.set_free(x, free_mask_of(s.boundary().mesh(), set));
     auto rel = minimize::run(s, x, set.relax);
     relaxed_within_floor(s, x, rel);
     elastic::measure_params<T> prm = set.measure;
