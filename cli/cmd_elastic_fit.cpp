@@ -23,8 +23,7 @@ int run_elastic_fit(std::span<char*> args) {
             "isotropic tensor, then perturbations of the first)")(
             "perturbation", po::value(&o.perturbation)->default_value(o.perturbation),
             "wave fit: relative size of the perturbed starts")(
-            "seed", po::value(&o.seed)->default_value(o.seed),
-            "wave fit: seed of the perturbations")(
+            "seed", seed_option(o.seed), "wave fit: seed of the perturbations")(
             "max-evaluations", po::value(&o.max_evaluations)->default_value(o.max_evaluations),
             "wave fit: residual evaluations per start")(
             "file", po::value(&file)->required()->value_name("FILE|-"),

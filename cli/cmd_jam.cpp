@@ -82,7 +82,7 @@ int run_jam(std::span<char*> args) {
             "dim", po::value(&o.dim)->default_value(o.dim), "dimension, 2 or 3")(
             "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
             "pressure", po::value(&o.pressure)->required(), "target pressure p_t")(
-            "seed", po::value(&o.seed)->default_value(o.seed), "random seed of the placement")(
+            "seed", seed_option(o.seed), "random seed of the placement (>= 0)")(
             "protocol", po::value(&o.protocol)->default_value(o.protocol),
             jamming_protocol_names.choices().c_str())(
             "potential", po::value(&o.potential)->default_value(o.potential),

@@ -20,9 +20,9 @@ int run_random_tensors(std::span<char*> args) {
             "per-delta", po::value(&o.per_delta)->default_value(o.per_delta),
             "tensors per delta (M)")("deltas", po::value(&o.n_delta)->default_value(o.n_delta),
                                      "number of log-spaced deltas")(
-            "delta-min", po::value(&o.dmin)->default_value(o.dmin), "smallest delta")(
-            "delta-max", po::value(&o.dmax)->default_value(o.dmax),
-            "largest delta")("seed", po::value(&o.seed)->default_value(o.seed), "random seed")(
+            "delta-min", po::value(&o.dmin)->default_value(o.dmin),
+            "smallest delta")("delta-max", po::value(&o.dmax)->default_value(o.dmax),
+                              "largest delta")("seed", seed_option(o.seed), "random seed (>= 0)")(
             "convention", po::value(&o.conv_name)->default_value(o.conv_name),
             "shear-probe normalisation: engineering | paper")("out", po::value(&out)->required(),
                                                               "output HDF5 file")(

@@ -130,7 +130,7 @@ int run_sweep(std::span<char*> args) {
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "dim", po::value(&o.dim)->default_value(3), "dimension, 2 or 3")(
             "n", po::value(&o.n)->required(), "number of grains (even: N/2 small, N/2 large)")(
-            "seed", po::value(&o.seed)->default_value(1),
+            "seed", seed_option(o.seed),
             "random seed of the placement")("pressures", po::value(&o.pressures)->default_value(30),
                                             "K log-spaced pressures from --pmin to --pmax")(
             "pmin", po::value(&o.pressure)->default_value(1e-7),

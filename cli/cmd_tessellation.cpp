@@ -225,7 +225,7 @@ int run_tessellate(std::span<char*> args) {
             "the library packings of homogeneous (one index, default 0) or layers (two, default "
             "0,1)")("free-exterior", po::value(&o.free_exterior)->default_value(0),
                     "exterior vertices freed at random (the paper: 6)")(
-            "seed", po::value(&o.seed)->default_value(0), "seed of the freed exterior vertices")(
+            "seed", seed_option(o.seed), "seed of the freed exterior vertices (>= 0)")(
             "hold", po::value(&o.hold)->default_value(o.hold),
             "vertices held: exterior (the paper's; the interior relaxes with the grains) | all "
             "(every voxel keeps its walls: C^S is the mean of the voxels')")(
@@ -255,7 +255,6 @@ int run_design(std::span<char*> args) {
     return guarded("design", [&] {
         design_options o;
         auto& p = o.prm;
-        std::int64_t seed = 0, free_seed = 0; // signed: a negative seed is refused, not wrapped
         po::options_description opts("options");
         opts.add_options()("help,h", "this text")("json", "machine-readable output on stdout")(
             "library", po::value(&o.library)->required()->composing(),
@@ -283,15 +282,14 @@ int run_design(std::span<char*> args) {
             "surrogate designs and homogeneous tessellations simulated to start the refinement")(
             "sample", po::value(&p.sample)->default_value(p.sample),
             "random assignments simulated to measure the surrogate")(
-            "seed", po::value(&seed)->default_value(0),
-            "seed of the searches and the sample (>= 0)")(
+            "seed", seed_option(p.seed), "seed of the searches and the sample (>= 0)")(
             "exhaustive", po::value(&p.exhaustive)->default_value(p.exhaustive),
             "simulate every assignment when there are at most this many (usable packings ^ "
             "voxels; 0: never): the true optimum")(
             "free-exterior", po::value(&p.sim.free_exterior)->default_value(0),
             "exterior vertices freed at random in every tessellation (the paper: 6)")(
-            "free-seed", po::value(&free_seed)->default_value(0),
-            "seed of the freed exterior vertices (the same for every tessellation)")(
+            "free-seed", seed_option(p.sim.seed),
+            "seed of the freed exterior vertices (the same for every tessellation, >= 0)")(
             "flex-plane", po::value(&o.plane_name)->default_value(o.plane_name),
             "3D: the faces whose diagonals carry no spring: xy | xz | yz")(
             "convention", po::value(&o.convention)->default_value(o.convention),
@@ -310,11 +308,6 @@ int run_design(std::span<char*> args) {
             return exit_ok;
         o.json = vm.count("json") > 0;
         p.goal.positive_definite = vm.count("positive-definite") > 0;
-        if (seed < 0 || free_seed < 0)
-            throw usage_error("--seed and --free-seed must be >= 0, got " +
-                              std::to_string(seed < 0 ? seed : free_seed));
-        p.seed = std::uint64_t(seed);
-        p.sim.seed = std::uint64_t(free_seed);
         workflow::check_design_setup(o);
         if (o.progress != "auto" && o.progress != "always" && o.progress != "never")
             throw usage_error("--progress must be auto | always | never, got '" + o.progress + "'");

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <span>
 #include <sstream>
 #include <stdexcept>
@@ -50,6 +51,32 @@ inline constexpr int exit_bad_input = 2;
 struct usage_error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+
+/// A seed on the command line: an integer in [0, 2^63 - 1] (what the files store as int64).
+/// program_options alone would read "-1" into an unsigned option as 2^64 - 1; seed_option()
+/// refuses it ("the argument ('-1') for option '--seed' is invalid", exit 2).
+struct seed_value {
+    std::uint64_t value = 0;
+};
+
+/// program_options' hook for seed_value (found by argument-dependent lookup).
+inline void validate(boost::any& v, const std::vector<std::string>& values, seed_value*, int) {
+    po::validators::check_first_occurrence(v);
+    const std::string& s = po::validators::get_single_string(values);
+    std::uint64_t x = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
+    if (s.empty() || r.ec != std::errc{} || r.ptr != s.data() + s.size() ||
+        x > std::uint64_t(std::numeric_limits<std::int64_t>::max()))
+        throw po::invalid_option_value(s);
+    v = seed_value{x};
+}
+
+/// The value of a seed option, written to `target` (its current value is the default).
+inline po::typed_value<seed_value>* seed_option(std::uint64_t& target) {
+    return po::value<seed_value>()
+        ->default_value(seed_value{target}, std::to_string(target))
+        ->notifier([&target](const seed_value& s) { target = s.value; });
+}
 
 /// The shortest text that reads back as v ("1e-09", "0.05"): how --help shows a default number.
 inline std::string shortest(double v) {

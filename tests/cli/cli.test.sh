@@ -77,6 +77,7 @@ PY
 then ok; else bad "HDF5 content"; fi
 expect 2 "dim" "$bin" random-tensors --dim 4 --out "$tmp/x.h5"
 expect 2 "per-delta" "$bin" random-tensors --per-delta 0 --out "$tmp/x.h5"
+expect 2 "the argument \\('-4'\\) for option '--seed' is invalid" "$bin" random-tensors --seed -4 --out "$tmp/x.h5"
 expect 2 "" "$bin" random-tensors --per-delta 10
 echo keep > "$tmp/keep.h5"
 expect 2 "" "$bin" random-tensors --per-delta 10 --deltas 0 --out "$tmp/keep.h5"

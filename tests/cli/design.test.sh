@@ -90,8 +90,8 @@ expect 2 "--candidates must be >= 1" "$bin" design $lib --candidates 0
 expect 2 "--sample, --top, --free-exterior, --exhaustive >= 0" "$bin" design $lib --sample -1
 expect 2 "--sample, --top, --free-exterior, --exhaustive >= 0" "$bin" design $lib --top -1
 expect 2 "--exhaustive >= 0" "$bin" design $lib --exhaustive -1
-expect 2 "--seed and --free-seed must be >= 0, got -1" "$bin" design $lib --seed -1
-expect 2 "--seed and --free-seed must be >= 0, got -3" "$bin" design $lib --free-seed -3
+expect 2 "the argument \('-1'\) for option '--seed' is invalid" "$bin" design $lib --seed -1
+expect 2 "the argument \('-3'\) for option '--free-seed' is invalid" "$bin" design $lib --free-seed -3
 expect 2 "ends with a comma" "$bin" design $lib --objective target --target C11=1,
 expect 2 "--flex-plane" "$bin" design $lib --flex-plane zz
 expect 2 "convention" "$bin" design $lib --convention x

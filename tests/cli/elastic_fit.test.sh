@@ -49,6 +49,7 @@ json_check "$tmp/few_fit.json" "not j['determined'] and j['rank'] == 1 and not j
 
 # --- bad input
 expect 2 "cannot open" "$bin" elastic-fit "$tmp/missing.json"
+expect 2 "the argument \\('-1'\\) for option '--seed' is invalid" "$bin" elastic-fit "$tmp/missing.json" --seed -1
 echo '{"waves": [{"n": [1, 0, 0], "moduli": [1, 1]}]}' > "$tmp/bad.json"
 expect 2 "waves\[0\].moduli: must have 3 entries" "$bin" elastic-fit "$tmp/bad.json"
 echo '{"waves": [{"n": [1, 0, 0], "moduli": [1, 1, 1]}' > "$tmp/bad.json"

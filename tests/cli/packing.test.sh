@@ -21,6 +21,14 @@ expect 2 "x.xyz: cannot write: the directory '.*missing' does not exist" "$bin" 
 [ ! -e "$tmp/early.h5" ] && ok || bad "jam with a bad --xyz wrote --out before failing"
 expect 2 "s.h5: cannot write: the directory '.*missing' does not exist" "$bin" sweep --dim 2 --n 16 --seed 3 --out "$tmp/missing/s.h5"
 expect 2 "cannot write: it is a directory" "$bin" jam --dim 2 --n 16 --pressure 1e-3 --out "$tmp"
+# seeds: integers in [0, 2^63 - 1] (the files store int64); "-1" must not wrap to 2^64 - 1
+expect 2 "the argument \\('-1'\\) for option '--seed' is invalid" "$bin" jam --dim 2 --n 16 --pressure 1e-3 --seed -1 --out "$tmp/neg.h5"
+expect 2 "the argument \\('-2'\\) for option '--seed' is invalid" "$bin" sweep --dim 2 --n 16 --seed -2 --out "$tmp/neg.h5"
+expect 2 "the argument \\('9223372036854775808'\\) for option '--seed' is invalid" "$bin" jam --dim 2 --n 16 --pressure 1e-3 --seed 9223372036854775808 --out "$tmp/neg.h5"
+expect 2 "the argument \\('1.5'\\) for option '--seed' is invalid" "$bin" jam --dim 2 --n 16 --pressure 1e-3 --seed 1.5 --out "$tmp/neg.h5"
+[ ! -e "$tmp/neg.h5" ] && ok || bad "a refused seed wrote its output"
+"$bin" jam --dim 2 --n 16 --pressure 1e-3 --seed 9223372036854775807 --out "$tmp/bigseed.h5" --json > "$tmp/bigseed.json" && ok || bad "jam with the largest seed"
+json_check "$tmp/bigseed.json" "j['seed'] == 9223372036854775807"
 # the enthalpy protocol: a quench and one enthalpy minimisation; its sweep one per pressure; with
 # walls refused
 for d in 2 3; do

@@ -37,6 +37,7 @@ json_check "$tmp/t2.json" "j['facet_kind']=='triangle' and j['springs']==78 and 
 expect 2 "needs --describe" "$bin" tessellation --dim 3 --n 2
 expect 2 "--n must lie in 1 .. 256" "$bin" tessellation --describe --n 0
 expect 2 "--dim must be 2 or 3" "$bin" tessellation --describe --dim 4
+expect 2 "the argument \\('-1'\\) for option '--seed' is invalid" "$bin" tessellate --library "$tmp/missing.h5" --seed -1
 expect 2 "--shape" "$bin" tessellation --describe --dim 2 --shape triclinic
 expect 2 "--flex-plane" "$bin" tessellation --describe --flex-plane ab
 
