@@ -469,17 +469,10 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
         const auto finish = [&](const auto& factor) {
             using factor_type = std::decay_t<decltype(factor)>;
             out.factorisation = std::string(factor_type::name());
-            const vector piv = factor.pivots();
-            using std::abs;
-            T big = 0;
-            for (Eigen::Index k = 0; k < piv.size(); ++k)
-                big = std::max(big, T(abs(piv[k])));
-            for (Eigen::Index k = 0; k < piv.size(); ++k) {
-                if (abs(piv[k]) <= prm.pivot_tol * big)
-                    ++out.zero_pivots;
-                else if (piv[k] < T(0))
-                    ++out.negative_pivots;
-            }
+            const linalg::inertia in =
+                linalg::count_inertia(vector(factor.pivots()), prm.pivot_tol);
+            out.zero_pivots += in.zero;
+            out.negative_pivots += in.negative;
             if (out.zero_pivots || out.negative_pivots) {
                 out.ok = false;
                 out.diagnosis = "Hessian over the free coordinates has " +
@@ -574,18 +567,11 @@ linear_response(Scene& s, const typename Scene::dof_vector& x,
                     using dense = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
                     const dense hd = dense(Hr).template selfadjointView<Eigen::Lower>();
                     Eigen::SelfAdjointEigenSolver<dense> es(hd, Eigen::EigenvaluesOnly);
-                    using std::abs;
-                    const T big = es.eigenvalues().cwiseAbs().maxCoeff();
                     // Round-off of an eigenvalue is ~ n eps max|lambda|.
-                    const T tol = T(n_reduced) * prm.pivot_tol * big;
-                    out.zero_pivots = 0;
-                    for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) {
-                        const T lambda = es.eigenvalues()[k];
-                        if (abs(lambda) <= tol)
-                            ++out.zero_pivots;
-                        else if (lambda < T(0))
-                            ++out.negative_pivots;
-                    }
+                    const linalg::inertia in =
+                        linalg::count_inertia(es.eigenvalues(), T(n_reduced) * prm.pivot_tol);
+                    out.zero_pivots = in.zero;
+                    out.negative_pivots += in.negative;
                     out.diagnosis = "Hessian over the free coordinates is singular: " +
                                     std::to_string(out.zero_pivots) + " zero and " +
                                     std::to_string(out.negative_pivots) +

@@ -15,6 +15,8 @@
 /// the factor's own order) and solve(dense block).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -56,6 +58,30 @@ inline constexpr bool have_supernodal =
 #else
     false;
 #endif
+
+/// The inertia read off the LDL^T pivots or the eigenvalues d of a symmetric matrix: `zero`
+/// counts the d_k with |d_k| <= tol max_k |d_k| (zero to round-off), `negative` the negative ones
+/// beyond them. One rule for linear response, its dense fallback and the condensed tessellations.
+struct inertia {
+    long zero = 0, negative = 0;
+};
+
+template <class V>
+inertia count_inertia(const V& d, typename V::Scalar tol) {
+    using S = typename V::Scalar;
+    using std::abs;
+    S big = 0;
+    for (Eigen::Index k = 0; k < d.size(); ++k)
+        big = std::max(big, S(abs(d[k])));
+    inertia out;
+    for (Eigen::Index k = 0; k < d.size(); ++k) {
+        if (abs(d[k]) <= tol * big)
+            ++out.zero;
+        else if (d[k] < S(0))
+            ++out.negative;
+    }
+    return out;
+}
 
 /// Eigen's SimplicialLDLT with AMD ordering.
 template <class T>

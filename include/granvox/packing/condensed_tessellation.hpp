@@ -190,14 +190,9 @@ class voxel_condenser {
 
     /// Counts the zero (|d| <= pivot_tol max |d|) and negative pivots d of an LDL^T.
     void count_pivots(const typename element::vector& d, long& zero, long& negative) const {
-        using std::abs;
-        const T big = d.size() > 0 ? d.cwiseAbs().maxCoeff() : T(0);
-        for (Eigen::Index k = 0; k < d.size(); ++k) {
-            if (abs(d[k]) <= pivot_tol_ * big)
-                ++zero;
-            else if (d[k] < T(0))
-                ++negative;
-        }
+        const linalg::inertia in = linalg::count_inertia(d, pivot_tol_);
+        zero += in.zero;
+        negative += in.negative;
     }
 
   private:
