@@ -15,7 +15,7 @@ set(_granvox_test_names "")
 # ASan/UBSan at -O0, docs/BENCHMARKS.md "Compile time and CI"); the check tree (GRANVOX_QUICK_TESTS)
 # compiles them at -O0. The others spend their time in code they instantiate themselves.
 set(_granvox_quick_tests
-    boundary/periodic core/enum_names elastic/crystal linalg/factorisation
+    boundary/periodic core/allocator core/enum_names elastic/crystal linalg/factorisation
     elastic/strain_derivatives energy/pair_term io/crystal_db io/hdf5 io/matrix_lines io/packing
     minimize/allocation minimize/contract analysis/contacts packing/design packing/rearrangements
     potential/pair_potential

@@ -118,10 +118,15 @@ class pair_term {
 
     /// Adds the Hessian d2U/dx dx into a sink (energy/hessian_sink.hpp; dof index D * grain +
     /// axis). Per pair the block K = U_rr n n^T + (U_r / r)(I - n n^T) enters +K on (i,i), (j,j)
-    /// and -K on (i,j), (j,i).
+    /// and -K on (i,j), (j,i). A sink that can reserve is given room for every listed pair at
+    /// once: no reallocation copies, and the pages past the overlapping pairs' entries are never
+    /// touched (a fresh process pays for every page it touches, docs/BENCHMARKS.md).
     template <class Sink>
     void add_hessian(const view& s, Sink& t) {
         using std::sqrt;
+        update(s);
+        if constexpr (requires { t.reserve(std::size_t(1)); })
+            t.reserve(t.size() + std::size_t(4 * D * D) * list_.size());
         for_each_overlap(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
             const T d = sqrt(r2);
             const T delta = T(1) - d / sigma;
