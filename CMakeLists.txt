@@ -18,6 +18,7 @@ option(GRANVOX_WERROR "Treat warnings as errors in granvox's own targets" OFF)
 option(GRANVOX_WITH_CHOLMOD "Provide granvox::cholmod (CHOLMOD's supernodal factorisation for linear response) where SuiteSparse is installed" ON)
 option(GRANVOX_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GRANVOX_FUZZ "Build the fuzz harnesses (fuzz/; Clang's libFuzzer, with the sanitizers): tools/fuzz.sh" OFF)
+option(GRANVOX_NATIVE "Compile granvox's own targets (and the compiled instances) for this machine's instruction set (-march=native): a build that runs only on CPUs like this one; measured against the portable default in docs/BENCHMARKS.md" OFF)
 option(GRANVOX_QUICK_TESTS "Compile the tests marked QUICK (they run in seconds unoptimised) and the benchmarks at -O0: the check tree of scripts/test.sh" OFF)
 
 # Default to an optimised build (no -march=native, no -ffast-math: CI may run on another CPU

@@ -1,5 +1,5 @@
 # Benchmarks: each program prints its timings (and machine facts) and is documented in docs/BENCHMARKS.md.
-foreach(name anisotropy design forces jam moduli voxel)
+foreach(name anisotropy design forces jam machine moduli pair_loop voxel)
     add_executable(bench_${name} ${name}.bench.cpp)
     target_link_libraries(bench_${name} PRIVATE granvox::granvox)
     granvox_target_setup(bench_${name} QUICK)

@@ -1,7 +1,8 @@
 /// @file forces.bench.cpp  Cost of one energy + gradient evaluation of the periodic pair term
 /// (the hot loop of every minimisation), of a list build and of the rebuild test that runs
 /// before every evaluation; and of one grain-facet element Hessian of the walls, in closed form
-/// (grain_facet_hessian, what the scenes use) against forward-mode AutoDiff of its gradient.
+/// (grain_facet_hessian, what the scenes use) against forward-mode AutoDiff of its gradient; and
+/// the vector work of a FIRE 2.0 step outside the force evaluation.
 ///
 /// usage: bench_forces [N=1024] [phi3=0.655] [phi2=0.86]
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 
 #include "granvox/energy/wall_term.hpp"
+#include "granvox/minimize/fire.hpp"
 #include "granvox/packing/jamming.hpp"
 
 namespace {
@@ -41,12 +43,27 @@ void run(int n, double phi) {
         stale += list.needs_rebuild(xm, s.boundary(), s.radius());
     const double t_check =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+    // The rest of a FIRE 2.0 step (minimize/fire.hpp): P = -g.v, the fused kick-mix-drift pass,
+    // and the gradient summary (|g| and max |g_i|) of the trial point.
+    Eigen::VectorXd v = Eigen::VectorXd::Constant(D * n, 1e-3), xt(D * n);
+    auto per_call = [&](auto&& f) {
+        const auto t1 = std::chrono::steady_clock::now();
+        for (int k = 0; k < reps; ++k)
+            f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / reps;
+    };
+    const double t_dot = per_call([&] { sink += g.dot(v); });
+    const double t_kick = per_call([&] {
+        sink += minimize::detail::kick_mix_drift(v, x, g, xt, 1e-3, 0.1, 0.5, 1.0, 2.0, false);
+    });
+    const double t_summary = per_call([&] { sink += minimize::detail::summarize(g).max_abs; });
     std::printf(
         "D=%d N=%d phi=%.3f: energy+gradient %.2f us, list build %.1f us, needs_rebuild %.2f us "
-        "(%zu listed pairs, %zu with an image, %zu contacts, cells %d) (sink %g)\n",
+        "(%zu listed pairs, %zu with an image, %zu contacts, cells %d); FIRE's vector work: "
+        "power %.2f us, kick-mix-drift %.2f us, gradient summary %.2f us (sink %g)\n",
         D, n, phi, 1e6 * t_eval, 1e6 * t_build, 1e6 * t_check, list.size(),
-        list.size() - list.direct(), s.contacts(x).size(), int(list.used_cells()),
-        sink + double(stale));
+        list.size() - list.direct(), s.contacts(x).size(), int(list.used_cells()), 1e6 * t_dot,
+        1e6 * t_kick, 1e6 * t_summary, sink + double(stale));
 }
 
 /// One grain overlapping a tilted facet: the element Hessian both ways, reps times each.

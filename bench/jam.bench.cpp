@@ -4,16 +4,17 @@
 /// same to the last bit for the same code path, so two builds can be compared on equal work).
 ///
 /// usage: bench_jam
-///        bench_jam D N P_T SEEDS PROTOCOL [ENTHALPY_MIN_PRESSURE=1e-4]
+///        bench_jam D N P_T SEEDS PROTOCOL [ENTHALPY_MIN_PRESSURE=1e-4 [SKIN=0.3]]
 ///        bench_jam trace D N P_T SEED
 /// The second form jams SEEDS packings (seeds 1 ...) with the named protocol; for enthalpy the
 /// pressure below which the fast protocol finishes can be set (0: the enthalpy minimisation all
-/// the way to P_T, docs/BENCHMARKS.md "Enthalpy route"). The third jams one packing with the
-/// fast protocol and says where its FIRE steps go: the steps and seconds of the minimisations by
-/// range of phi, and for each of the costliest ten the steps FIRE 2.0 needs from the same start to
-/// max force 1e-6, 1e-8, 1e-10, 1e-12 and 1e-14, with U and p there (docs/BENCHMARKS.md "Where the
-/// initial jamming's steps go").
-/// docs/BENCHMARKS.md compiles this same file against an older commit's headers to compare.
+/// the way to P_T, docs/BENCHMARKS.md "Enthalpy route") and the Verlet skin (the list is exact
+/// for every skin: only the cost of a step and the order of the pair sums change). The third jams
+/// one packing with the fast protocol and says where its FIRE steps go: the steps and seconds of
+/// the minimisations by range of phi, and for each of the costliest ten the steps FIRE 2.0 needs
+/// from the same start to max force 1e-6, 1e-8, 1e-10, 1e-12 and 1e-14, with U and p there
+/// (docs/BENCHMARKS.md "Where the initial jamming's steps go"). docs/BENCHMARKS.md compiles this
+/// same file against an older commit's headers to compare.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -29,7 +30,7 @@ namespace {
 template <int D>
 void run(int n, double p, int seed,
          granvox::jamming_protocol proto = granvox::jamming_protocol::fast,
-         double enthalpy_min_pressure = 1e-4) {
+         double enthalpy_min_pressure = 1e-4, double skin = 0.3) {
     using namespace granvox;
     jamming_params<double> prm;
     prm.protocol = proto;
@@ -37,7 +38,7 @@ void run(int n, double p, int seed,
     prm.enthalpy_min_pressure = enthalpy_min_pressure;
     const auto r = bidisperse_radii<double>(n);
     const auto box = cube_for_fraction<D, double>(r, prm.fast_phi_start_3d);
-    periodic_scene<D> s(box, r);
+    periodic_scene<D> s(box, r, {}, skin);
     Eigen::VectorXd x = random_positions<D, double>(box, n, std::uint64_t(seed));
     const auto t0 = std::chrono::steady_clock::now();
     const auto res = jam(s, x, prm);
@@ -136,21 +137,24 @@ int main(int argc, char** argv) try {
         run<2>(1024, 1e-4, 1);
         return 0;
     }
-    if (argc != 6 && argc != 7) {
-        std::fprintf(stderr, "usage: bench_jam [D N P_T SEEDS PROTOCOL [ENTHALPY_MIN_PRESSURE]] | "
+    if (argc < 6 || argc > 8) {
+        std::fprintf(stderr, "usage: bench_jam [D N P_T SEEDS PROTOCOL [ENTHALPY_MIN_PRESSURE "
+                             "[SKIN]]] | "
                              "trace D N P_T SEED\n");
         return 2;
     }
     const int d = std::atoi(argv[1]), n = std::atoi(argv[2]), seeds = std::atoi(argv[4]);
-    const double p = std::atof(argv[3]), pe = argc == 7 ? std::atof(argv[6]) : 1e-4;
+    const double p = std::atof(argv[3]), pe = argc >= 7 ? std::atof(argv[6]) : 1e-4;
+    const double skin = argc == 8 ? std::atof(argv[7]) : 0.3;
     const auto proto = granvox::parse_jamming_protocol(argv[5]);
-    if ((d != 2 && d != 3) || n < 2 || n % 2 || !(p > 0) || seeds < 1 || !(pe >= 0)) {
+    if ((d != 2 && d != 3) || n < 2 || n % 2 || !(p > 0) || seeds < 1 || !(pe >= 0) ||
+        !(skin > 0)) {
         std::fprintf(stderr, "bench_jam: D 2 or 3, N even, P_T > 0, SEEDS >= 1, "
-                             "ENTHALPY_MIN_PRESSURE >= 0\n");
+                             "ENTHALPY_MIN_PRESSURE >= 0, SKIN > 0\n");
         return 2;
     }
     for (int seed = 1; seed <= seeds; ++seed)
-        d == 2 ? run<2>(n, p, seed, proto, pe) : run<3>(n, p, seed, proto, pe);
+        d == 2 ? run<2>(n, p, seed, proto, pe, skin) : run<3>(n, p, seed, proto, pe, skin);
     return 0;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_jam: %s\n", e.what());

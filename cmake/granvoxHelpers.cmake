@@ -64,6 +64,9 @@ function(granvox_target_setup target)
         target_compile_options("${target}" PRIVATE /W4 $<$<BOOL:${GRANVOX_WERROR}>:/WX>)
     endif()
     target_compile_features("${target}" PRIVATE cxx_std_20)
+    if(GRANVOX_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+        target_compile_options("${target}" PRIVATE -march=native) # this machine's instructions
+    endif()
     if(ARG_QUICK AND GRANVOX_QUICK_TESTS)
         target_compile_options("${target}" PRIVATE -O0) # after the build type's flags: it wins
     endif()
