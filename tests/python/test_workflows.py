@@ -236,8 +236,9 @@ def test_python_tessellation_session(gv, tmp_path):
         assert t["C_difference"] >= 0 and t["relaxed"]
         d = gv.design("voxels.h5", n=2, objective="A_G", population=8, generations=4,
                       refine_population=4, refine_generations=1, candidates=2, sample=4,
-                      out="best.h5")
+                      exhaustive=0, out="best.h5")
         assert len(d["best_assignment"]) == 8 and d["best_score"] >= d["homogeneous_score"]
+        assert d["search"] == "genetic" and d["space"] == 3 ** 8
         assert gv.read_packing("best.h5", group="tessellation").n == 96
         s = gv.run({"dimension": 2, "n": [8, 12], "seeds": {"count": 2},
                     "pressures": {"min": 1e-4, "max": 1e-2, "count": 2}, "protocol": "fast"},
