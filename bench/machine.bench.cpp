@@ -72,18 +72,21 @@ double triad_gbs(std::size_t bytes) {
     return 3.0 * double(n) * sizeof(double) * double(reps) / s * 1e-9;
 }
 
-/// Double flops a second: 8 independent chains of y = y * m + c (2 flops each).
+/// Double flops a second: y = y * m + c over 8 and over 64 independent chains (2 flops each);
+/// 64 chains (an Eigen array, in packets) hide the latency of the multiply and the add, so that
+/// figure is the throughput the build's instructions allow.
+template <int Chains>
 double fma_gflops() {
-    const long n = 50000000;
+    const long n = 400000000 / Chains;
+    using chains = Eigen::Array<double, Chains, 1>;
     const double s = best_seconds([&] {
-        double y[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+        chains y = chains::LinSpaced(Chains, 1.0, 2.0);
         const double m = 0.999999999, c = 1e-9;
         for (long k = 0; k < n; ++k)
-            for (double& v : y)
-                v = v * m + c;
-        sink += std::accumulate(y, y + 8, 0.0);
+            y = y * m + c;
+        sink += y.sum();
     });
-    return 16.0 * double(n) / s * 1e-9;
+    return 2.0 * Chains * double(n) / s * 1e-9;
 }
 
 /// ns per element: y = sqrt(x) and y = a / x over an L1-resident array, scalar (std::sqrt, one
@@ -180,7 +183,8 @@ int main() {
     std::printf("clock %.2f GHz (dependent adds)\n", clock_ghz());
     for (std::size_t kb : {24, 384, 6144, 196608})
         std::printf("triad over %zu KiB: %.1f GB/s\n", kb, triad_gbs(kb * 1024));
-    std::printf("multiply-add: %.1f Gflop/s (8 independent chains)\n", fma_gflops());
+    std::printf("multiply-add: %.1f Gflop/s (8 independent chains), %.1f Gflop/s (64)\n",
+                fma_gflops<8>(), fma_gflops<64>());
     double a, b, c, d;
     sqrt_div(a, b, c, d);
     std::printf("sqrt %.3f ns, divide %.3f ns a double (scalar); through Eigen's packets %.3f ns, "
