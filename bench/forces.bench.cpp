@@ -23,35 +23,24 @@ void run(int n, double phi) {
     Eigen::VectorXd x = random_positions<D, double>(box, n, 1), g(D * n);
     periodic_scene<D, harmonic, double> s(box, radius);
     s.energy_gradient(x, g); // build the list
-    const int reps = 2000;
-    auto t0 = std::chrono::steady_clock::now();
+    // Seconds a call of f, over `calls` calls.
+    auto per_call = [](auto&& f, int calls = 2000) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k = 0; k < calls; ++k)
+            f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / calls;
+    };
     double sink = 0;
-    for (int k = 0; k < reps; ++k)
-        sink += s.energy_gradient(x, g);
-    const double t_eval =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+    const double t_eval = per_call([&] { sink += s.energy_gradient(x, g); });
     verlet_list<D, double> list(0.3);
     Eigen::Map<const Eigen::Matrix<double, D, Eigen::Dynamic>> xm(x.data(), D, n);
-    t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 200; ++k)
-        list.build(xm, s.boundary(), s.radius());
-    const double t_build =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 200;
-    t0 = std::chrono::steady_clock::now();
+    const double t_build = per_call([&] { list.build(xm, s.boundary(), s.radius()); }, 200);
     long stale = 0;
-    for (int k = 0; k < reps; ++k)
-        stale += list.needs_rebuild(xm, s.boundary(), s.radius());
     const double t_check =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+        per_call([&] { stale += list.needs_rebuild(xm, s.boundary(), s.radius()); });
     // The rest of a FIRE 2.0 step (minimize/fire.hpp): P = -g.v, the fused kick-mix-drift pass,
     // and the gradient summary (|g| and max |g_i|) of the trial point.
     Eigen::VectorXd v = Eigen::VectorXd::Constant(D * n, 1e-3), xt(D * n);
-    auto per_call = [&](auto&& f) {
-        const auto t1 = std::chrono::steady_clock::now();
-        for (int k = 0; k < reps; ++k)
-            f();
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / reps;
-    };
     const double t_dot = per_call([&] { sink += g.dot(v); });
     const double t_kick = per_call([&] {
         sink += minimize::detail::kick_mix_drift(v, x, g, xt, 1e-3, 0.1, 0.5, 1.0, 2.0, false);

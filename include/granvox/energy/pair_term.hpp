@@ -123,18 +123,11 @@ class pair_term {
     /// touched (a fresh process pays for every page it touches, docs/BENCHMARKS.md).
     template <class Sink>
     void add_hessian(const view& s, Sink& t) {
-        using std::sqrt;
         update(s);
         if constexpr (requires { t.reserve(std::size_t(1)); })
             t.reserve(t.size() + std::size_t(4 * D * D) * list_.size());
-        for_each_overlap(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
-            const T d = sqrt(r2);
-            const T delta = T(1) - d / sigma;
-            const T ur = -pot_.d1(delta) / sigma;           // dU/dr
-            const T urr = pot_.d2(delta) / (sigma * sigma); // d2U/dr2
-            const vec<D, T> nv = r / d;
-            const mat<D, T> K =
-                (urr - ur / d) * (nv * nv.transpose()) + (ur / d) * mat<D, T>::Identity();
+        scan(s, [&](std::size_t, int a, int b, const vec<D, T>& r, T sigma, T r2) {
+            const mat<D, T> K = stiffness(r, sigma, r2);
             for (int p = 0; p < D; ++p)
                 for (int q = 0; q < D; ++q) {
                     t.emplace_back(D * a + p, D * a + q, K(p, q));
