@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 namespace granvox {
 
@@ -106,6 +107,34 @@ inline void require_positive(const char* name, double v) {
         std::snprintf(got, sizeof got, "%g", v);
         throw parameter_error("{" + std::string(name) + "} must be positive and finite, got " +
                               got);
+    }
+}
+
+/// The numbers of a comma-separated list, "1e-7,1e-5,0.001" (the parameter `name`, for the
+/// message): throws parameter_error "{name}: 'x' is not a number" on an item that is not one
+/// whole number (an empty item included). An empty text is an empty list.
+inline std::vector<double> number_list(const char* name, const std::string& text) {
+    std::vector<double> out;
+    if (text.empty())
+        return out;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = text.find(',', start);
+        const std::string item =
+            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        std::size_t used = 0;
+        double v = 0;
+        try {
+            v = std::stod(item, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used == 0 || used != item.size())
+            throw parameter_error("{" + std::string(name) + "}: '" + item + "' is not a number");
+        out.push_back(v);
+        if (comma == std::string::npos)
+            return out;
+        start = comma + 1;
     }
 }
 

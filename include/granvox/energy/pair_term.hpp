@@ -42,6 +42,12 @@ class pair_term {
         Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, v.grains.x.cols());
         return energy_gradient(v.grains, gm);
     }
+    /// The same, with dU/d ln(lambda) of the uniform dilation from the same pass (below).
+    template <class B, class G>
+    T energy_gradient(const scene_view<D, T, B>& v, G& g, T& dilation) {
+        Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, v.grains.x.cols());
+        return energy_gradient(v.grains, gm, dilation);
+    }
     template <class B>
     T energy(const scene_view<D, T, B>& v) {
         return energy(v.grains);

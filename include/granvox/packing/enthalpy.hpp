@@ -10,10 +10,10 @@
 ///
 ///     dH/du = lambda g,     dH/dq = (dU/d ln lambda + D p_t V) / s = D V (p_t - p) / s,
 ///
-/// dU/d ln lambda = tr(dU/dF) = -D V p (scene::energy_gradient_dilation, in the pass over the
-/// pairs that gives g). At a minimum the grains are at force balance and p = p_t. The length s
-/// (cell_scale) sets how stiff the cell's degree of freedom is for the minimiser: s = c L sqrt(N),
-/// L = V^(1/D), c = 1 by default (not tuned).
+/// dU/d ln lambda = tr(dU/dF) = -D V p (basic_scene::energy_gradient_dilation: for the pair term
+/// in the pass over the pairs that gives g). At a minimum the grains are at force balance and p =
+/// p_t. The length s (cell_scale) sets how stiff the cell's degree of freedom is for the minimiser:
+/// s = c L sqrt(N), L = V^(1/D), c = 1 by default (not tuned).
 ///
 /// The minimiser's force test reads lambda g, not g. relax_enthalpy() therefore re-anchors
 /// (H0 <- lambda H0, u <- x, q <- 0) after each converged minimisation and repeats until one
@@ -35,8 +35,8 @@
 
 namespace granvox {
 
-/// Whether a scene can serve enthalpy_objective: a periodic cell whose only energy term is the
-/// pair term (scene::energy_gradient_dilation).
+/// Whether a scene can serve enthalpy_objective: a cell whose scale can be set, without
+/// vertices (basic_scene::energy_gradient_dilation): a periodic packing, a spring network.
 template <class Scene>
 concept dilatable_scene = requires(Scene& s, const typename Scene::dof_vector& x,
                                    typename Scene::dof_vector& g, typename Scene::scalar& w) {

@@ -292,7 +292,7 @@ jamming_result<typename Scene::scalar> jam(Scene& scene, typename Scene::dof_vec
     if (prm.protocol == jamming_protocol::enthalpy) {
         // The quench at fixed cell, then H = U + p_t V with the cell's scale free. The enthalpy
         // minimisation needs a minimiser callable on any objective (minimize::relaxer) and a
-        // periodic cell whose only term is the pair term.
+        // cell whose scale it can set (dilatable_scene: a periodic cell).
         if constexpr (detail::minimises_enthalpy<Scene, Minimize>()) {
             if (prm.enthalpy_quench) {
                 out.phi = scene.packing_fraction(x);

@@ -253,6 +253,31 @@ class basic_scene {
             x, [&](auto& t, const auto& v) { u += t.energy_gradient(v, g); });
         return u;
     }
+    /// U(x), g = dU/dx and dU/d ln(lambda) at lambda = 1 for the uniform dilation x -> lambda x,
+    /// H -> lambda H (= tr dU/dF of every term; -D V p where every term is material): what an
+    /// objective with the cell's scale as a degree of freedom needs (packing/enthalpy.hpp). A
+    /// term with a fused pass, energy_gradient(view, g, dilation) (the pair term), gives its
+    /// share in the pass that gives g; any other adds the trace of its dU/dF. Scenes without
+    /// vertices (a vertex in the state would have to dilate too).
+    scalar energy_gradient_dilation(const dof_vector& x, dof_vector& g,
+                                    scalar& dilation) requires(!has_vertices) {
+        g.setZero(dof());
+        scalar u = 0;
+        dilation = 0;
+        for_each_term<term_set::every>(x, [&](auto& t, const auto& v) {
+            if constexpr (requires(scalar & w) { t.energy_gradient(v, g, w); }) {
+                scalar w = 0;
+                u += t.energy_gradient(v, g, w);
+                dilation += w;
+            } else {
+                u += t.energy_gradient(v, g);
+                mat<dim, scalar> f = mat<dim, scalar>::Zero();
+                t.add_strain_gradient(v, f);
+                dilation += f.trace();
+            }
+        });
+        return u;
+    }
     scalar energy(const dof_vector& x) {
         scalar u = 0;
         for_each_term<term_set::every>(x, [&](auto& t, const auto& v) { u += t.energy(v); });

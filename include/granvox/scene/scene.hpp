@@ -65,18 +65,6 @@ class scene
     /// The grain-grain term (term 0).
     const pair_type& pair() const { return this->template term<0>(); }
 
-    /// U(x), g = dU/dx and dU/d ln(lambda) at lambda = 1 for the uniform dilation x -> lambda x,
-    /// H -> lambda H (= tr dU/dF = -D V p) from the same pass over the pairs: what an objective
-    /// with the cell's scale as a degree of freedom needs (packing/enthalpy.hpp). Scenes whose
-    /// only term is the pair term (a periodic cell).
-    T energy_gradient_dilation(const dof_vector& x, dof_vector& g,
-                               T& dilation) requires(base_type::term_count == 1 &&
-                                                     !base_type::has_vertices) {
-        g.setZero(this->dof());
-        Eigen::Map<Eigen::Matrix<T, D, Eigen::Dynamic>> gm(g.data(), D, this->size());
-        return this->template term<0>().energy_gradient(this->view(x), gm, dilation);
-    }
-
   private:
     static base_type make(Boundary b, radius_vector radius, const Potential& pot, T skin,
                           neighbour_method method) {

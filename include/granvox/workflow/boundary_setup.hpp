@@ -5,7 +5,6 @@
 #pragma once
 
 #include <array>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -37,20 +36,7 @@ inline void finish_boundary_options(boundary_options& b, int dim) {
     const std::size_t count = dim == 2 ? 1 : 3;
     b.angle_values.clear();
     if (!b.angles.empty()) {
-        std::stringstream in(b.angles);
-        std::string item;
-        while (std::getline(in, item, ',')) {
-            std::size_t used = 0;
-            double v = 0;
-            try {
-                v = std::stod(item, &used);
-            } catch (const std::exception&) {
-                used = 0;
-            }
-            if (used == 0 || used != item.size())
-                throw parameter_error("{angles}: '" + item + "' is not a number");
-            b.angle_values.push_back(v);
-        }
+        b.angle_values = number_list("angles", b.angles);
         if (b.angle_values.size() != count)
             throw parameter_error("{angles} needs " + std::to_string(count) + " value" +
                                   (count == 1 ? "" : "s") + " in " + std::to_string(dim) +
