@@ -1,5 +1,7 @@
-// Tests of granvox/io/crystal_db.hpp: crystal systems, the database in data/, and bad inputs.
+// Tests of granvox/io/crystal_db.hpp (crystal systems, the database in data/, bad inputs) and of
+// granvox/io/crystal_structures.hpp (the cubic crystals' structures in data/, bad inputs).
 #include <granvox/io/crystal_db.hpp>
+#include <granvox/io/crystal_structures.hpp>
 #include <granvox/io/matrix_lines.hpp>
 
 #include "io_test_support.hpp"
@@ -11,6 +13,8 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
+#include <vector>
 
 namespace {
 
@@ -318,4 +322,67 @@ TEST_CASE("parse_crystal_db: numbers that overflow double are invalid JSON") {
     const std::string message = parse_error_text(text);
     CHECK(contains(message, "db.json: invalid JSON"));
     CHECK(contains(message, "1e999"));
+}
+
+// --- granvox/io/crystal_structures.hpp: the cubic crystals' structures and neighbour lists ---
+
+TEST_CASE("read_crystal_structures: the 452 cubic crystals in data/, in the database's order") {
+    const auto structures = granvox::io::read_crystal_structures(
+        granvox::io::test::source_dir() / "data" / "crystal_networks_2015.json.gz");
+    REQUIRE(structures.size() == 452);
+    std::vector<std::string> cubic;
+    for (const auto& r : database())
+        if (r.system() == crystal_system::cubic)
+            cubic.push_back(r.material_id);
+    long entries = 0, one_way = 0;
+    for (std::size_t k = 0; k < structures.size(); ++k) {
+        const auto& s = structures[k];
+        CAPTURE(s.material_id);
+        CHECK(s.material_id == cubic[k]);
+        CHECK(granvox::io::crystal_system_of(s.space_group) == crystal_system::cubic);
+        CHECK(s.sites() == Eigen::Index(s.species.size()));
+        CHECK(!s.neighbours.empty());
+        entries += long(s.neighbours.size());
+        std::set<std::tuple<int, int, int, int, int>> listed;
+        for (const auto& n : s.neighbours)
+            listed.insert({n.i, n.j, n.image[0], n.image[1], n.image[2]});
+        for (const auto& n : s.neighbours)
+            one_way += listed.count({n.j, n.i, -n.image[0], -n.image[1], -n.image[2]}) ? 0 : 1;
+    }
+    CHECK(structures.front().material_id == "mp-10015");
+    CHECK(structures.front().formula == "SiOs");
+    MESSAGE("neighbour entries: " << entries << ", listed one way: " << one_way);
+    CHECK(one_way > 0); // CrystalNN's lists are directed: the union and intersection differ
+}
+
+TEST_CASE("parse_crystal_structures: a minimal document, and bad fields named") {
+    const std::string good = R"({"crystals": [{"material_id": "mp-1", "formula": "X",
+        "space_group": 221, "lattice": [[2, 0, 0], [0, 2, 0], [0, 0, 2]], "species": ["X"],
+        "frac": [[0, 0, 0]], "neighbours": [[0, 0, 1, 0, 0, 1.0], [0, 0, -1, 0, 0, 1.0]]}]})";
+    const auto s = granvox::io::parse_crystal_structures(good, "good.json");
+    REQUIRE(s.size() == 1);
+    CHECK(s[0].lattice == 2 * Eigen::Matrix3d::Identity());
+    CHECK(s[0].neighbours.size() == 2);
+    CHECK(s[0].neighbours[1].image == Eigen::Vector3i(-1, 0, 0));
+    CHECK(s[0].position(0, Eigen::Vector3i(1, 0, 0)) == Eigen::Vector3d(2, 0, 0));
+    const auto bad = [&](const std::string& from, const std::string& to) {
+        std::string text = good;
+        const auto at = text.find(from);
+        REQUIRE(at != std::string::npos);
+        text.replace(at, from.size(), to);
+        return input_error_text(
+            [&] { (void)granvox::io::parse_crystal_structures(text, "bad.json"); });
+    };
+    CHECK(contains(bad("\"crystals\"", "\"crystal\""), "bad.json: field 'crystals'"));
+    CHECK(contains(bad("221", "231"), "crystal 0 (mp-1), field 'space_group'"));
+    CHECK(contains(bad("[0, 0, 2]]", "[0, 0, -2]]"), "field 'lattice': not finite with det > 0"));
+    CHECK(contains(bad("\"species\": [\"X\"]", "\"species\": [\"X\", \"Y\"]"), "field 'frac'"));
+    CHECK(contains(bad("[0, 0, 1, 0, 0, 1.0]", "[0, 1, 1, 0, 0, 1.0]"),
+                   "entry 0 names a site outside 0..0"));
+    CHECK(contains(bad("[0, 0, 1, 0, 0, 1.0]", "[0, 0, 0, 0, 0, 1.0]"),
+                   "joins site 0 to itself without an image"));
+    CHECK(contains(bad("[0, 0, 1, 0, 0, 1.0]", "[0, 0, 1, 0, 0, 0]"), "weight outside (0, 1]"));
+    CHECK(contains(bad("[0, 0, 1, 0, 0, 1.0]", "[0, 0, 1.5, 0, 0, 1.0]"), "non-integer"));
+    CHECK(contains(bad("\"neighbours\"", "\"neighbors\""), "field 'neighbours': missing"));
+    CHECK(contains(bad("{\"crystals\"", "[{\"crystals\""), "invalid JSON"));
 }
