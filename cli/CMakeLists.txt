@@ -1,6 +1,6 @@
 # The granvox command line (one executable, git-style subcommands).
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-add_executable(granvox_cli main.cpp cmd_anisotropy.cpp cmd_convert.cpp cmd_crystals.cpp cmd_elastic_analysis.cpp cmd_elastic_fit.cpp cmd_random.cpp cmd_jam.cpp
+add_executable(granvox_cli main.cpp cmd_anisotropy.cpp cmd_convert.cpp cmd_crystals.cpp cmd_crystal_networks.cpp cmd_elastic_analysis.cpp cmd_elastic_fit.cpp cmd_random.cpp cmd_jam.cpp
     cmd_minimize.cpp cmd_moduli.cpp cmd_rearrangements.cpp cmd_run.cpp cmd_sweep.cpp
     cmd_tessellation.cpp cmd_voxel_modes.cpp)
 set_target_properties(granvox_cli PROPERTIES OUTPUT_NAME granvox)

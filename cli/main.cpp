@@ -17,6 +17,7 @@ namespace granvox::cli {
 int run_anisotropy(std::span<char*> args);
 int run_convert(std::span<char*> args);
 int run_crystals(std::span<char*> args);
+int run_crystal_networks(std::span<char*> args);
 int run_design(std::span<char*> args);
 int run_elastic_analysis(std::span<char*> args);
 int run_elastic_fit(std::span<char*> args);
@@ -44,6 +45,9 @@ const std::array commands{
             granvox::cli::run_convert},
     command{"crystals", "anisotropy statistics of the DFT crystal database (paper Fig. 2a)",
             granvox::cli::run_crystals},
+    command{"crystal-networks",
+            "spring networks of the cubic crystals along CrystalNN's bonds (paper App. D)",
+            granvox::cli::run_crystal_networks},
     command{"design",
             "search assignments of voxel packings to a tessellation for an anisotropy goal",
             granvox::cli::run_design},

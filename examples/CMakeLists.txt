@@ -8,11 +8,11 @@
 # then ran 142 s instead of 30 s in the check tree (docs/BENCHMARKS.md, "Compile time and CI").
 set(_granvox_series
     00_tour 01_anisotropy 02_periodic_packing 03_elastic_tensor 04_custom_policies 05_walls
-    06_tessellation 07_spring_network 08_other_codes 09_lab_moduli)
+    06_tessellation 07_spring_network 08_other_codes 09_lab_moduli 10_crystal_networks)
 foreach(_ex IN LISTS _granvox_series)
     add_executable(${_ex} ${_ex}.cpp)
     target_link_libraries(${_ex} PRIVATE granvox::granvox)
-    if(_ex MATCHES "^0[12389]_")
+    if(_ex MATCHES "^(0[12389]|10)_")
         target_link_libraries(${_ex} PRIVATE granvox::io)
     endif()
     granvox_target_setup(${_ex})

@@ -610,6 +610,7 @@ Workflows
     tessellate(library, n)   a tessellation of voxel packings, relaxed and measured
     design(library, n)       the search for a designed tessellation (largest A_G, A_C, a target)
     run(config, out)         an ensemble run into one crash-safe store (`granvox run`)
+    crystal_networks(path)   the spring networks of the cubic crystals (paper Appendix D)
 
 Every option has the name of the CLI's (--sweep-max -> sweep_max) and the same default; bad
 values raise ValueError with the CLI's message in Python's words (sweep_max, not --sweep-max),

@@ -12,6 +12,7 @@
 #include "granvox/io/crystal_db.hpp"
 #include "granvox/workflow/boundary_setup.hpp"
 #include "granvox/workflow/convert.hpp"
+#include "granvox/workflow/crystal_networks.hpp"
 #include "granvox/workflow/design.hpp"
 #include "granvox/workflow/ensemble.hpp"
 #include "granvox/workflow/minimizer_setup.hpp"
@@ -244,9 +245,54 @@ py::dict convert_py(const std::string& path, const std::string& out, const std::
     return to_python(released([&] { return workflow::convert(o, io::writer::this_one); }));
 }
 
+/// `granvox crystal-networks --json`: the settings checked by the library (crystal_network_params).
+py::object crystal_networks_py(const std::string& structures, const std::optional<std::string>& dft,
+                               const std::string& bonds, const std::string& stiffness, int copies,
+                               const std::vector<double>& pressures,
+                               const std::vector<std::string>& only, long limit,
+                               const std::string& convention, const std::string& minimizer,
+                               double tol, double dt, long max_iterations) {
+    workflow::crystal_networks_setup setup;
+    setup.structures = structures;
+    setup.dft = dft.value_or("");
+    setup.only = only;
+    setup.limit = limit;
+    setup.prm.bonds = workflow::bond_rule_names.parse_option("bonds", bonds);
+    setup.prm.stiffness = workflow::spring_rule_names.parse_option("stiffness", stiffness);
+    setup.prm.copies = copies;
+    setup.prm.pressures = pressures;
+    setup.prm.conv = convention_names.parse_option("convention", convention);
+    workflow::minimizer_options relax;
+    relax.name = minimizer;
+    relax.choice.force_tol = tol;
+    relax.choice.dt0 = dt;
+    relax.choice.max_iterations = max_iterations;
+    workflow::finish_minimizer_options(relax);
+    setup.prm.relax = relax.choice;
+    return to_python(released([&] { return workflow::crystal_networks_report(setup); }));
+}
+
 } // namespace
 
 void bind_workflows(py::module_& m) {
+    const workflow::crystal_network_params cn;
+    m.def("crystal_networks", &crystal_networks_py, py::arg("structures"),
+          py::arg("dft") = py::none(), py::arg("bonds") = "union",
+          py::arg("stiffness") = "potential", py::arg("copies") = cn.copies,
+          py::arg("pressures") = cn.pressures, py::arg("only") = std::vector<std::string>{},
+          py::arg("limit") = -1, py::arg("convention") = "paper", py::arg("minimizer") = "fire2",
+          py::arg("tol") = cn.relax.force_tol, py::arg("dt") = cn.relax.dt0,
+          py::arg("max_iterations") = cn.relax.max_iterations,
+          R"doc(The spring networks of the cubic crystals (paper Appendix D):
+`granvox crystal-networks --json` (docs/ELASTIC.md, "Crystal spring networks").
+
+structures: data/crystal_networks_2015.json.gz of the repository (docs/FORMAT.md, "Crystal
+structures"); dft: data/crystals_2015.json.gz to compare crystal by crystal, or None. bonds:
+"union" or "intersection" of CrystalNN's per-site lists; stiffness: "potential" (k = eps/r0^2) or
+"equal"; copies: the supercell is copies^3 unit cells; pressures: targets in eps/<r0>^3 (0: as
+built); only: material ids; limit: at most this many crystals (-1: all). Returns the report: the
+settings, "networks" (one dict per crystal: counts, verdict, per pressure A_G, A_C, A^U relaxed
+and affine, pivots, C) and "summary".)doc");
     const workflow::convert_options c;
     m.def("convert", &convert_py, py::arg("path"), py::arg("out"), py::arg("in_format") = "",
           py::arg("out_format") = "", py::arg("group") = "", py::arg("frame") = c.source.frame,

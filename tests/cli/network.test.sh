@@ -4,7 +4,7 @@
 # route independent of the library's) is read by `granvox moduli`, whose C matches the closed
 # forms (docs/ELASTIC.md) by linear response and by finite strain; a floppy network is reported
 # with its zero modes; bad networks, unknown models and commands that need a packing exit 2
-# with a message.
+# with a message; the crystal spring networks of `granvox crystal-networks` (Appendix D).
 set -u
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -92,6 +92,24 @@ write_network "$tmp/bad3.h5" fcc 2 1.0 1.0 0 bad_model > /dev/null
 expect 2 "bad3.h5.*model 'unknown_model'.*packing, spring_network" "$bin" moduli --in "$tmp/bad3.h5"
 expect 2 "fcc.h5.*spring_network.*rearrangements needs a packing" "$bin" rearrangements --in "$tmp/fcc.h5"
 expect 2 "fcc.h5.*dimension 3, but --dim 2" "$bin" moduli --in "$tmp/fcc.h5" --dim 2
+
+# --- crystal spring networks (paper Appendix D): the data in data/, an fcc crystal (Ir, 12 bonds
+# a site) against the fcc closed form C11 = 2k/a, C12 = C44 = k/a (k = 1, a = sqrt 2 in units of
+# the bond length), the pressures reached, the DFT tensor beside it; bad options exit 2
+cn="$src/data/crystal_networks_2015.json.gz"
+"$bin" crystal-networks --structures "$cn" --dft "$src/data/crystals_2015.json.gz" --only mp-101 --pressures 0,1e-4 --json > "$tmp/ir.json" && ok || bad "crystal-networks Ir"
+json_check "$tmp/ir.json" "len(j['networks'])==1 and j['networks'][0]['formula']=='Ir' and j['networks'][0]['nodes']==32 and j['networks'][0]['bonds']==192 and j['networks'][0]['verdict']=='rigid'"
+closed_ir="[[2/2**.5 if a==b else 1/2**.5 for b in range(3)]+[0]*3 for a in range(3)]+[[0]*3+[1/2**.5 if a==b else 0 for b in range(3)] for a in range(3)]"
+json_check "$tmp/ir.json" "max(abs(j['networks'][0]['at'][0]['C'][a][b]-($closed_ir)[a][b]) for a in range(6) for b in range(6))<=1e-12"
+json_check "$tmp/ir.json" "abs(j['networks'][0]['at'][1]['pressure']/1e-4-1)<=1e-6 and j['networks'][0]['at'][1]['relaxed'] and 'A_G' in j['networks'][0]['dft'] and j['summary']['verdicts']=={'rigid': 1}"
+"$bin" crystal-networks --structures "$cn" --dft '' --limit 4 --bonds intersection --stiffness equal --pressures 0 > "$tmp/cn4.txt" && ok || bad "crystal-networks text"
+grep -q "^4 networks from .* (intersection bonds, equal stiffness, 2^3 cells)" "$tmp/cn4.txt" && ok || bad "crystal-networks text summary: $(head -1 "$tmp/cn4.txt")"
+expect 2 "bonds must be union or intersection, got 'some'" "$bin" crystal-networks --structures "$cn" --bonds some
+expect 2 "pressures must be finite and >= 0" "$bin" crystal-networks --structures "$cn" --pressures 0,-1e-3
+expect 2 "pressures: 'x' is not a number" "$bin" crystal-networks --structures "$cn" --pressures 1e-3,x
+expect 2 "copies must be at least 1" "$bin" crystal-networks --structures "$cn" --copies 0
+expect 2 "only.*holds no crystal 'mp-0'" "$bin" crystal-networks --structures "$cn" --only mp-0
+expect 2 "nothing.json.*cannot open" "$bin" crystal-networks --structures "$tmp/nothing.json"
 
 echo "network: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

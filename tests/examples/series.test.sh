@@ -213,5 +213,19 @@ if run 09_lab_moduli "$src/data/crystals_2015.json.gz" 32; then
     expect 2 "N must be" "$ex/09_lab_moduli" "$src/data/crystals_2015.json.gz" 3
 fi
 
+# --- 10: a network brought to a pressure by the enthalpy route; the crystal network of Ir (fcc)
+# against the fcc closed form, at p = 0 and under pressure, beside its DFT tensor
+if run 10_crystal_networks "$src/data/crystal_networks_2015.json.gz" mp-101 1e-3; then
+    check 10_crystal_networks "
+        x['converged'] == 1 and abs(x['pressure'] / 1e-3 - 1) < 1e-6 and x['volume_strain'] < 0;
+        abs(x['C11_after'] / x['C11_before'] - 1) < 0.05;
+        D == 2 or (x['crystal mp-101 Ir'] == 1 and x['crystal nodes'] == 32 and x['crystal bonds'] == 192 and x['crystal rigid'] == 1);
+        D == 2 or (x['crystal fcc_closed_form_error'] < 1e-12 and x['crystal p0 pressure'] == 0 and abs(x['crystal p pressure'] / 1e-3 - 1) < 1e-6);
+        D == 2 or (abs(x['crystal p0 A_G'] - x['crystal p0 affine A_G']) < 1e-12 and abs(x['crystal p A_G'] - x['crystal p0 A_G']) < 1e-2);
+        D == 2 or (0 < x['dft A_G'] < 1 and 0 < x['dft A_C'] < 1)"
+    expect 2 "holds no crystal mp-0" "$ex/10_crystal_networks" "$src/data/crystal_networks_2015.json.gz" mp-0
+    expect 2 "PRESSURE must be > 0" "$ex/10_crystal_networks" "$src/data/crystal_networks_2015.json.gz" mp-101 0
+fi
+
 echo "series: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -3,7 +3,9 @@
 /// classic lattices against their closed forms (docs/ELASTIC.md, "Spring networks"), C^E of a
 /// pre-stressed disordered network against second differences of relaxed energies, floppy
 /// networks reported with their zero modes, free networks (open space that holds nothing) with
-/// their rigid motions removed and C = 0, bad networks refused.
+/// their rigid motions removed and C = 0, bad networks refused; a network's pressure control (the
+/// dilation derivative, the enthalpy route) and the crystal networks of workflow/crystal_networks
+/// (closed forms, supercell sizes, bond and stiffness rules, pressure, a floppy crystal).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -12,7 +14,9 @@
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/fire.hpp"
 #include "granvox/model/spring_network.hpp"
+#include "granvox/packing/enthalpy.hpp"
 #include "granvox/tensor/random.hpp"
+#include "granvox/workflow/crystal_networks.hpp"
 #include "support/configs.hpp"
 #include "support/relaxed_energy.hpp"
 #include "support/term_check.hpp"
@@ -242,4 +246,194 @@ TEST_CASE_TEMPLATE("dilate is a change of the unit of length for a network: rest
     // U = sum k/2 (l - l0)^2 scales as f^2, the stress -dU/dF / V as f^(2 - D).
     CHECK(s.energy(x) == doctest::Approx(f * f * u).epsilon(1e-13));
     CHECK((s.stress(x) - std::pow(f, 2 - D) * sigma).norm() <= 1e-13 * sigma.norm());
+}
+
+// --- pressure control of a network: the enthalpy route of packings (packing/enthalpy.hpp) ---
+
+TEST_CASE_TEMPLATE("a network's dilation derivative is d U(lambda x, lambda H) / d ln lambda", C,
+                   GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    const auto net = disordered_network<D>(3, 0.1, 0.97, 6);
+    auto s = net.scene();
+    const Eigen::VectorXd x = net.state();
+    Eigen::VectorXd g0(s.dof()), g1(s.dof());
+    double w = 0;
+    const double u0 = s.energy_gradient(x, g0);
+    CHECK(s.energy_gradient_dilation(x, g1, w) == u0);
+    CHECK(g1 == g0);
+    CHECK(w == doctest::Approx(-D * s.volume() * s.pressure(x)).epsilon(1e-12));
+    // central differences of U along the dilation, an independent route
+    const mat<D, double> h = s.boundary().cell();
+    const auto u_at = [&](double lambda) {
+        auto t = net.scene();
+        t.set_cell(mat<D, double>(lambda * h));
+        return t.energy(Eigen::VectorXd(lambda * x));
+    };
+    const double e = 1e-5;
+    const double fd = (u_at(std::exp(e)) - u_at(std::exp(-e))) / (2 * e);
+    CHECK(w == doctest::Approx(fd).epsilon(1e-8));
+}
+
+TEST_CASE_TEMPLATE("relax_enthalpy brings a rigid network to the target pressure at force balance",
+                   C, GRANVOX_DIMS) {
+    constexpr int D = C::D;
+    auto net = disordered_network<D>(3, 0.1, 1.0, 7);
+    for (auto& b : net.bonds) // rest lengths the present lengths: unstressed, p = 0 as built
+        b.rest = (net.nodes.col(b.j) + net.cell.cell() * b.image.template cast<double>() -
+                  net.nodes.col(b.i))
+                     .norm();
+    auto s = net.scene();
+    Eigen::VectorXd x = net.state();
+    CHECK(std::abs(s.pressure(x)) < 1e-14);
+    minimize::choice<double> relax;
+    for (const double pt : {1e-6, 1e-3}) {
+        auto t = net.scene();
+        Eigen::VectorXd y = net.state();
+        const auto r = relax_enthalpy(t, y, pt, minimize::relaxer(relax));
+        REQUIRE(r.converged());
+        CHECK(r.max_force <= relax.force_tol);
+        CHECK(t.pressure(y) == doctest::Approx(pt).epsilon(1e-6));
+        CHECK(t.volume() < s.volume()); // compressed
+    }
+}
+
+// --- crystal spring networks (workflow/crystal_networks.hpp; paper Appendix D) ---
+
+namespace {
+
+/// A cubic crystal of lattice constant a with the sites `frac` (3 x s) and, as neighbour lists,
+/// every site within `shells` of the distances given (brute force over images -2..2, not the
+/// library's route): the stand-in of a CrystalNN file entry.
+io::crystal_structure test_crystal(double a, const Eigen::Matrix3Xd& frac,
+                                   const std::vector<double>& shells) {
+    io::crystal_structure c;
+    c.material_id = "test";
+    c.formula = "X";
+    c.space_group = 225;
+    c.lattice = a * Eigen::Matrix3d::Identity();
+    c.frac = frac;
+    c.species.assign(std::size_t(frac.cols()), "X");
+    for (int i = 0; i < frac.cols(); ++i)
+        for (int j = 0; j < frac.cols(); ++j)
+            for (int n0 = -2; n0 <= 2; ++n0)
+                for (int n1 = -2; n1 <= 2; ++n1)
+                    for (int n2 = -2; n2 <= 2; ++n2) {
+                        const Eigen::Vector3i n(n0, n1, n2);
+                        const double l = (c.position(j, n) - c.position(i)).norm();
+                        for (const double d : shells)
+                            if (std::abs(l - d) < 1e-9 * d)
+                                c.neighbours.push_back({i, j, n, 1.0});
+                    }
+    return c;
+}
+
+io::crystal_structure fcc_crystal(double a) {
+    Eigen::Matrix3Xd f(3, 4);
+    f << 0, 0.5, 0.5, 0, 0, 0.5, 0, 0.5, 0, 0, 0.5, 0.5;
+    return test_crystal(a, f, {a / std::sqrt(2.0)});
+}
+
+voigt_matrix<3> cubic_tensor(double c11, double c12, double c44) {
+    voigt_matrix<3> c = voigt_matrix<3>::Zero();
+    c.topLeftCorner<3, 3>().setConstant(c12);
+    c.topLeftCorner<3, 3>().diagonal().setConstant(c11);
+    c.bottomRightCorner<3, 3>().diagonal().setConstant(c44);
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("crystal network of an fcc crystal: the fcc closed form at every supercell size") {
+    // 12 bonds a site of length r0 = a/sqrt 2, the unit; k = eps/r0^2 = 1; a = sqrt 2 in units
+    // of r0: C11 = 2k/a, C12 = C44 = k/a (docs/ELASTIC.md), and no relaxation (a Bravais lattice)
+    const auto c = fcc_crystal(3.7);
+    const double a = std::sqrt(2.0);
+    const voigt_matrix<3> closed = cubic_tensor(2 / a, 1 / a, 1 / a);
+    for (const int copies : {1, 2, 3}) {
+        CAPTURE(copies);
+        workflow::crystal_network_params prm;
+        prm.copies = copies;
+        prm.pressures = {0};
+        const auto r = workflow::measure_crystal_network(c, prm);
+        CHECK(r.nodes == 4 * copies * copies * copies);
+        CHECK(r.bonds == 24 * copies * copies * copies); // 4 sites x 12 / 2, per unit cell
+        CHECK(r.unit_bonds == 24);
+        CHECK(r.listed_one_way == 0);
+        CHECK(r.length_unit == doctest::Approx(3.7 / std::sqrt(2.0)).epsilon(1e-14));
+        REQUIRE(r.at.size() == 1);
+        CHECK(r.at[0].response_ok);
+        CHECK(rel<3>(r.at[0].C, closed) < 1e-12);
+        CHECK(rel<3>(r.at[0].C_affine, closed) < 1e-12);
+        CHECK(r.verdict() == "rigid");
+    }
+}
+
+TEST_CASE("crystal network: the stiffness rules on two bond lengths, against closed forms") {
+    // simple cubic, springs to the 6 nearest (a) and 12 next-nearest (a sqrt 2) neighbours:
+    // C11 = (k1 + 2 k2)/a, C12 = C44 = k2/a. Unit of length: the mean of the unit cell's 3 + 6
+    // bonds, <r0> = a (1 + 2 sqrt 2) / 3.
+    const double a = 2.9;
+    const auto c = test_crystal(a, Eigen::Matrix3Xd::Zero(3, 1), {a, a * std::sqrt(2.0)});
+    const double unit = a * (1 + 2 * std::sqrt(2.0)) / 3, al = a / unit;
+    workflow::crystal_network_params prm;
+    prm.pressures = {0};
+    prm.stiffness = workflow::spring_rule::potential; // k = 1 / r0^2
+    auto r = workflow::measure_crystal_network(c, prm);
+    CHECK(r.unit_bonds == 9);
+    const double k1 = 1 / (al * al), k2 = 1 / (2 * al * al);
+    CHECK(rel<3>(r.at[0].C, cubic_tensor((k1 + 2 * k2) / al, k2 / al, k2 / al)) < 1e-12);
+    prm.stiffness = workflow::spring_rule::equal; // k = 1
+    r = workflow::measure_crystal_network(c, prm);
+    CHECK(rel<3>(r.at[0].C, cubic_tensor(3 / al, 1 / al, 1 / al)) < 1e-12);
+}
+
+TEST_CASE("crystal network: union and intersection of one-way neighbour lists") {
+    auto c = fcc_crystal(3.0);
+    const workflow::crystal_network_params prm;
+    const auto both = workflow::crystal_spring_network(c, 2, prm.bonds, prm.stiffness);
+    // site 0 lists site 1 once more, at a next-nearest image that site 1 does not list back
+    c.neighbours.push_back({0, 1, Eigen::Vector3i(1, 0, 0), 0.5});
+    const auto u = workflow::crystal_spring_network(c, 2, workflow::bond_rule::either,
+                                                    workflow::spring_rule::potential);
+    const auto i = workflow::crystal_spring_network(c, 2, workflow::bond_rule::both,
+                                                    workflow::spring_rule::potential);
+    CHECK(u.listed_one_way == 1);
+    CHECK(u.unit_bonds == both.unit_bonds + 1);
+    CHECK(u.network.bonds.size() == both.network.bonds.size() + 8);
+    CHECK(i.unit_bonds == both.unit_bonds);
+    CHECK(i.network.bonds.size() == both.network.bonds.size());
+    // the same bond listed from both ends counts once
+    c.neighbours.push_back({1, 0, Eigen::Vector3i(-1, 0, 0), 0.5});
+    const auto twice = workflow::crystal_spring_network(c, 2, workflow::bond_rule::both,
+                                                        workflow::spring_rule::potential);
+    CHECK(twice.listed_one_way == 0);
+    CHECK(twice.unit_bonds == both.unit_bonds + 1);
+}
+
+TEST_CASE("crystal network under pressure: the target reached; a floppy network buckles") {
+    workflow::crystal_network_params prm;
+    prm.pressures = {0, 1e-5, 1e-3};
+    const auto r = workflow::measure_crystal_network(fcc_crystal(3.0), prm);
+    REQUIRE(r.at.size() == 3);
+    for (std::size_t q = 1; q < 3; ++q) {
+        CHECK(r.at[q].relaxed);
+        CHECK(r.at[q].pressure == doctest::Approx(prm.pressures[q]).epsilon(1e-6));
+        CHECK(r.at[q].response_ok);
+        // A_G moves with p by O(p) only (the bonds' tension term)
+        CHECK(std::abs(r.at[q].report.a.A_G - r.at[0].report.a.A_G) < 10 * prm.pressures[q]);
+    }
+    CHECK(r.verdict() == "rigid");
+    CHECK_FALSE(r.unstable_under_pressure());
+    // simple cubic with nearest neighbours only: lines of nodes slide (zero modes), C44 = 0, and
+    // compressed the sliding modes buckle (negative pivots)
+    const auto sc = workflow::measure_crystal_network(
+        test_crystal(2.0, Eigen::Matrix3Xd::Zero(3, 1), {2.0}), prm);
+    CHECK(sc.at[0].zero_pivots > 0);
+    CHECK_FALSE(sc.at[0].definite);
+    CHECK(sc.at[2].negative_pivots > 0);
+    CHECK(sc.verdict() == "no_shear_rigidity");
+    CHECK(sc.unstable_under_pressure());
+    CHECK(sc.maxwell_excess == 3); // 3 bonds a node, 3 (8 - 1) coordinates: floppy by geometry
+    prm.pressures = {-1};
+    CHECK_THROWS_AS(workflow::measure_crystal_network(fcc_crystal(3.0), prm), parameter_error);
 }

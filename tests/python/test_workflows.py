@@ -1,7 +1,7 @@
 """The library's workflows and models from Python against the CLI: voxel_modes, rearrangements,
 tessellate and design equal their commands' --json bit for bit, with the CLI's messages (in
 Python's words) for bad options; a spring network (docs/FORMAT.md) measured by granvox.moduli
-equals `granvox moduli --json`."""
+equals `granvox moduli --json`; crystal_networks equals `granvox crystal-networks --json`."""
 import itertools
 
 import h5py
@@ -346,3 +346,36 @@ def test_run_bad_configuration_same_message(gv, cli, tmp_path):
     assert str(e.value) == message and "field 'n'" in message
     with pytest.raises(gv.InputError, match="field 'n'"):
         gv.run({"n": [7]}, out=str(tmp_path / "y.h5"))
+
+
+def crystal_structures_path():
+    from conftest import SOURCE
+    import os
+    return os.path.join(SOURCE, "data", "crystal_networks_2015.json.gz")
+
+
+@pytest.mark.parametrize("options", [dict(only=["mp-101", "mp-10015"], pressures=[0, 1e-5]),
+                                     dict(limit=3, bonds="intersection", stiffness="equal",
+                                          pressures=[1e-4], copies=1)],
+                         ids=["only", "limit"])
+def test_crystal_networks_equal_cli(gv, cli, crystals_path, options):
+    args = ["--structures", crystal_structures_path(), "--dft", crystals_path]
+    for k, v in options.items():
+        v = ",".join(map(str, v)) if isinstance(v, list) else str(v)
+        args += ["--" + k, v]
+    ref = cli.json("crystal-networks", *args)
+    mine = gv.crystal_networks(crystal_structures_path(), dft=crystals_path, **options)
+    assert mine == ref  # the same report: every number bit for bit
+
+
+@pytest.mark.parametrize("bad", [dict(bonds="some"), dict(pressures=[-1.0]), dict(copies=0),
+                                 dict(only=["mp-0"]), dict(stiffness="soft")])
+def test_crystal_networks_bad_options_same_message(gv, cli, bad):
+    args = ["--structures", crystal_structures_path()]
+    for k, v in bad.items():
+        v = ",".join(map(str, v)) if isinstance(v, list) else str(v)
+        args += ["--" + k, v]
+    message = cli.fails("crystal-networks", *args)
+    with pytest.raises(ValueError) as e:
+        gv.crystal_networks(crystal_structures_path(), **bad)
+    same_message(e.value, message)
