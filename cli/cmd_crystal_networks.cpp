@@ -83,9 +83,11 @@ int run_crystal_networks(std::span<char*> args) {
                     stiffness.c_str(), setup.prm.copies);
         for (const auto& [verdict, n] : s["verdicts"].items())
             std::printf("  %-18s %5ld\n", verdict.c_str(), n.get<long>());
-        std::printf("floppy by Maxwell's count %ld, by geometry %ld; unstable under pressure %ld\n",
+        std::printf("floppy by Maxwell's count %ld, by geometry %ld; under pressure unstable %ld, "
+                    "failed %ld\n",
                     s["floppy_by_counting"].get<long>(), s["floppy_by_geometry"].get<long>(),
-                    s["unstable_under_pressure"].get<long>());
+                    s["unstable_under_pressure"].get<long>(),
+                    s["failed_under_pressure"].get<long>());
         const auto number = [](const nlohmann::json& v) {
             return v.is_null() ? std::nan("") : v.get<double>();
         };

@@ -7,12 +7,14 @@ Usage:
     /usr/bin/python3 tools/plot_crystal_networks.py networks.json [--png FILE] [--pressure P]
 
 Left: A_G against A_C of the cubic crystals' DFT tensors (gray squares) and of their networks at
-target pressure P (default: the report's first), rigid networks as filled red triangles, the
-floppy ones whose C is positive definite hollow; networks without shear rigidity are left out
-(their A_G divides by a G_DC near zero); values below 1e-4 (an exactly isotropic network, Ga
+target pressure P (default: the report's first), rigid networks as red triangles; the others have no C (floppy,
+unstable) or one that is not positive definite (no shear rigidity: A_G divides by a G_DC near
+zero) and are left out; values below 1e-4 (an exactly isotropic network, Ga
 mp-569423, has A ~ 1e-15) are drawn at 1e-4. Right: the network's A_G against the same crystal's DFT
 A_G, crystal by crystal, with the diagonal. Prints the counts, the means of both over the same
-crystals and Spearman's and Pearson's correlation between network and DFT values (numpy only).
+crystals and Spearman's and Pearson's correlation between network and DFT values (numpy only),
+the number of distinct A_G values among the rigid networks (to 4 digits) and the largest relative
+difference of C between this report and a second one (--compare, e.g. --copies 3).
 """
 
 import argparse
@@ -48,6 +50,8 @@ def main(argv):
     parser.add_argument("--png", default="", help="write the figure here")
     parser.add_argument("--pressure", type=float, default=None,
                         help="target pressure to plot (default: the report's first)")
+    parser.add_argument("--compare", default="",
+                        help="a second report of the same crystals: the largest difference of C")
     args = parser.parse_args(argv)
     with open(args.report) as f:
         rep = json.load(f)
@@ -62,18 +66,34 @@ def main(argv):
                      n["dft"]["A_G"], n["dft"]["A_C"], s["definite"] and s["negative_pivots"] == 0))
     print(f"{len(rep['networks'])} networks ({rep['bonds']} bonds, {rep['stiffness']} stiffness), "
           f"p = {pressures[q]:g}; verdicts {rep['summary']['verdicts']}")
-    for name, keep in (("rigid", lambda r: r[0] == "rigid"),
-                       ("positive definite", lambda r: r[5])):
-        sel = [r for r in rows if keep(r)]
-        if not sel:
-            continue
+    sel = [r for r in rows if r[0] == "rigid"]
+    if sel:
         a = np.array([r[1:5] for r in sel], dtype=float)
         pg, sg = correlations(a[:, 0], a[:, 2])
         pc, sc = correlations(a[:, 1], a[:, 3])
-        print(f"{name:18s} n = {len(sel):3d}: network A_G {a[:, 0].mean():.4f} +- {a[:, 0].std():.4f}"
+        print(f"rigid n = {len(sel):3d}: network A_G {a[:, 0].mean():.4f} +- {a[:, 0].std():.4f}"
               f", A_C {a[:, 1].mean():.4f} +- {a[:, 1].std():.4f}; DFT A_G {a[:, 2].mean():.4f} +- "
               f"{a[:, 2].std():.4f}, A_C {a[:, 3].mean():.4f} +- {a[:, 3].std():.4f}; network vs DFT "
-              f"A_G Pearson {pg:.3f} Spearman {sg:.3f}, A_C Pearson {pc:.3f} Spearman {sc:.3f}")
+              f"A_G Pearson {pg:.3f} Spearman {sg:.3f}, A_C Pearson {pc:.3f} Spearman {sc:.3f}; "
+              f"{len(np.unique(np.round(a[:, 0], 4)))} distinct A_G values")
+    if args.compare:
+        with open(args.compare) as f:
+            other = {n["material_id"]: n for n in json.load(f)["networks"]}
+        worst, both, changed = 0.0, 0, []
+        for n in rep["networks"]:
+            m = other.get(n["material_id"])
+            if m is None:
+                continue
+            if m["verdict"] != n["verdict"]:
+                changed.append(f"{n['formula']} {n['verdict']} -> {m['verdict']}")
+            if n["verdict"] == m["verdict"] == "rigid":
+                both += 1
+                for s, t in zip(n["at"], m["at"]):
+                    if s["definite"] and t["definite"]:
+                        c, d = np.array(s["C"], dtype=float), np.array(t["C"], dtype=float)
+                        worst = max(worst, np.abs(c - d).max() / np.abs(c).max())
+        print(f"against {args.compare}: {both} rigid in both, largest relative difference of C "
+              f"{worst:.2e}; verdicts changed: {len(changed)} ({', '.join(changed)})")
     if not args.png:
         return
     import matplotlib
@@ -86,13 +106,9 @@ def main(argv):
     dft = np.array([[r[4], r[3]] for r in rows], dtype=float)
     left.scatter(dft[:, 0], dft[:, 1], marker="s", s=12, c="0.6", label="DFT (cubic crystals)")
     rigid = np.array([[r[2], r[1]] for r in rows if r[0] == "rigid"], dtype=float)
-    floppy = np.array([[r[2], r[1]] for r in rows if r[0] == "floppy"], dtype=float)
     if len(rigid):
         left.scatter(rigid[:, 0], rigid[:, 1], marker="^", s=18, c="tab:red",
                      label=f"rigid networks ({len(rigid)})")
-    if len(floppy):
-        left.scatter(floppy[:, 0], floppy[:, 1], marker="^", s=18, facecolors="none",
-                     edgecolors="tab:red", label=f"floppy, C positive definite ({len(floppy)})")
     left.set_xlabel("$A_C$")
     left.set_ylabel("$A_G$")
     left.set_xscale("log")
@@ -100,7 +116,7 @@ def main(argv):
     left.legend(fontsize=8)
     left.set_title(f"crystal spring networks, p = {pressures[q]:g} (A < 1e-4 drawn at 1e-4)",
                    fontsize=9)
-    both = np.array([[r[3], r[1]] for r in rows if r[0] in ("rigid", "floppy")], dtype=float)
+    both = np.array([[r[3], r[1]] for r in rows if r[0] == "rigid"], dtype=float)
     right.scatter(both[:, 0], both[:, 1], marker="^", s=14, c="tab:red")
     lim = [floor, max(both.max(), 1)]
     right.plot(lim, lim, "k:", lw=1)
@@ -108,7 +124,7 @@ def main(argv):
     right.set_yscale("log")
     right.set_xlabel("$A_G$ of the DFT tensor")
     right.set_ylabel("$A_G$ of the network")
-    right.set_title("crystal by crystal (C positive definite)")
+    right.set_title("crystal by crystal (rigid networks)")
     fig.tight_layout()
     fig.savefig(args.png, dpi=120)
     print(f"wrote {args.png}")

@@ -67,14 +67,21 @@ check "App. D networks" "largest change of a rigid network's A_G over p" \
 if [[ $mode == full ]]; then
     check "App. D networks" "rigid networks of 452" \
         "$(field "$out/crystal_networks.json" "j['summary']['verdicts'].get('rigid', 0)")" 170 170
-    for variant in "--bonds intersection" "--stiffness equal" "--copies 3"; do
+    # the open choices (docs/REPRODUCTION.md's table): bond rule, stiffness rule, supercell size
+    for variant in "--bonds intersection" "--stiffness equal" "--bonds intersection --stiffness equal" \
+                   "--copies 3"; do
         name=$(echo "$variant" | tr -d ' -')
         # shellcheck disable=SC2086
         "$bin" crystal-networks --structures "$src/data/crystal_networks_2015.json.gz" \
             --dft "$src/data/crystals_2015.json.gz" $variant --json > "$out/crystal_networks_$name.json"
         $py "$here/plot_crystal_networks.py" "$out/crystal_networks_$name.json" \
-            > "$out/crystal_networks_$name.txt"
+            --compare "$out/crystal_networks.json" > "$out/crystal_networks_$name.txt"
     done
+    check "App. D networks" "rigid networks of 452, 3^3 cells" \
+        "$(field "$out/crystal_networks_copies3.json" "j['summary']['verdicts'].get('rigid', 0)")" 165 175
+    worst=$(sed -n 's/.*largest relative difference of C \([^;]*\);.*/\1/p' "$out/crystal_networks_copies3.txt")
+    check "App. D networks" "largest relative difference of C, 2^3 against 3^3 cells (rigid in both)" \
+        "$worst" 0 1e-11
 fi
 
 # --- Fig. 2a shaded, Appendix E: random cubic + triclinic tensors

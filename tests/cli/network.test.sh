@@ -107,7 +107,8 @@ grep -q "^4 networks from .* (intersection bonds, equal stiffness, 2^3 cells)" "
 expect 2 "bonds must be union or intersection, got 'some'" "$bin" crystal-networks --structures "$cn" --bonds some
 expect 2 "pressures must be finite and >= 0" "$bin" crystal-networks --structures "$cn" --pressures 0,-1e-3
 expect 2 "pressures: 'x' is not a number" "$bin" crystal-networks --structures "$cn" --pressures 1e-3,x
-expect 2 "copies must be at least 1" "$bin" crystal-networks --structures "$cn" --copies 0
+expect 2 "copies must be 1 \.\.\. 8, got 0" "$bin" crystal-networks --structures "$cn" --copies 0
+expect 2 "copies must be 1 \.\.\. 8, got 9" "$bin" crystal-networks --structures "$cn" --copies 9
 expect 2 "only.*holds no crystal 'mp-0'" "$bin" crystal-networks --structures "$cn" --only mp-0
 expect 2 "nothing.json.*cannot open" "$bin" crystal-networks --structures "$tmp/nothing.json"
 

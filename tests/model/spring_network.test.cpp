@@ -9,7 +9,10 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <string>
 
 #include "granvox/elastic/linear_response.hpp"
 #include "granvox/minimize/fire.hpp"
@@ -431,9 +434,114 @@ TEST_CASE("crystal network under pressure: the target reached; a floppy network 
     CHECK(sc.at[0].zero_pivots > 0);
     CHECK_FALSE(sc.at[0].definite);
     CHECK(sc.at[2].negative_pivots > 0);
-    CHECK(sc.verdict() == "no_shear_rigidity");
+    CHECK(sc.verdict() == "floppy");
+    CHECK(std::isnan(sc.at[0].C(0, 0))); // no C where linear response is not ok
+    CHECK(std::isfinite(sc.at[0].C_affine(0, 0)));
     CHECK(sc.unstable_under_pressure());
     CHECK(sc.maxwell_excess == 3); // 3 bonds a node, 3 (8 - 1) coordinates: floppy by geometry
     prm.pressures = {-1};
     CHECK_THROWS_AS(workflow::measure_crystal_network(fcc_crystal(3.0), prm), parameter_error);
+}
+
+TEST_CASE("crystal network: the supercell of a crystal with two kinds of site and long bonds") {
+    // rocksalt-like: sites 0 (0, 0, 0) and 1 (1/2, 0, 0), bonds 0-1 at distance a/2 and, to reach
+    // images two cells away, every site to its own images at 2a along each axis. Each supercell
+    // bond's rest length is its unit-cell bond's length over the length unit (an independent
+    // route: the unit cell's geometry), and both ends of every bond are the sites it names.
+    const double a = 2.5;
+    Eigen::Matrix3Xd f(3, 2);
+    f << 0, 0.5, 0, 0, 0, 0;
+    auto c = test_crystal(a, f, {a / 2, 2 * a});
+    for (const int copies : {1, 2, 3}) {
+        CAPTURE(copies);
+        const auto n = workflow::crystal_spring_network(c, copies, workflow::bond_rule::either,
+                                                        workflow::spring_rule::potential);
+        const long cells = long(copies) * copies * copies;
+        CHECK(long(n.network.size()) == 2 * cells);
+        CHECK(long(n.network.bonds.size()) == n.unit_bonds * cells);
+        for (const auto& b : n.network.bonds) {
+            const vec<3, double> r = n.network.nodes.col(b.j) +
+                                     n.network.cell.cell() * b.image.cast<double>() -
+                                     n.network.nodes.col(b.i);
+            CHECK(r.norm() == doctest::Approx(b.rest).epsilon(1e-14));
+            const double l = b.rest * n.length_unit; // Angstrom
+            const bool cross = b.i % 2 != b.j % 2;
+            CHECK(l == doctest::Approx(cross ? a / 2 : 2 * a).epsilon(1e-12));
+            CHECK(b.stiffness == doctest::Approx(1 / (b.rest * b.rest)).epsilon(1e-14));
+        }
+    }
+}
+
+TEST_CASE("crystal network: a one-way list entry to a site's own image, and a crystal without a "
+          "network") {
+    auto c = fcc_crystal(3.0);
+    const auto base = workflow::crystal_spring_network(c, 2, workflow::bond_rule::both,
+                                                       workflow::spring_rule::potential);
+    c.neighbours.push_back({2, 2, Eigen::Vector3i(0, 1, 0), 0.3}); // +n listed, -n not
+    const auto u = workflow::crystal_spring_network(c, 2, workflow::bond_rule::either,
+                                                    workflow::spring_rule::potential);
+    const auto i = workflow::crystal_spring_network(c, 2, workflow::bond_rule::both,
+                                                    workflow::spring_rule::potential);
+    CHECK(u.listed_one_way == 1);
+    CHECK(u.unit_bonds == base.unit_bonds + 1);
+    CHECK(i.unit_bonds == base.unit_bonds);
+    c.neighbours.push_back({2, 2, Eigen::Vector3i(0, -1, 0), 0.3}); // now both: one bond
+    const auto both = workflow::crystal_spring_network(c, 2, workflow::bond_rule::both,
+                                                       workflow::spring_rule::potential);
+    CHECK(both.listed_one_way == 0);
+    CHECK(both.unit_bonds == base.unit_bonds + 1);
+    // no bonds: the row is "failed" with the reason, the run goes on
+    c.neighbours.clear();
+    const auto r = workflow::measure_crystal_network(c, workflow::crystal_network_params{});
+    CHECK(r.verdict() == "failed");
+    CHECK(r.error.find("no bonds") != std::string::npos);
+    CHECK(r.at.empty());
+}
+
+TEST_CASE("crystal_networks_report: the summary is the mean of its rows") {
+    // two crystals in a file: fcc (rigid) and simple cubic with nearest neighbours (floppy)
+    const auto entry = [](const io::crystal_structure& c, const std::string& id) {
+        nlohmann::json nb = nlohmann::json::array();
+        for (const auto& n : c.neighbours)
+            nb.push_back({n.i, n.j, n.image[0], n.image[1], n.image[2], n.weight});
+        nlohmann::json frac = nlohmann::json::array(), lattice = nlohmann::json::array();
+        for (Eigen::Index k = 0; k < c.frac.cols(); ++k)
+            frac.push_back({c.frac(0, k), c.frac(1, k), c.frac(2, k)});
+        for (int r = 0; r < 3; ++r)
+            lattice.push_back({c.lattice(0, r), c.lattice(1, r), c.lattice(2, r)});
+        return nlohmann::json{{"material_id", id},  {"formula", "X"},       {"space_group", 225},
+                              {"lattice", lattice}, {"species", c.species}, {"frac", frac},
+                              {"neighbours", nb}};
+    };
+    const std::string path = "crystal_networks_report_test.json";
+    {
+        std::ofstream out(path);
+        out << nlohmann::json{{"crystals",
+                               {entry(fcc_crystal(3.0), "fcc"),
+                                entry(test_crystal(2.0, Eigen::Matrix3Xd::Zero(3, 1), {2.0}), "sc"),
+                                entry(fcc_crystal(4.0), "fcc2")}}}
+                   .dump();
+    }
+    workflow::crystal_networks_setup setup;
+    setup.structures = path;
+    setup.prm.pressures = {0, 1e-4};
+    const auto j = workflow::crystal_networks_report(setup);
+    std::remove(path.c_str());
+    REQUIRE(j["networks"].size() == 3);
+    const auto& sum = j["summary"];
+    CHECK(sum["verdicts"]["rigid"] == 2);
+    CHECK(sum["verdicts"]["floppy"] == 1);
+    CHECK(sum["floppy_by_geometry"] == 1); // 3 bonds a node: Maxwell's count is not short
+    CHECK(sum["floppy_by_counting"] == 0);
+    CHECK(sum["unstable_under_pressure"] == 1);
+    // the rigid subset's mean at each pressure is the mean of the two fcc rows
+    for (int q = 0; q < 2; ++q) {
+        const double a0 = j["networks"][0]["at"][q]["relaxed_moduli"]["A_G"];
+        const double a2 = j["networks"][2]["at"][q]["relaxed_moduli"]["A_G"];
+        const auto& m = sum["subsets"]["rigid"]["networks"][q]["A_G"];
+        CHECK(m["count"] == 2);
+        CHECK(m["mean"].get<double>() == doctest::Approx((a0 + a2) / 2).epsilon(1e-14));
+    }
+    CHECK(sum["subsets"]["measured"]["networks"][0]["A_G"]["count"] == 2); // sc has no C
+    CHECK(j["networks"][1]["at"][0]["relaxed_moduli"]["A_G"].is_null());
 }

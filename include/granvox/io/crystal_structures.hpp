@@ -88,8 +88,8 @@ inline std::vector<crystal_structure> parse_crystal_structures(std::string_view 
         if (!field("formula").is_string())
             fail("formula", "not a string");
         s.formula = c["formula"].get<std::string>();
-        if (!field("space_group").is_number_integer() || c["space_group"].get<int>() < 1 ||
-            c["space_group"].get<int>() > 230)
+        if (!field("space_group").is_number_integer() || c["space_group"].get<long long>() < 1 ||
+            c["space_group"].get<long long>() > 230)
             fail("space_group", "not a space-group number (1..230)");
         s.space_group = c["space_group"].get<int>();
         const auto& lat = field("lattice");
@@ -131,13 +131,19 @@ inline std::vector<crystal_structure> parse_crystal_structures(std::string_view 
             const std::string entry = "entry " + std::to_string(e);
             if (!n.is_array() || n.size() != 6)
                 fail("neighbours", entry + " is not [i, j, n1, n2, n3, weight]");
-            for (int q = 0; q < 5; ++q)
+            int v[5];
+            for (int q = 0; q < 5; ++q) {
                 if (!n[q].is_number_integer())
                     fail("neighbours", entry + " has a non-integer site or image");
+                const auto w = n[q].get<long long>();
+                if (w < -1000000 || w > 1000000)
+                    fail("neighbours", entry + " has a site or image beyond 10^6");
+                v[q] = int(w);
+            }
             crystal_neighbour cn;
-            cn.i = n[0].get<int>();
-            cn.j = n[1].get<int>();
-            cn.image = {n[2].get<int>(), n[3].get<int>(), n[4].get<int>()};
+            cn.i = v[0];
+            cn.j = v[1];
+            cn.image = {v[2], v[3], v[4]};
             if (cn.i < 0 || cn.j < 0 || cn.i >= s.sites() || cn.j >= s.sites())
                 fail("neighbours",
                      entry + " names a site outside 0.." + std::to_string(s.sites() - 1));

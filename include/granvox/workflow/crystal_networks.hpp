@@ -63,8 +63,8 @@ struct crystal_network_params {
     spring_rule stiffness = spring_rule::potential; ///< k = 1/r0^2 (paper) or k = 1
     /// Target pressures in eps/<r0>^3; 0 measures the network as built (unstressed).
     std::vector<double> pressures = {0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3};
-    /// The enthalpy minimisation: FIRE 2.0 to 1e-14, at most 20 000 steps (a rigid network takes
-    /// a few hundred to 2 000; the zero modes of a floppy one creep).
+    /// The enthalpy minimisation: FIRE 2.0 to 1e-14, at most 20 000 steps in each of its up to 8
+    /// re-anchored runs (a rigid network takes a few hundred to 2 000; a floppy one creeps).
     minimize::choice<double> relax = [] {
         minimize::choice<double> c;
         c.max_iterations = 20000;
@@ -76,8 +76,8 @@ struct crystal_network_params {
 
     /// Throws parameter_error on copies < 1, no pressure, a pressure < 0 or not finite.
     void check() const {
-        if (copies < 1)
-            throw parameter_error("{copies} must be at least 1, got " + std::to_string(copies));
+        if (copies < 1 || copies > 8)
+            throw parameter_error("{copies} must be 1 ... 8, got " + std::to_string(copies));
         if (pressures.empty())
             throw parameter_error("{pressures} must name at least one pressure");
         for (const double p : pressures)
@@ -192,17 +192,17 @@ inline crystal_network crystal_spring_network(const io::crystal_structure& c, in
 /// The network at one target pressure.
 struct crystal_network_state {
     double target_pressure = 0;
-    double pressure = 0;              ///< measured (virial)
-    bool relaxed = true;              ///< the enthalpy minimisation converged (always at p = 0)
-    std::string diagnosis;            ///< why not, or why the linear response is not ok
-    long iterations = 0;              ///< of the enthalpy minimisation
-    long zero_pivots = 0;             ///< internal zero modes (beyond the 3 translations)
-    long negative_pivots = 0;         ///< H not positive semidefinite: unstable at this pressure
-    bool response_ok = false;         ///< linear response without further zero or negative pivots
-    voigt_matrix<3, double> C;        ///< relaxed, stress definition (the paper's)
+    double pressure = 0;       ///< measured (virial)
+    bool relaxed = true;       ///< the enthalpy minimisation converged (always at p = 0)
+    std::string diagnosis;     ///< why not, or why the linear response is not ok
+    long iterations = 0;       ///< of the enthalpy minimisation
+    long zero_pivots = 0;      ///< internal zero modes (beyond the 3 translations)
+    long negative_pivots = 0;  ///< H not positive semidefinite: unstable at this pressure
+    bool response_ok = false;  ///< linear response without further zero or negative pivots
+    voigt_matrix<3, double> C; ///< relaxed, stress definition (the paper's); NaN unless response_ok
     voigt_matrix<3, double> C_affine; ///< the atoms held at the affine positions
     tensor_report<double> report, report_affine;
-    bool definite = false; ///< C positive definite (definite_tol)
+    bool definite = false; ///< response_ok and C positive definite (definite_tol)
 };
 
 /// A crystal's network measured at every target pressure.
@@ -217,23 +217,35 @@ struct crystal_network_result {
     long maxwell_excess = 0;
     std::vector<crystal_network_state> at; ///< one per target pressure, in the given order
 
+    std::string error; ///< why no network could be built or measured ("" if it could)
+
     /// What the network is, from its first state (p = 0 where the list starts with it):
-    /// "rigid" (no internal zero mode and C positive definite), "floppy" (internal zero modes that
-    /// no strain excites: C positive definite), "no_shear_rigidity" (C not positive definite: a
-    /// strain that costs nothing) or "failed" (a minimisation did not converge or threw).
+    /// "failed" (no network, or its minimisation did not converge), "floppy" (zero modes beyond
+    /// the translations: linear response reports no C, as for any floppy network), "unstable"
+    /// (negative pivots: a saddle, possible where the list starts at p > 0), "no_shear_rigidity"
+    /// (C not positive definite: a strain that costs nothing) or "rigid".
     std::string verdict() const {
-        for (const auto& s : at)
-            if (!s.relaxed)
-                return "failed";
-        if (at.empty() || !at.front().definite)
-            return "no_shear_rigidity";
-        return at.front().zero_pivots > 0 ? "floppy" : "rigid";
+        if (!error.empty() || at.empty() || !at.front().relaxed)
+            return "failed";
+        const auto& s = at.front();
+        if (s.zero_pivots > 0)
+            return "floppy";
+        if (s.negative_pivots > 0)
+            return "unstable";
+        return s.definite ? "rigid" : "no_shear_rigidity";
     }
     /// Whether some state under pressure is a saddle (negative pivots): the zero modes of a
     /// floppy network buckle under compression.
     bool unstable_under_pressure() const {
         for (const auto& s : at)
             if (s.target_pressure > 0 && s.negative_pivots > 0)
+                return true;
+        return false;
+    }
+    /// Whether the enthalpy minimisation failed at some pressure.
+    bool failed_under_pressure() const {
+        for (const auto& s : at)
+            if (s.target_pressure > 0 && !s.relaxed)
                 return true;
         return false;
     }
@@ -245,11 +257,18 @@ struct crystal_network_result {
 inline crystal_network_result measure_crystal_network(const io::crystal_structure& c,
                                                       const crystal_network_params& prm) {
     prm.check();
-    const crystal_network built = crystal_spring_network(c, prm.copies, prm.bonds, prm.stiffness);
     crystal_network_result out;
     out.material_id = c.material_id;
     out.formula = c.formula;
     out.space_group = c.space_group;
+    crystal_network built;
+    try {
+        built = crystal_spring_network(c, prm.copies, prm.bonds, prm.stiffness);
+        (void)built.network.scene(); // the model's checks (a bond of length zero, ...)
+    } catch (const std::invalid_argument& e) {
+        out.error = e.what();
+        return out;
+    }
     out.nodes = long(built.network.size());
     out.bonds = long(built.network.bonds.size());
     out.unit_bonds = built.unit_bonds;
@@ -288,13 +307,18 @@ inline crystal_network_result measure_crystal_network(const io::crystal_structur
         st.response_ok = lr.ok;
         if (!lr.ok && st.diagnosis.empty())
             st.diagnosis = lr.diagnosis;
-        st.C = lr.C_stress;
         st.C_affine =
             elastic::stress_moduli<3, double>(lr.G2_affine, lr.G1, scene.volume(), nullptr);
+        // With zero or negative pivots the relaxation term is not defined (a floppy mode that
+        // the affine forces excite has no finite response): no C, as linear response says.
+        if (lr.ok)
+            st.C = lr.C_stress;
+        else
+            st.C.setConstant(std::nan(""));
         st.report = analyse<3, double>(st.C, prm.conv);
         st.report_affine = analyse<3, double>(st.C_affine, prm.conv);
         const double scale = st.C.cwiseAbs().maxCoeff();
-        st.definite = scale > 0 && st.report.min_eigenvalue > prm.definite_tol * scale;
+        st.definite = lr.ok && scale > 0 && st.report.min_eigenvalue > prm.definite_tol * scale;
         out.at.push_back(std::move(st));
     }
     return out;
@@ -335,7 +359,9 @@ inline nlohmann::json crystal_network_json(const crystal_network_result& r) {
                         {"length_unit", r.length_unit},
                         {"maxwell_excess", r.maxwell_excess},
                         {"verdict", r.verdict()},
-                        {"unstable_under_pressure", r.unstable_under_pressure()}};
+                        {"unstable_under_pressure", r.unstable_under_pressure()},
+                        {"failed_under_pressure", r.failed_under_pressure()},
+                        {"error", r.error}};
     nlohmann::json at = nlohmann::json::array();
     for (const auto& s : r.at) {
         const auto measures = [](const tensor_report<double>& t) {
@@ -386,12 +412,13 @@ inline nlohmann::json moments_json(const std::vector<double>& x) {
 /// Runs setup (every selected crystal, in the file's order), calling progress(done, total) after
 /// each, and returns the report: the settings, one row per network (crystal_network_json, with the
 /// DFT tensor's A_G, A_C, A^U where setup.dft names the database), and a summary: the networks
-/// per verdict, those unstable under pressure, the floppy ones by Maxwell's count (too few bonds)
-/// and by geometry (enough bonds, yet zero modes), and A_G, A_C (mean, std) at each pressure over
-/// three subsets beside the DFT values of the same crystals: "rigid" (verdict), "positive_definite"
-/// (the states with C positive definite and no negative pivot; the DFT values of the networks whose
-/// first state is one) and "all" (every relaxed state). Throws parameter_error on bad settings or
-/// an id in `only` that the file does not hold, io errors as the readers do.
+/// per verdict, those unstable or failing under pressure, the floppy ones by Maxwell's count (too
+/// few bonds) and by geometry (enough bonds, yet zero modes), and A_G, A_C (mean, std) at each
+/// pressure over two subsets beside the DFT values of the same crystals: "rigid" (the rigid
+/// networks, their states with C positive definite) and "measured" (the networks whose first state
+/// has a C, all their states that have one). Throws parameter_error on bad settings or an id in
+/// `only` that the file does not hold, io errors as the readers do; a crystal without a network
+/// is a row with verdict "failed" and its error.
 inline nlohmann::json
 crystal_networks_report(const crystal_networks_setup& setup,
                         const std::function<void(std::size_t, std::size_t)>& progress = {}) {
@@ -417,7 +444,7 @@ crystal_networks_report(const crystal_networks_setup& setup,
             dft[rec.material_id] = rec.elastic_tensor;
     nlohmann::json rows = nlohmann::json::array();
     std::map<std::string, long> verdicts;
-    long unstable = 0, floppy_by_counting = 0, floppy_by_geometry = 0;
+    long unstable = 0, failed_under_pressure = 0, floppy_by_counting = 0, floppy_by_geometry = 0;
     // A_G, A_C of the networks and of their DFT tensors, per subset and pressure
     const std::size_t np = setup.prm.pressures.size();
     struct values {
@@ -425,7 +452,7 @@ crystal_networks_report(const crystal_networks_setup& setup,
         std::vector<double> dft_ag, dft_ac;
     };
     std::map<std::string, values> subsets;
-    for (const char* name : {"rigid", "positive_definite", "all"})
+    for (const char* name : {"rigid", "measured"})
         subsets[name] = {
             std::vector<std::vector<double>>(np), std::vector<std::vector<double>>(np), {}, {}};
     double spread_g = 0, spread_c = 0; // the largest change of A over the pressures, rigid
@@ -435,7 +462,8 @@ crystal_networks_report(const crystal_networks_setup& setup,
         const std::string verdict = r.verdict();
         ++verdicts[verdict];
         unstable += r.unstable_under_pressure();
-        if (!r.at.empty() && r.at.front().zero_pivots > 0)
+        failed_under_pressure += r.failed_under_pressure();
+        if (verdict == "floppy")
             ++(r.maxwell_excess < 0 ? floppy_by_counting : floppy_by_geometry);
         std::optional<tensor_report<double>> d;
         if (const auto it = dft.find(r.material_id); it != dft.end()) {
@@ -444,31 +472,33 @@ crystal_networks_report(const crystal_networks_setup& setup,
                           {"A_C", io::json_number(d->a.A_C)},
                           {"A_U", io::json_number(d->vr.A_U)}};
         }
-        const auto add = [&](values& v, bool member_first, auto&& member_at) {
-            if (member_first && d) {
+        // a subset: the crystals `member` admits, their states that `state` admits; the DFT
+        // values of the crystals admitted
+        const auto add = [&](values& v, bool member, auto&& state) {
+            if (!member)
+                return;
+            if (d) {
                 v.dft_ag.push_back(d->a.A_G);
                 v.dft_ac.push_back(d->a.A_C);
             }
             for (std::size_t q = 0; q < np; ++q)
-                if (member_at(r.at[q])) {
+                if (state(r.at[q])) {
                     v.ag[q].push_back(r.at[q].report.a.A_G);
                     v.ac[q].push_back(r.at[q].report.a.A_C);
                 }
         };
-        const auto definite = [](const crystal_network_state& s) {
-            return s.relaxed && s.definite && s.negative_pivots == 0;
-        };
         add(subsets["rigid"], verdict == "rigid",
-            [&](const crystal_network_state&) { return verdict == "rigid"; });
-        add(subsets["positive_definite"], !r.at.empty() && definite(r.at.front()), definite);
-        add(subsets["all"], true, [](const crystal_network_state& s) { return s.relaxed; });
+            [](const crystal_network_state& s) { return s.definite; });
+        add(subsets["measured"], !r.at.empty() && r.at.front().response_ok,
+            [](const crystal_network_state& s) { return s.response_ok; });
         if (verdict == "rigid")
-            for (std::size_t q = 1; q < np; ++q) {
-                spread_g =
-                    std::max(spread_g, std::abs(r.at[q].report.a.A_G - r.at[0].report.a.A_G));
-                spread_c =
-                    std::max(spread_c, std::abs(r.at[q].report.a.A_C - r.at[0].report.a.A_C));
-            }
+            for (std::size_t q = 1; q < np; ++q)
+                if (r.at[q].definite) {
+                    spread_g =
+                        std::max(spread_g, std::abs(r.at[q].report.a.A_G - r.at[0].report.a.A_G));
+                    spread_c =
+                        std::max(spread_c, std::abs(r.at[q].report.a.A_C - r.at[0].report.a.A_C));
+                }
         rows.push_back(std::move(row));
         if (progress)
             progress(k + 1, chosen.size());
@@ -489,6 +519,7 @@ crystal_networks_report(const crystal_networks_setup& setup,
         {"networks", chosen.size()},
         {"verdicts", verdicts},
         {"unstable_under_pressure", unstable},
+        {"failed_under_pressure", failed_under_pressure},
         {"floppy_by_counting", floppy_by_counting},
         {"floppy_by_geometry", floppy_by_geometry},
         {"subsets", moments},
@@ -500,7 +531,8 @@ crystal_networks_report(const crystal_networks_setup& setup,
             {"bonds", bond_rule_names.name(setup.prm.bonds)},
             {"stiffness", spring_rule_names.name(setup.prm.stiffness)},
             {"pressures", setup.prm.pressures},
-            {"pressure_unit", "eps / <r0>^3, <r0> the mean rest length (length_unit, Angstrom)"},
+            {"pressure_unit", "eps / <r0>^3, <r0> the mean rest length (length_unit, Angstrom); "
+                              "with equal stiffness k = eps / <r0>^2"},
             {"convention", to_string(setup.prm.conv)},
             {"minimizer", minimize::method_names.name(setup.prm.relax.which)},
             {"tol", setup.prm.relax.force_tol},
