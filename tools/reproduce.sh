@@ -7,8 +7,9 @@
 #   --quick (default): small sizes, a few minutes at most (CI runs it: tests/tools/reproduce);
 #   --full: the sizes of docs/REPRODUCTION.md (its run time is stated there).
 # Rows: crystal database (Fig. 2a, gray), crystal spring networks (Fig. 2a, red; Appendix D),
-# random tensors (Fig. 2a shaded; Appendix E), the empty FLEX voxel (Fig. 1c). The other rows of
-# the document name their own tools (not yet here).
+# random tensors (Fig. 2a shaded; Appendix E), A^U and the stability split of a 3D PBC ensemble
+# (Appendices C and E), the empty FLEX voxel (Fig. 1c). The other rows of the document name their
+# own tools (not yet here).
 set -euo pipefail
 mode=quick
 if [[ ${1:-} == --quick || ${1:-} == --full ]]; then
@@ -101,6 +102,30 @@ check "App. E random tensors" "stable fraction, delta = 1e-5 (cubic; closed form
     "$(field "$out/random_tensors.json" "j['deltas'][0]['stable_fraction']")" "${band[@]}"
 check "App. E random tensors" "stable fraction, delta = 1e5 (triclinic)" \
     "$(field "$out/random_tensors.json" "j['deltas'][-1]['stable_fraction']")" 0 0.001
+
+# --- Appendix C (A^U) and Appendix E (stable against indefinite tensors): a 3D PBC ensemble
+if [[ $mode == quick ]]; then
+    ens='"n": [16], "seeds": {"first": 1, "count": 6}, "pressures": {"min": 1e-7, "max": 1e-2, "count": 12}'
+else
+    ens='"n": [16, 32, 64, 128], "seeds": {"first": 1, "count": 50}, "pressures": {"min": 1e-7, "max": 1e-2, "count": 30}'
+fi
+echo "{\"dimension\": 3, \"boundary\": \"pbc\", $ens}" > "$out/stability_run.json"
+"$bin" run "$out/stability_run.json" --out "$out/stability_run.h5" --force --threads 2 --json \
+    > "$out/stability_run_summary.json"
+$py "$here/plot_stability.py" "$out/stability_run.h5" --random "$out/random_tensors.h5" \
+    --au-png "$out/universal_index.png" --stability-png "$out/stability.png" \
+    --json "$out/stability.json" > "$out/stability.txt"
+check "App. C A^U" "fraction of packings with C indefinite, p N^2 < 0.1" \
+    "$(field "$out/stability.json" "min(b['indefinite_fraction'] for b in j['appendix_C'] if b['pN2_log10_hi'] <= -1)")" 0.99 1
+check "App. C A^U" "median of 5 G_V/G_R + K_V/K_R - 6, lowest p N^2 (negative: C indefinite)" \
+    "$(field "$out/stability.json" "j['appendix_C'][0]['median_A_U_all']")" -1e7 -10
+# every positive-definite cubic tensor has A_G < 0.6547 (the C44 -> 0 limit; tests/tensor/anisotropy)
+check "App. E random tensors" "largest A_G of the stable ones, delta = 1e-5 (bound 0.6547)" \
+    "$(field "$out/stability.json" "j['appendix_E_random']['stable']['max_A_G']")" 0.4 0.6548
+check "App. E random tensors" "largest A_G of the indefinite ones, delta = 1e-5" \
+    "$(field "$out/stability.json" "j['appendix_E_random']['indefinite']['max_A_G']")" 10 1e12
+check "App. E packings" "largest A_G of the indefinite ones, 0.3 < p N^2 < 3" \
+    "$(field "$out/stability.json" "j['appendix_E_packings']['indefinite']['max_A_G']")" 1 1e12
 
 # --- Fig. 1c: the empty FLEX voxel's zero modes
 "$bin" voxel-modes --dim 3 --json > "$out/voxel_modes.json"

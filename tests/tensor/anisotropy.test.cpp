@@ -1,5 +1,9 @@
 /// @file anisotropy.test.cpp  Closed-form anisotropy measures against an exact orientation
 /// quadrature, isotropic and cubic limits, rotation invariance, conventions, Voigt/Reuss.
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 #include <doctest/doctest.h>
 
 #include "granvox/tensor/anisotropy.hpp"
@@ -313,4 +317,55 @@ TEST_CASE_TEMPLATE("A_G, A_C and A_U are NaN with their flag where undefined, an
     CHECK(ens.count_C == 1);
     CHECK(close<T>(ens.A_C(), b.A_C, T(1e-15)));
     CHECK(close<T>(ens.A_G(), (a.G_AC + b.G_AC) / (a.G_DC + b.G_DC), T(1e-15)));
+}
+
+TEST_CASE_TEMPLATE("a positive-definite cubic (square) tensor has A_G below its C44 -> 0 limit", C,
+                   GRANVOX_DIMS) {
+    // For a cubic tensor the shear response to Gamma = sym(n m^T), n . m = 0, is
+    // C44 + (C' - C44) g with g = 2 sum_i n_i^2 m_i^2 in [0, 1] and C' = (C11 - C12)/2, so
+    // A_G = |C' - C44| sd(g) / (C44 + (C' - C44) <g>): with C44, C' > 0 it is largest as C44 -> 0,
+    // where it is sd(g)/<g> (3D: 0.6547), or as C' -> 0, sd(g)/(1 - <g>). The moments of g by
+    // Monte Carlo over random orthonormal pairs (an independent route), against the library's A_G
+    // of the limit tensor, which bounds A_G of random positive-definite cubic tensors (the
+    // paper's Appendix E: a stable, strongly cubic tensor cannot be strongly shear-anisotropic).
+    constexpr int D = C::D;
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> normal;
+    double s1 = 0, s2 = 0;
+    const int samples = 400000;
+    for (int k = 0; k < samples; ++k) {
+        vec<D, double> n, m;
+        for (int a = 0; a < D; ++a) {
+            n[a] = normal(rng);
+            m[a] = normal(rng);
+        }
+        n.normalize();
+        m -= m.dot(n) * n;
+        m.normalize();
+        double g = 0;
+        for (int a = 0; a < D; ++a)
+            g += 2 * n[a] * n[a] * m[a] * m[a];
+        s1 += g;
+        s2 += g * g;
+    }
+    const double mean = s1 / samples, sd = std::sqrt(s2 / samples - mean * mean);
+    const double upper = std::max(sd / mean, sd / (1 - mean));
+    const auto limit = [](double c11, double c12, double c44) {
+        return anisotropy<D, double>(cubic_tensor<D, double>(c11, c12, c44)).A_G;
+    };
+    const double bound = std::max(limit(2, 0, 1e-12), limit(1 + 1e-12, 1, 1));
+    CHECK(bound == doctest::Approx(upper).epsilon(5e-3));
+    if constexpr (D == 3)
+        CHECK(bound == doctest::Approx(0.6547).epsilon(1e-3));
+    std::uniform_real_distribution<double> u(-1, 1);
+    double largest = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const double c11 = u(rng), c12 = u(rng), c44 = u(rng);
+        if (!(c11 > c12 && c11 + (D - 1) * c12 > 0 && c44 > 0))
+            continue; // not positive definite
+        largest =
+            std::max(largest, anisotropy<D, double>(cubic_tensor<D, double>(c11, c12, c44)).A_G);
+    }
+    CHECK(largest < bound);
+    CHECK(largest > 0.9 * bound); // the bound is approached
 }
