@@ -262,9 +262,10 @@ inline crystal_network_result measure_crystal_network(const io::crystal_structur
     out.formula = c.formula;
     out.space_group = c.space_group;
     crystal_network built;
+    std::optional<spring_network_scene<3>> as_built; // the model's checks run once, here
     try {
         built = crystal_spring_network(c, prm.copies, prm.bonds, prm.stiffness);
-        (void)built.network.scene(); // the model's checks (a bond of length zero, ...)
+        as_built = built.network.scene();
     } catch (const std::invalid_argument& e) {
         out.error = e.what();
         return out;
@@ -276,7 +277,7 @@ inline crystal_network_result measure_crystal_network(const io::crystal_structur
     out.length_unit = built.length_unit;
     out.maxwell_excess = out.bonds - 3 * (out.nodes - 1);
     for (const double pt : prm.pressures) {
-        auto scene = built.network.scene();
+        auto scene = *as_built;
         Eigen::VectorXd x = built.network.state();
         crystal_network_state st;
         st.target_pressure = pt;
@@ -334,18 +335,6 @@ struct crystal_networks_setup {
     crystal_network_params prm;
 };
 
-/// The JSON number of a Voigt matrix's rows.
-inline nlohmann::json json_matrix(const voigt_matrix<3, double>& C) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (int m = 0; m < 6; ++m) {
-        nlohmann::json row = nlohmann::json::array();
-        for (int n = 0; n < 6; ++n)
-            row.push_back(io::json_number(C(m, n)));
-        rows.push_back(row);
-    }
-    return rows;
-}
-
 /// One network's row of the report: its counts and verdict, and per target pressure the measured
 /// pressure, pivots, A_G, A_C, A^U and min eig C relaxed and affine, and C itself.
 inline nlohmann::json crystal_network_json(const crystal_network_result& r) {
@@ -383,7 +372,7 @@ inline nlohmann::json crystal_network_json(const crystal_network_result& r) {
                       {"diagnosis", s.diagnosis},
                       {"relaxed_moduli", measures(s.report)},
                       {"affine_moduli", measures(s.report_affine)},
-                      {"C", json_matrix(s.C)}});
+                      {"C", io::to_json(field_value(Eigen::MatrixXd(s.C)))}});
     }
     j["at"] = std::move(at);
     return j;
