@@ -18,10 +18,11 @@ header, fixed key order and separators).
 import argparse
 import gzip
 import hashlib
-import io
 import json
 import os
 import sys
+
+import data_file
 
 KEPT_COLUMNS = [
     "material_id",
@@ -95,25 +96,12 @@ def main(argv):
             index.append(row_index)
             data.append([row[position[c]] for c in KEPT_COLUMNS])
 
-    text = json.dumps({"columns": KEPT_COLUMNS, "index": index, "data": data}, separators=(",", ":"))
-    buffer = io.BytesIO()
-    with gzip.GzipFile(filename="", mode="wb", fileobj=buffer, mtime=0, compresslevel=9) as gz:
-        gz.write(text.encode("utf-8"))
-    packed = buffer.getvalue()
+    packed = data_file.pack({"columns": KEPT_COLUMNS, "index": index, "data": data})
     counts = ", ".join(f"{taken[name]} {name}" for _, name in SYSTEMS)
     summary = (f"{len(data)} records ({counts}), {len(packed)} bytes, "
                f"sha256 {hashlib.sha256(packed).hexdigest()}")
-    if args.check:
-        with open(args.output, "rb") as f:
-            stored = f.read()
-        if stored != packed:
-            sys.exit(f"{args.output}: differs from the extract of {args.source} ({summary})")
-        print(f"{args.output}: equal to the extract of {args.source}: {summary}")
-        return
-    with open(args.output, "wb") as out:
-        out.write(packed)
-    print(f"{args.output}: {summary}")
-
+    data_file.write_or_check(args.output, packed, args.check, f"the extract of {args.source}",
+                             summary)
 
 if __name__ == "__main__":
     main(sys.argv[1:])

@@ -28,12 +28,13 @@ name), fixed key order and separators, floats as Python writes them (they read b
 import argparse
 import gzip
 import hashlib
-import io
 import json
 import os
 import sys
 import time
 import warnings
+
+import data_file
 
 SOURCE_SHA256 = "8c3b342f75da7e7baa1b769b59554485fd647f4cb1da9318d0d1ba3b3b838183"
 
@@ -147,26 +148,14 @@ def main(argv):
         "neighbour_columns": ["i", "j", "n1", "n2", "n3", "weight"],
         "crystals": crystals,
     }
-    text = json.dumps(doc, separators=(",", ":"))
-    buffer = io.BytesIO()
-    with gzip.GzipFile(filename="", mode="wb", fileobj=buffer, mtime=0, compresslevel=9) as gz:
-        gz.write(text.encode("utf-8"))
-    packed = buffer.getvalue()
+    packed = data_file.pack(doc)
     entries = sum(len(c["neighbours"]) for c in crystals)
     summary = (f"{len(crystals)} cubic crystals, {entries} neighbour entries, {len(packed)} bytes, "
                f"sha256 {hashlib.sha256(packed).hexdigest()} ({time.time() - start:.0f} s)")
     if checked:
         summary += f"; supercell CrystalNN equals the replicated unit cell in {matched} of {checked}"
-    if args.check:
-        with open(args.output, "rb") as f:
-            if f.read() != packed:
-                sys.exit(f"{args.output}: differs from the one rebuilt from {args.source} ({summary})")
-        print(f"{args.output}: equal to the one rebuilt from {args.source}: {summary}")
-        return
-    with open(args.output, "wb") as out:
-        out.write(packed)
-    print(f"{args.output}: {summary}")
-
+    data_file.write_or_check(args.output, packed, args.check,
+                             f"the one rebuilt from {args.source}", summary)
 
 if __name__ == "__main__":
     main(sys.argv[1:])

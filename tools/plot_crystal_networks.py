@@ -12,7 +12,7 @@ unstable) or one that is not positive definite (no shear rigidity: A_G divides b
 zero) and are left out; values below 1e-4 (an exactly isotropic network, Ga
 mp-569423, has A ~ 1e-15) are drawn at 1e-4. Right: the network's A_G against the same crystal's DFT
 A_G, crystal by crystal, with the diagonal. Prints the counts, the means of both over the same
-crystals and Spearman's and Pearson's correlation between network and DFT values (numpy only),
+crystals and Spearman's and Pearson's correlation between network and DFT values (scipy),
 the number of distinct A_G values among the rigid networks (to 4 digits) and the largest relative
 difference of C between this report and a second one (--compare, e.g. --copies 3).
 """
@@ -24,24 +24,12 @@ import sys
 import numpy as np
 
 
-def ranks(x):
-    order = np.argsort(x, kind="stable")
-    r = np.empty(len(x))
-    r[order] = np.arange(len(x))
-    # ties: the mean rank of the tied values
-    for v in np.unique(x):
-        tied = x == v
-        if tied.sum() > 1:
-            r[tied] = r[tied].mean()
-    return r
-
-
 def correlations(a, b):
+    """Pearson's and Spearman's correlation (scipy.stats); NaN for fewer than 3 pairs."""
     if len(a) < 3:
         return float("nan"), float("nan")
-    pearson = float(np.corrcoef(a, b)[0, 1])
-    spearman = float(np.corrcoef(ranks(a), ranks(b))[0, 1])
-    return pearson, spearman
+    from scipy import stats
+    return float(stats.pearsonr(a, b)[0]), float(stats.spearmanr(a, b)[0])
 
 
 def main(argv):
